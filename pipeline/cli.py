@@ -1,0 +1,137 @@
+"""The ``binstress`` command: run, validate and show.
+
+Exit status 0 on success, 2 for a scene or argument that is refused (one line on stderr
+naming the key, the value and what is allowed), 1 for a failure during the run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+from . import __version__
+from .scene import SceneError, load_scene, sweep_points
+from .store import UnsafePathError, safe_output_path, write_atomic
+
+DEFAULT_RUNS = Path("data") / "runs"
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="binstress", description="Loads and load fluctuations in bins of granular material."
+    )
+    p.add_argument("--version", action="version", version=f"binstress {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a scene and write its result to NetCDF")
+    run.add_argument("scene", help="scene YAML file")
+    run.add_argument("-o", "--output", help="result file (default data/runs/<name>.nc)")
+    run.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scene key, e.g. --set material.phi=20 (repeatable)",
+    )
+    run.add_argument("--float32", action="store_true", help="store stresses as float32")
+
+    val = sub.add_parser("validate", help="check a scene without running it")
+    val.add_argument("scene")
+    val.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+
+    show = sub.add_parser("show", help="print a summary of a result file")
+    show.add_argument("file")
+    return p
+
+
+def _fail(message: str, status: int = 2) -> int:
+    print(f"binstress: error: {message}", file=sys.stderr)
+    return status
+
+
+def _progress_bar(total: int):
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="real", disable=not sys.stderr.isatty(), file=sys.stderr)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .runs import effective_realizations, run_all, total_realizations
+    from .sde import NonFiniteError
+
+    scene = load_scene(args.scene, args.overrides)
+    if args.output:
+        out = Path(args.output)
+    else:
+        out = safe_output_path(f"{scene.name}.nc", root=DEFAULT_RUNS)
+    if out.suffix != ".nc":
+        return _fail(f"--output = {str(out)!r}: must end in .nc")
+    for point in sweep_points(scene):
+        note = effective_realizations(point)[1]
+        if note:
+            print(f"binstress: note: {note}", file=sys.stderr)
+    with _progress_bar(total_realizations(scene)) as bar:
+        try:
+            ds = run_all(scene, progress=bar.update)
+        except NonFiniteError as exc:
+            return _fail(str(exc), status=1)
+    write_atomic(ds, out, float32=args.float32)
+    print(str(out))
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    scene = load_scene(args.scene, args.overrides)
+    points = sweep_points(scene)
+    extra = f", {len(points)} sweep points" if len(points) > 1 else ""
+    print(f"{args.scene}: valid {scene.model} scene {scene.name!r}{extra}")
+    return 0
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    import xarray as xr
+
+    path = Path(args.file)
+    if not path.is_file():
+        return _fail(f"file = {str(path)!r}: no such file")
+    try:
+        ds = xr.open_dataset(path, engine="netcdf4")
+    except (OSError, ValueError) as exc:
+        return _fail(f"file = {str(path)!r}: not a readable NetCDF file ({exc})")
+    with ds:
+        a = ds.attrs
+        print(f"{path}: {a.get('title', '(no title)')}")
+        print(
+            f"  made by {a.get('source', '?')} (commit {a.get('git_commit') or 'unknown'}), "
+            f"seed {a.get('seed', '?')}"
+        )
+        print("  dims: " + ", ".join(f"{d}={n}" for d, n in ds.sizes.items()))
+        scalars = [f"{k}={ds[k].item():g}" for k in ds.coords if ds[k].ndim == 0]
+        if scalars:
+            print("  parameters: " + ", ".join(scalars))
+        for name, var in ds.data_vars.items():
+            v = var.values
+            print(
+                f"  {name}{tuple(var.dims)} [{var.attrs.get('units', '')}] "
+                f"{var.attrs.get('long_name', '')}: min {v.min():.6g}, mean {v.mean():.6g}, "
+                f"max {v.max():.6g}"
+            )
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    handlers = {"run": _cmd_run, "validate": _cmd_validate, "show": _cmd_show}
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("default")
+            return handlers[args.command](args)
+    except (SceneError, UnsafePathError) as exc:
+        return _fail(str(exc))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

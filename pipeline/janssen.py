@@ -1,0 +1,267 @@
+"""Janssen theory and the exact moments of its stochastic forms (Pitman 1997, Section 2).
+
+Non-dimensional throughout, as in the paper: length by the bin width D, stress by rho g D,
+so ``rho_g = 1`` unless a caller passes another weight. ``y`` is the depth below the fill
+surface, ``sigma_bar`` the width-averaged vertical stress.
+
+The stochastic forms are Ito SDEs in depth,
+
+* friction noise (eq. randomjansen): d s = (rho g - alpha s) dy - eps_f s dW_f
+* density noise (eq. randomdensity): d s = (rho g - alpha s) dy + eps_d rho g dW_d
+
+and both at once with independent W_f, W_d. Their mean is the Janssen solution (eq.
+jansensoln); the variance V = E s^2 - m^2 solves the linear ODE
+
+    V' = (eps_f^2 - 2 alpha) V + eps_f^2 m^2 + (eps_d rho g)^2,   V(0) = 0,
+
+whose exact solution is a sum of integrals of exponentials. Every such integral is a
+divided difference of ``exp`` (``exp[x0, ..., xn]``), which we evaluate as the corner entry of
+the exponential of a bidiagonal matrix (Opitz's formula). That form has no 0/0 at alpha -> 0,
+at eps_f^2 = alpha or at eps_f^2 = 2 alpha, and no cancellation near the top of the bin,
+where the paper's closed form (which treats m as constant) fails.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Literal
+
+import numpy as np
+import scipy.linalg
+import scipy.special
+from numpy.typing import ArrayLike, NDArray
+
+State = Literal["passive", "active"]
+Noise = Literal["friction", "density"]
+
+
+def earth_pressure_ratio(phi: float, state: State = "passive") -> float:
+    """Janssen's K = sigma_xx / sigma_yy (paper, assumption 1).
+
+    Parameters
+    ----------
+    phi : float
+        Internal friction angle phi [deg].
+    state : {"passive", "active"}
+        Passive: sigma_xx major, K = (1 + s)/(1 - s) with s = sin(phi); active: 1/K.
+    """
+    if state not in ("passive", "active"):
+        raise ValueError(f"state = {state!r}: must be 'passive' or 'active'")
+    s = np.sin(np.radians(phi))
+    k = (1 + s) / (1 - s)
+    return float(k if state == "passive" else 1 / k)
+
+
+def alpha(phi: float, delta: float, state: State = "passive", width: float = 1.0) -> float:
+    """Janssen's wall-transfer rate alpha = 2 tan(delta) K / D (eq. janseneqn) [1/D].
+
+    Parameters
+    ----------
+    phi, delta : float
+        Internal and wall friction angles [deg].
+    state : {"passive", "active"}
+    width : float
+        Bin width D (1 in non-dimensional units).
+    """
+    return 2.0 * np.tan(np.radians(delta)) * earth_pressure_ratio(phi, state) / width
+
+
+def exp_divided_difference(*points: ArrayLike) -> NDArray[np.float64]:
+    """Divided difference exp[x0, ..., xn] of the exponential, elementwise over arrays.
+
+    Exact to rounding for coincident or nearly coincident points (then it is a derivative
+    divided by a factorial): it is the (0, n) entry of ``expm`` of the upper bidiagonal
+    matrix with the points on its diagonal and ones above it (Opitz 1964).
+    """
+    pts = np.broadcast_arrays(*[np.asarray(p, dtype=float) for p in points])
+    n = len(pts)
+    if n == 1:
+        return np.exp(pts[0])
+    if n == 2:
+        a, b = pts
+        # exp[a, b] = exp(b) * exprel(a - b); exprel is exact at 0.
+        lo = np.minimum(a, b)
+        return np.exp(np.maximum(a, b)) * scipy.special.exprel(lo - np.maximum(a, b))
+    shape = pts[0].shape
+    mats = np.zeros((*shape, n, n))
+    for i, p in enumerate(pts):
+        mats[..., i, i] = p
+        if i + 1 < n:
+            mats[..., i, i + 1] = 1.0
+    if mats.ndim == 2:
+        return np.asarray(scipy.linalg.expm(mats)[0, n - 1])
+    flat = mats.reshape(-1, n, n)
+    return scipy.linalg.expm(flat)[:, 0, n - 1].reshape(shape)
+
+
+def mean_stress(
+    y: ArrayLike, phi: float, delta: float, state: State = "passive", rho_g: float = 1.0
+) -> NDArray[np.float64]:
+    """Janssen mean vertical stress (eq. jansensoln).
+
+    sigma_bar(y) = (rho g / alpha) (1 - exp(-alpha y)), written as rho g y exp[0, -alpha y]
+    so that alpha -> 0 (no wall friction) gives the hydrostatic rho g y without 0/0.
+
+    Parameters
+    ----------
+    y : array_like
+        Depth below the fill surface [D].
+    phi, delta : float
+        Friction angles [deg].
+    state : {"passive", "active"}
+    rho_g : float
+        Weight per unit volume (1 in non-dimensional units).
+    """
+    a = alpha(phi, delta, state)
+    return _mean(np.asarray(y, dtype=float), a, rho_g)
+
+
+def _mean(y: NDArray, a: float, rho_g: float) -> NDArray:
+    return rho_g * y * scipy.special.exprel(-a * y)
+
+
+def _variance(y: NDArray, a: float, eps_f: float, eps_d: float, rho_g: float) -> NDArray:
+    """Exact Var(sigma_bar) at depth y for friction noise eps_f and density noise eps_d."""
+    beta = 2.0 * a - eps_f**2
+    var = np.zeros_like(y)
+    if eps_f > 0:
+        # eps_f^2 rho_g^2 int_0^y e^{-beta (y-s)} m(s)^2 ds = 2 y^3 exp[0, -a y, -2a y, -beta y]
+        var = var + 2.0 * (eps_f * rho_g) ** 2 * y**3 * exp_divided_difference(
+            0.0 * y, -a * y, -2.0 * a * y, -beta * y
+        )
+    if eps_d > 0:
+        var = var + (eps_d * rho_g) ** 2 * y * scipy.special.exprel(-beta * y)
+    return var
+
+
+def _check_growth(a: float, eps_f: float) -> None:
+    if eps_f > 0 and eps_f**2 >= 2 * a:
+        warnings.warn(
+            f"eps^2 = {eps_f**2:.4g} >= 2 alpha = {2 * a:.4g}: the second moment of the "
+            "friction-noise SDE grows without bound with depth; the moments returned at "
+            "finite depth are exact, but there is no saturated state",
+            UnboundedMomentWarning,
+            stacklevel=3,
+        )
+
+
+class UnboundedMomentWarning(RuntimeWarning):
+    """The second moment has no saturated value (eps^2 >= 2 alpha)."""
+
+
+def stochastic_moments(
+    y: ArrayLike,
+    phi: float,
+    delta: float,
+    eps: float,
+    noise: Noise = "friction",
+    state: State = "passive",
+    rho_g: float = 1.0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Exact mean and standard deviation of sigma_bar at depth y.
+
+    Parameters
+    ----------
+    y : array_like
+        Depth [D].
+    phi, delta : float
+        Friction angles [deg].
+    eps : float
+        Noise intensity epsilon.
+    noise : {"friction", "density"}
+        ``friction``: multiplicative noise, eq. (randomjansen); the second moment P solves
+        P' = (eps^2 - 2 alpha) P + 2 m rho g exactly, with m(y) the Janssen mean.
+        ``density``: additive noise, eq. (randomdensity); std = eps rho g (1 - e^{-2 alpha y})^{1/2}
+        / sqrt(2 alpha), tending to eps rho g sqrt(y) as alpha -> 0.
+    state : {"passive", "active"}
+    rho_g : float
+
+    Returns
+    -------
+    mean, std : ndarray
+        Same shape as ``y``.
+
+    Warns
+    -----
+    UnboundedMomentWarning
+        Friction noise with eps^2 >= 2 alpha: no saturated state exists.
+    """
+    if noise not in ("friction", "density"):
+        raise ValueError(f"noise = {noise!r}: must be 'friction' or 'density'")
+    if eps < 0:
+        raise ValueError(f"eps = {eps!r}: must be >= 0")
+    yy = np.asarray(y, dtype=float)
+    a = alpha(phi, delta, state)
+    eps_f, eps_d = (eps, 0.0) if noise == "friction" else (0.0, eps)
+    _check_growth(a, eps_f)
+    return _mean(yy, a, rho_g), np.sqrt(_variance(yy, a, eps_f, eps_d, rho_g))
+
+
+def moments(
+    y: ArrayLike,
+    a: float,
+    eps_friction: float = 0.0,
+    eps_density: float = 0.0,
+    rho_g: float = 1.0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Exact mean and std for a given alpha with both noise terms (independent Wiener processes).
+
+    The general form behind :func:`stochastic_moments`; ``a = alpha`` [1/D].
+    """
+    yy = np.asarray(y, dtype=float)
+    _check_growth(a, eps_friction)
+    return _mean(yy, a, rho_g), np.sqrt(_variance(yy, a, eps_friction, eps_density, rho_g))
+
+
+def saturation_approximation_std(
+    y: ArrayLike,
+    phi: float,
+    delta: float,
+    eps: float,
+    state: State = "passive",
+    rho_g: float = 1.0,
+) -> NDArray[np.float64]:
+    """The paper's printed closed form for the friction-noise std (saturation approximation).
+
+    P = 2 m rho g / (2 alpha - eps^2) [1 - exp(-(2 alpha - eps^2) y)] with m = m(y) inserted
+    as though it were constant. Right once the stress has saturated (alpha y >> 1); near the
+    top it overstates the standard deviation many times over (std ~ y instead of
+    eps y^{3/2}/sqrt(3)). Provided for comparison only.
+    """
+    yy = np.asarray(y, dtype=float)
+    a = alpha(phi, delta, state)
+    m = _mean(yy, a, rho_g)
+    p = 2.0 * m * rho_g * yy * scipy.special.exprel(-(2.0 * a - eps**2) * yy)
+    return np.sqrt(np.maximum(p - m**2, 0.0))
+
+
+def saturated_std(
+    phi: float,
+    delta: float,
+    eps: float,
+    noise: Noise = "friction",
+    state: State = "passive",
+    rho_g: float = 1.0,
+) -> float:
+    """Standard deviation of sigma_bar deep in the bin (y -> infinity).
+
+    Friction noise: (eps rho g / alpha) / sqrt(2 alpha - eps^2), which the paper estimates as
+    m eps / sqrt(2 alpha); density noise: eps rho g / sqrt(2 alpha).
+
+    Raises
+    ------
+    ValueError
+        Friction noise with eps^2 >= 2 alpha (the second moment grows without bound), or
+        alpha = 0 (no wall friction: nothing saturates).
+    """
+    a = alpha(phi, delta, state)
+    if a == 0:
+        raise ValueError(f"delta = {delta!r}: with no wall friction the stress never saturates")
+    if noise == "density":
+        return eps * rho_g / np.sqrt(2 * a)
+    if eps**2 >= 2 * a:
+        raise ValueError(
+            f"eps = {eps!r}: eps^2 = {eps**2:.4g} >= 2 alpha = {2 * a:.4g}, the second moment "
+            "grows without bound and there is no saturated standard deviation"
+        )
+    return eps * rho_g / a / np.sqrt(2 * a - eps**2)

@@ -1,0 +1,420 @@
+"""Scenes: what to simulate, parsed and validated before any work starts.
+
+A scene is a YAML mapping (see ``params/scenes/``). :func:`load_scene` reads it with a
+safe loader, applies ``--set`` overrides, and validates it into a frozen, typed
+:class:`Scene`. Every problem is reported as one line naming the key, the value and what
+is allowed (:class:`SceneError`); nothing is run before validation has passed.
+
+Only the effects a scene lists are simulated: the ``effects`` mapping is the whole of the
+randomness a run draws.
+"""
+
+from __future__ import annotations
+
+import difflib
+import itertools
+import math
+import re
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+MODELS = ("janssen", "janssen-sde", "equilibrium")
+SWEEP_AXES = ("phi", "delta", "zeta", "eps")
+
+
+class SceneError(ValueError):
+    """A scene that cannot be run; the one-line message names key, value and what is allowed."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# --- parts shared by every model ------------------------------------------------------------
+
+
+class Material(_Strict):
+    """Nominal friction angles in degrees and the stress state."""
+
+    phi: float = Field(gt=0, lt=90, description="internal friction angle phi [deg]")
+    delta: float = Field(ge=0, lt=90, description="wall friction angle delta [deg]")
+    state: Literal["passive", "active"] = "passive"
+
+
+class Bin(_Strict):
+    """Dimensions that turn the non-dimensional result into SI units."""
+
+    width_m: float = Field(gt=0, description="bin width D [m]")
+    density_kg_m3: float = Field(gt=0, description="bulk density rho [kg m-3]")
+    g_m_s2: float = Field(default=9.81, gt=0, description="gravity g [m s-2]")
+
+    @property
+    def stress_scale_pa(self) -> float:
+        """rho g D [Pa]: the unit of every non-dimensional stress."""
+        return self.density_kg_m3 * self.g_m_s2 * self.width_m
+
+
+class Ensemble(_Strict):
+    realizations: int = Field(default=1, ge=1)
+    chunk: int = Field(default=256, ge=1)
+    seed: int = Field(default=1, ge=0, lt=2**64)
+
+
+class Zeta(_Strict):
+    zeta: float = Field(ge=0, description="relative spread: value*(1 + zeta*xi), xi~U[-1/2,1/2]")
+
+
+class Eps(_Strict):
+    eps: float = Field(ge=0, description="noise intensity epsilon of the Janssen SDE")
+
+
+# --- model-specific parts -------------------------------------------------------------------
+
+
+class SdeEffects(_Strict):
+    """Noise terms of the stochastic Janssen equation (paper eqs. randomjansen, randomdensity)."""
+
+    friction_noise: Eps | None = None
+    density_noise: Eps | None = None
+
+
+class EquilibriumEffects(_Strict):
+    """Random fields of the equilibrium problem, drawn per node per level."""
+
+    internal_friction: Zeta | None = None
+    wall_friction: Zeta | None = None
+    density: Zeta | None = None
+
+
+class SdeGrid(_Strict):
+    depth: float = Field(default=10.0, gt=0, description="bin depth H [D]")
+    dy: float = Field(default=0.01, gt=0, description="depth step [D]")
+    scheme: Literal["euler", "milstein"] = "milstein"
+
+
+class EquilibriumGrid(_Strict):
+    dx: float = Field(default=0.02, gt=0, le=0.5, description="node spacing across the bin [D]")
+    depth: float = Field(default=10.0, gt=0, description="bin depth H [D]")
+    cfl: float = Field(default=0.5, gt=0, le=0.5, description="|lambda| dy/dx, staggered limit 1/2")
+    dy: float | None = Field(default=None, gt=0, description="fixed depth step [D], overrides cfl")
+    scheme: Literal["nt", "lxf"] = "nt"
+    limiter: Literal["minmod", "mc", "gminmod"] = "minmod"
+    theta: float = Field(default=1.5, ge=1, le=2, description="generalized minmod parameter")
+
+    @field_validator("dx")
+    @classmethod
+    def _divides_width(cls, dx: float) -> float:
+        n = round(1.0 / dx)
+        if abs(n * dx - 1.0) > 1e-9:
+            raise ValueError(f"must divide the bin width 1 exactly (1/dx = {1 / dx:.6g})")
+        return dx
+
+
+class SdeOutput(_Strict):
+    fields: tuple[Literal["sigma_bar"], ...] = ("sigma_bar",)
+    y_every: int = Field(default=1, ge=1, description="keep every k-th depth level")
+    y: tuple[float, ...] | None = Field(default=None, description="keep only these depths")
+
+
+class EquilibriumOutput(_Strict):
+    fields: tuple[Literal["sigma_xx", "sigma_xy", "sigma_yy"], ...] = ("sigma_yy",)
+    x: Literal["all"] | tuple[float, ...] = "all"
+    y_every: int = Field(default=1, ge=1)
+    y: tuple[float, ...] | None = None
+
+
+class Sweep(_Strict):
+    phi: tuple[float, ...] | None = None
+    delta: tuple[float, ...] | None = None
+    zeta: tuple[float, ...] | None = None
+    eps: tuple[float, ...] | None = None
+
+
+class _SceneBase(_Strict):
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=100)
+    model: str
+    material: Material
+    bin: Bin | None = None
+    ensemble: Ensemble = Ensemble()
+    sweep: Sweep | None = None
+    description: str = ""
+
+
+class JanssenScene(_SceneBase):
+    """Closed forms only: the Janssen mean and the exact moments of the stochastic forms."""
+
+    model: Literal["janssen"]
+    effects: SdeEffects = SdeEffects()
+    grid: SdeGrid = SdeGrid()
+
+
+class SdeScene(_SceneBase):
+    """Monte Carlo ensembles of the stochastic Janssen equation."""
+
+    model: Literal["janssen-sde"]
+    effects: SdeEffects = SdeEffects()
+    grid: SdeGrid = SdeGrid()
+    output: SdeOutput = SdeOutput()
+
+
+class EquilibriumScene(_SceneBase):
+    """The full Mohr-Coulomb equilibrium problem (solver issue)."""
+
+    model: Literal["equilibrium"]
+    effects: EquilibriumEffects = EquilibriumEffects()
+    grid: EquilibriumGrid = EquilibriumGrid()
+    wall: Literal["coulomb", "paper", "periodic"] = "coulomb"
+    coupling: Literal["coefficient", "conservative"] = "coefficient"
+    output: EquilibriumOutput = EquilibriumOutput()
+
+
+Scene = JanssenScene | SdeScene | EquilibriumScene
+_BY_MODEL: dict[str, type[BaseModel]] = {
+    "janssen": JanssenScene,
+    "janssen-sde": SdeScene,
+    "equilibrium": EquilibriumScene,
+}
+
+
+# --- errors as one line ---------------------------------------------------------------------
+
+
+def _fields_at(cls: type[BaseModel], loc: tuple) -> list[str]:
+    """Valid keys of the mapping at ``loc`` inside ``cls`` (for 'did you mean')."""
+    for part in loc:
+        field = cls.model_fields.get(str(part))
+        if field is None:
+            return []
+        ann = field.annotation
+        nxt = None
+        for cand in (*getattr(ann, "__args__", ()), ann):
+            if isinstance(cand, type) and issubclass(cand, BaseModel):
+                nxt = cand
+                break
+        if nxt is None:
+            return []
+        cls = nxt
+    return list(cls.model_fields)
+
+
+def _one_line(cls: type[BaseModel], err: dict) -> str:
+    loc = tuple(p for p in err["loc"] if not isinstance(p, int) or err["type"] != "extra_forbidden")
+    key = ".".join(str(p) for p in err["loc"])
+    value = err.get("input")
+    if err["type"] == "extra_forbidden":
+        parent, bad = loc[:-1], str(loc[-1])
+        valid = _fields_at(cls, parent)
+        if parent == ("effects",):
+            other = [m for m, c in _BY_MODEL.items() if bad in _fields_at(c, ("effects",))]
+            model = cls.model_fields["model"].annotation.__args__[0]
+            where = f" (it belongs to model {other[0]!r})" if other else ""
+            return (
+                f"effects.{bad}: not an effect of model {model!r}{where}; "
+                f"allowed: {', '.join(valid)}"
+            )
+        hint = difflib.get_close_matches(bad, valid, n=1)
+        did = f"; did you mean {hint[0]!r}?" if hint else ""
+        return f"{key}: unknown key{did} (valid keys: {', '.join(valid)})"
+    msg = err["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, ") :]
+    shown = "" if isinstance(value, Mapping) else f" = {value!r}"
+    return f"{key}{shown}: {msg}"
+
+
+# --- cross-field rules the field types cannot say -------------------------------------------
+
+
+def _check_consistency(scene: Scene) -> None:
+    m = scene.material
+    if isinstance(scene, EquilibriumScene):
+        for eff, nominal, label in (
+            (scene.effects.internal_friction, m.phi, "phi"),
+            (scene.effects.wall_friction, m.delta, "delta"),
+        ):
+            if eff is not None and nominal * (1 + eff.zeta / 2) >= 90:
+                which = "internal" if label == "phi" else "wall"
+                raise SceneError(
+                    f"effects.{which}_friction.zeta = {eff.zeta!r}: {label}*(1 + zeta/2) = "
+                    f"{nominal * (1 + eff.zeta / 2):.4g} must stay below 90 degrees "
+                    f"(zeta < {2 * (90 / nominal - 1):.4g})"
+                )
+        if scene.effects.density is not None and scene.effects.density.zeta >= 2:
+            raise SceneError(
+                f"effects.density.zeta = {scene.effects.density.zeta!r}: the weight "
+                "rho g (1 + zeta*xi) must stay positive (zeta < 2)"
+            )
+    else:
+        g = scene.grid
+        n = g.depth / g.dy
+        if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
+            raise SceneError(
+                f"grid.dy = {g.dy!r}: must divide grid.depth = {g.depth!r} into a whole "
+                f"number of steps (depth/dy = {n:.6g})"
+            )
+    out = getattr(scene, "output", None)
+    if out is not None and out.y is not None:
+        bad = [v for v in out.y if not 0 <= v <= scene.grid.depth]
+        if bad:
+            raise SceneError(
+                f"output.y = {list(out.y)!r}: depths must lie in [0, grid.depth = "
+                f"{scene.grid.depth!r}]"
+            )
+    if scene.sweep is not None:
+        for axis in SWEEP_AXES:
+            values = getattr(scene.sweep, axis)
+            if values is not None and len(values) == 0:
+                raise SceneError(f"sweep.{axis} = []: give at least one value")
+        if scene.sweep.zeta is not None and not isinstance(scene, EquilibriumScene):
+            raise SceneError(f"sweep.zeta: model {scene.model!r} has no zeta (sweep eps instead)")
+        if scene.sweep.eps is not None and isinstance(scene, EquilibriumScene):
+            raise SceneError("sweep.eps: model 'equilibrium' has no eps (sweep zeta instead)")
+
+
+# --- public API -----------------------------------------------------------------------------
+
+
+def validate(raw: Mapping[str, Any]) -> Scene:
+    """Validate a scene mapping into a frozen :data:`Scene`.
+
+    Raises
+    ------
+    SceneError
+        With one line naming the first offending key, its value and what is allowed.
+    """
+    if not isinstance(raw, Mapping):
+        raise SceneError(f"scene: must be a mapping of keys, got {type(raw).__name__}")
+    model = raw.get("model")
+    if model not in _BY_MODEL:
+        hint = difflib.get_close_matches(str(model), MODELS, n=1)
+        did = f"; did you mean {hint[0]!r}?" if hint else ""
+        raise SceneError(f"model = {model!r}: must be one of {', '.join(MODELS)}{did}")
+    cls = _BY_MODEL[model]
+    try:
+        scene = cls.model_validate(dict(raw))
+    except ValidationError as exc:
+        raise SceneError(_one_line(cls, exc.errors()[0])) from None
+    _check_consistency(scene)
+    return scene
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Split ``a.b.c=value`` into its key path and a YAML-parsed (safe) value."""
+    if "=" not in text:
+        raise SceneError(f"--set {text!r}: expected KEY.PATH=VALUE")
+    key, value = text.split("=", 1)
+    parts = key.strip().split(".")
+    if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", p) for p in parts):
+        raise SceneError(f"--set {text!r}: key must be dotted names like material.phi")
+    return parts, yaml.safe_load(value)
+
+
+def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
+    """Return a copy of ``raw`` with each ``KEY.PATH=VALUE`` override applied."""
+    out = _deep_copy(raw)
+    for text in overrides:
+        parts, value = parse_override(text)
+        node = out
+        for p in parts[:-1]:
+            nxt = node.get(p)
+            if nxt is None:
+                nxt = node[p] = {}
+            if not isinstance(nxt, dict):
+                raise SceneError(f"--set {text!r}: {p!r} is not a mapping")
+            node = nxt
+        node[parts[-1]] = value
+    return out
+
+
+def _deep_copy(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {k: _deep_copy(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_deep_copy(v) for v in obj]
+    return obj
+
+
+def read_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a scene file with the safe loader (no tags, no object construction)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise SceneError(f"scene file {str(path)!r}: cannot be read ({exc.strerror})") from None
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise SceneError(f"scene file {str(path)!r}: not valid YAML ({exc})") from None
+    if not isinstance(raw, dict):
+        raise SceneError(f"scene file {str(path)!r}: must hold a mapping of keys")
+    return raw
+
+
+def load_scene(path: str | Path, overrides: Iterable[str] = ()) -> Scene:
+    """Read, override and validate a scene file."""
+    return validate(apply_overrides(read_yaml(path), overrides))
+
+
+def scene_yaml(scene: Scene) -> str:
+    """The scene as canonical YAML text (what a result file records)."""
+    return yaml.safe_dump(scene.model_dump(mode="json", exclude_none=True), sort_keys=False)
+
+
+def random_effects(scene: Scene) -> list[str]:
+    """Names of the listed effects whose strength is non-zero: the only randomness drawn."""
+    out = []
+    for name, eff in scene.effects:
+        if eff is None:
+            continue
+        strength = getattr(eff, "zeta", None)
+        if strength is None:
+            strength = eff.eps
+        if strength > 0:
+            out.append(name)
+    return out
+
+
+def sweep_points(scene: Scene) -> list[Scene]:
+    """Expand ``sweep`` into one validated scene per combination (the scene itself if none).
+
+    ``phi`` and ``delta`` set the material; ``eps`` sets every listed SDE noise term and
+    ``zeta`` every listed random effect of the equilibrium model.
+    """
+    if scene.sweep is None:
+        return [scene]
+    axes = [(a, getattr(scene.sweep, a)) for a in SWEEP_AXES if getattr(scene.sweep, a)]
+    base = scene.model_dump(mode="json", exclude_none=True)
+    base.pop("sweep")
+    points = []
+    for combo in itertools.product(*(v for _, v in axes)):
+        raw = _deep_copy(base)
+        for (axis, _), value in zip(axes, combo, strict=True):
+            if axis in ("phi", "delta"):
+                raw["material"][axis] = value
+            else:
+                effects = raw.get("effects", {})
+                if not effects:
+                    raise SceneError(f"sweep.{axis}: the scene lists no effect to apply it to")
+                for eff in effects.values():
+                    eff[axis] = value
+        tag = "_".join(f"{a}{_fmt(v)}" for (a, _), v in zip(axes, combo, strict=True))
+        raw["name"] = f"{scene.name}_{tag}"
+        points.append(validate(raw))
+    return points
+
+
+def _fmt(v: float) -> str:
+    return f"{v:g}".replace("-", "m")
+
+
+def swept_values(scene: Scene) -> dict[str, float]:
+    """The sweepable parameters of one scene as scalars (for coordinates)."""
+    out = {"phi": scene.material.phi, "delta": scene.material.delta}
+    for axis in ("eps", "zeta"):
+        vals = {getattr(e, axis) for _, e in scene.effects if e is not None and hasattr(e, axis)}
+        out[axis] = vals.pop() if len(vals) == 1 else (0.0 if not vals else math.nan)
+    return out

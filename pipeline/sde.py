@@ -1,0 +1,165 @@
+"""Monte Carlo ensembles of the stochastic Janssen equation (Pitman 1997, Section 2).
+
+    d s = (rho g - alpha s) dy - eps_f s dW_f + eps_d rho g dW_d,    s(0) = s0,
+
+integrated in depth y by Euler-Maruyama or Milstein. The numba kernel advances a batch of
+paths with the path axis innermost (it vectorizes apart from the Box-Muller calls) and keeps
+only the requested depth levels. Path r draws its Wiener increments from the counter-based
+streams of :mod:`pipeline.streams`, so it is the same path whatever batch it runs in.
+
+With both noise terms the noise is not commutative (the friction diffusion depends on s,
+the density one does not); the Milstein kernel then replaces the iterated integral
+I_(d,f) by its mean-exact part dW_d dW_f / 2, which keeps weak order 1 but brings the strong
+order of that combined case down to 1/2. With one noise term, Milstein is strong order 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair, split_seed
+
+
+@dataclass(frozen=True)
+class SdeProblem:
+    """One stochastic Janssen problem, non-dimensional.
+
+    Attributes
+    ----------
+    alpha : float
+        Wall-transfer rate alpha = 2 tan(delta) K / D [1/D] (eq. janseneqn).
+    eps_friction, eps_density : float
+        Noise intensities of eqs. (randomjansen) and (randomdensity).
+    rho_g : float
+        Weight per unit volume (1 non-dimensional; 0 turns the SDE into geometric
+        Brownian motion, the convergence test problem).
+    s0 : float
+        sigma_bar at y = 0.
+    """
+
+    alpha: float
+    eps_friction: float = 0.0
+    eps_density: float = 0.0
+    rho_g: float = 1.0
+    s0: float = 0.0
+
+
+@numba.njit(nogil=True, cache=True)
+def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
+    """Advance paths r0 .. r0+R-1; out[j, r] = s at level keep[j]. Returns (r, step) of a
+    non-finite value, or (-1, -1)."""
+    a, eps_f, eps_d, rho_g, s0 = p[0], p[1], p[2], p[3], p[4]
+    n_real = out.shape[1]
+    s = np.full(n_real, s0)
+    zf_cache = np.zeros(n_real)
+    zd_cache = np.zeros(n_real)
+    sq = np.sqrt(dy / substeps)
+    half_ff = 0.5 * eps_f * eps_f
+    half_fd = 0.5 * eps_f * eps_d * rho_g
+    j = 0
+    if keep[0] == 0:
+        out[0, :] = s
+        j = 1
+    for n in range(nsteps):
+        bad = False
+        for r in range(n_real):
+            dwf = 0.0
+            dwd = 0.0
+            for m in range(substeps):
+                fine = n * substeps + m
+                if eps_f > 0.0:
+                    if fine % 2 == 0:
+                        z0, z1 = normal_pair(fine // 2, 0, r0 + r, STREAM_FRICTION_NOISE, k0, k1)
+                        dwf += z0
+                        zf_cache[r] = z1
+                    else:
+                        dwf += zf_cache[r]
+                if eps_d > 0.0:
+                    if fine % 2 == 0:
+                        z0, z1 = normal_pair(fine // 2, 0, r0 + r, STREAM_DENSITY_NOISE, k0, k1)
+                        dwd += z0
+                        zd_cache[r] = z1
+                    else:
+                        dwd += zd_cache[r]
+            dwf *= sq
+            dwd *= sq
+            x = s[r]
+            xn = x + (rho_g - a * x) * dy - eps_f * x * dwf + eps_d * rho_g * dwd
+            if milstein:
+                xn += half_ff * x * (dwf * dwf - dy) - half_fd * dwf * dwd
+            s[r] = xn
+            bad |= not np.isfinite(xn)
+        if bad:
+            for r in range(n_real):
+                if not np.isfinite(s[r]):
+                    return r0 + r, n + 1
+        if j < keep.shape[0] and keep[j] == n + 1:
+            out[j, :] = s
+            j += 1
+    return -1, -1
+
+
+class NonFiniteError(FloatingPointError):
+    """A path produced NaN or inf; the message says which path and where."""
+
+
+def simulate(
+    problem: SdeProblem,
+    dy: float,
+    nsteps: int,
+    realizations: range,
+    seed: int,
+    scheme: str = "milstein",
+    keep: np.ndarray | None = None,
+    substeps: int = 1,
+) -> np.ndarray:
+    """Integrate a batch of paths; returns s at the kept levels, shape (len(keep), R).
+
+    Parameters
+    ----------
+    problem : SdeProblem
+    dy : float
+        Depth step [D].
+    nsteps : int
+        Number of steps (depth = nsteps * dy).
+    realizations : range
+        Contiguous path indices; path r uses the streams keyed by (seed, r).
+    seed : int
+        Scene seed, 0 <= seed < 2^64.
+    scheme : {"euler", "milstein"}
+    keep : array of int, optional
+        Sorted level indices in [0, nsteps] to return (default: all).
+    substeps : int
+        Base Wiener increments per step: a step of size dy sums ``substeps`` increments of
+        size dy/substeps, so runs with different dy see the same Brownian path (for
+        convergence studies; 1 in production).
+
+    Raises
+    ------
+    NonFiniteError
+        Naming the realization and depth where the first NaN or inf appeared.
+    """
+    if scheme not in ("euler", "milstein"):
+        raise ValueError(f"scheme = {scheme!r}: must be 'euler' or 'milstein'")
+    if keep is None:
+        keep = np.arange(nsteps + 1)
+    keep = np.ascontiguousarray(keep, dtype=np.int64)
+    if realizations.step != 1:
+        raise ValueError("realizations must be a contiguous range")
+    k0, k1 = split_seed(seed)
+    out = np.empty((keep.size, len(realizations)))
+    p = np.array(
+        [problem.alpha, problem.eps_friction, problem.eps_density, problem.rho_g, problem.s0]
+    )
+    r_bad, n_bad = _sde_kernel(
+        out, keep, p, dy, nsteps, substeps, scheme == "milstein", k0, k1, realizations.start
+    )
+    if r_bad >= 0:
+        raise NonFiniteError(
+            f"non-finite sigma_bar in realization {r_bad} at depth y = {n_bad * dy:.6g} "
+            f"(step {n_bad}); reduce grid.dy or the noise intensity"
+        )
+    return out
