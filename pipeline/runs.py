@@ -205,8 +205,15 @@ def run_all(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.D
         ds = run(point, progress)
         if "eps" in axes:
             ds = ds.assign_coords(eps=next(e.eps for _, e in point.effects if e is not None))
-        parts.append(ds.expand_dims([a for a in axes]))
-    combined = xr.combine_by_coords(parts, combine_attrs="drop_conflicts")
+        ds = ds.expand_dims(axes)
+        # parameters derived from the swept ones vary along the sweep too
+        derived = [c for c in ds.coords if ds[c].ndim == 0 and c not in axes]
+        varying = [c for c in derived if c == "alpha" or c.startswith(("eps_", "zeta_"))]
+        parts.append(ds.assign_coords({c: ds[c].expand_dims(axes) for c in varying}))
+    combined = xr.combine_by_coords(
+        parts, coords="different", compat="no_conflicts", join="outer",
+        combine_attrs="drop_conflicts",
+    )
     combined.attrs = {
         **parts[0].attrs,
         "title": f"binstress sweep of scene {scene.name!r} over {', '.join(axes)}",

@@ -150,12 +150,13 @@ def to_physical(ds: xr.Dataset) -> xr.Dataset:
     if "stress_scale_Pa" not in ds.attrs:
         raise ValueError("this result has no bin dimensions (scene key 'bin'): cannot convert")
     s, L = float(ds.attrs["stress_scale_Pa"]), float(ds.attrs["length_scale_m"])
-    scale = {"rho g D": (s, "Pa"), "D": (L, "m")}
+    scale = {"rho g D": (s, "Pa"), "D": (L, "m"), "1/D": (1 / L, "1/m")}
     out = ds.copy()
-    for name, var in ds.variables.items():
+    for name in ds.variables:
+        var = ds[name]
         if var.attrs.get("units") in scale:
             factor, units = scale[var.attrs["units"]]
-            new = (var * factor).assign_attrs({**var.attrs, "units": units})
+            new = (var * factor).assign_attrs({**var.attrs, "units": units}).variable
             if name in ds.coords:
                 out = out.assign_coords({name: new})
             else:
