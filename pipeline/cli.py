@@ -16,6 +16,9 @@ from .scene import SceneError, load_scene, sweep_points
 from .store import UnsafePathError, safe_output_path, write_atomic
 
 DEFAULT_RUNS = Path("data") / "runs"
+# product name -> (module attribute path); resolved lazily so `binstress --help` stays fast
+REDUCTIONS = {"moments": "ensemble_moments"}
+FIGURES = {"janssen-moments": ("janssen_moments", 2)}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -44,6 +47,16 @@ def _parser() -> argparse.ArgumentParser:
 
     show = sub.add_parser("show", help="print a summary of a result file")
     show.add_argument("file")
+
+    red = sub.add_parser("reduce", help="reduce a result file to a product")
+    red.add_argument("product", choices=sorted(REDUCTIONS), help="which product")
+    red.add_argument("file", help="result file")
+    red.add_argument("-o", "--output", required=True, help="product file (.nc)")
+
+    plot = sub.add_parser("plot", help="draw a figure from product files")
+    plot.add_argument("figure", choices=sorted(FIGURES), help="which figure")
+    plot.add_argument("inputs", nargs="+", help="product files, in the order the figure takes")
+    plot.add_argument("-o", "--output", required=True, help="figure path (.png and .pdf)")
     return p
 
 
@@ -122,9 +135,51 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _open(path: str):
+    import xarray as xr
+
+    p = Path(path)
+    if not p.is_file():
+        raise SceneError(f"file = {path!r}: no such file")
+    return xr.open_dataset(p, engine="netcdf4")
+
+
+def _cmd_reduce(args: argparse.Namespace) -> int:
+    from . import products
+
+    with _open(args.file) as ds:
+        product = getattr(products, REDUCTIONS[args.product])(ds.load())
+    write_atomic(product, Path(args.output))
+    print(args.output)
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from . import figures
+
+    name, n_inputs = FIGURES[args.figure]
+    if len(args.inputs) != n_inputs:
+        return _fail(f"plot {args.figure}: takes {n_inputs} product files, got {len(args.inputs)}")
+    datasets = [_open(p) for p in args.inputs]
+    try:
+        paths = getattr(figures, name)(*[d.load() for d in datasets], args.output)
+    finally:
+        for d in datasets:
+            d.close()
+    for p in paths:
+        print(p)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    handlers = {"run": _cmd_run, "validate": _cmd_validate, "show": _cmd_show}
+    handlers = {
+        "run": _cmd_run,
+        "validate": _cmd_validate,
+        "show": _cmd_show,
+        "reduce": _cmd_reduce,
+        "plot": _cmd_plot,
+    }
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")

@@ -211,7 +211,10 @@ def run_all(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.D
         varying = [c for c in derived if c == "alpha" or c.startswith(("eps_", "zeta_"))]
         parts.append(ds.assign_coords({c: ds[c].expand_dims(axes) for c in varying}))
     combined = xr.combine_by_coords(
-        parts, coords="different", compat="no_conflicts", join="outer",
+        parts,
+        coords="different",
+        compat="no_conflicts",
+        join="outer",
         combine_attrs="drop_conflicts",
     )
     combined.attrs = {

@@ -71,7 +71,8 @@ def with_(base, override):
         (
             EQ,
             "effects.internal_friction.zeta=5",
-            r"effects\.internal_friction\.zeta = 5\.0: phi\*\(1 \+ zeta/2\) = 105 must stay below 90",
+            r"effects\.internal_friction\.zeta = 5\.0: phi\*\(1 \+ zeta/2\) = 105 "
+            r"must stay below 90",
         ),
         (SDE, "sweep.zeta=[0.1]", r"sweep\.zeta: model 'janssen-sde' has no zeta"),
     ],

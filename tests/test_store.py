@@ -33,8 +33,18 @@ def test_sde_result_is_labelled_and_self_describing():
     assert ds.sigma_bar.attrs["units"] == "rho g D"
     assert ds.y.attrs["units"] == "D"
     assert float(ds.phi) == 30 and ds.phi.attrs["units"] == "degree"
-    for key in ("Conventions", "source", "history", "references", "scene_yaml", "seed",
-                "random_stream_scheme", "binstress_version", "numpy_version", "numba_version"):
+    for key in (
+        "Conventions",
+        "source",
+        "history",
+        "references",
+        "scene_yaml",
+        "seed",
+        "random_stream_scheme",
+        "binstress_version",
+        "numpy_version",
+        "numba_version",
+    ):
         assert key in ds.attrs, key
     assert validate(__import__("yaml").safe_load(ds.attrs["scene_yaml"])) == validate(SDE)
 
@@ -49,8 +59,10 @@ def test_realizations_are_identical_whatever_the_chunking(chunk):
 def test_realizations_are_identical_whatever_the_outputs_kept():
     every = run(validate(apply_overrides(SDE, ["output.y_every=1"])))
     listed = run(validate(apply_overrides(SDE, ["output.y=[0.5, 1.7]"])))
-    xr.testing.assert_identical(every.sigma_bar.sel(y=[0.5, 1.7], method="nearest").drop_vars("y"),
-                                listed.sigma_bar.drop_vars("y"))
+    xr.testing.assert_identical(
+        every.sigma_bar.sel(y=[0.5, 1.7], method="nearest").drop_vars("y"),
+        listed.sigma_bar.drop_vars("y"),
+    )
 
 
 def test_file_round_trips_and_opens_in_an_interpreter_that_never_imports_binstress(tmp_path):
@@ -67,8 +79,7 @@ def test_file_round_trips_and_opens_in_an_interpreter_that_never_imports_binstre
         assert "binstress" not in sys.modules and "pipeline" not in sys.modules
         print(float(ds.sigma_bar.mean()))
     """)
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         cwd=tmp_path)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     assert float(res.stdout) == pytest.approx(float(ds.sigma_bar.mean()), rel=1e-15)
 
@@ -103,12 +114,14 @@ def test_paths_that_escape_the_output_folder_are_refused(tmp_path):
 
 
 def test_sweep_is_one_dataset_with_the_swept_axes_as_dimensions():
-    raw = apply_overrides(SDE, ["sweep.phi=[20, 30]", "sweep.delta=[10, 15]",
-                                "effects={friction_noise: {eps: 0.2}}"])
+    raw = apply_overrides(
+        SDE, ["sweep.phi=[20, 30]", "sweep.delta=[10, 15]", "effects={friction_noise: {eps: 0.2}}"]
+    )
     ds = run_all(validate(raw))
     assert set(ds.sigma_bar.dims) == {"phi", "delta", "realization", "y"}
-    one = run(validate(apply_overrides(raw, ["sweep=null", "material.phi=20",
-                                             "material.delta=15"])))
+    one = run(
+        validate(apply_overrides(raw, ["sweep=null", "material.phi=20", "material.delta=15"]))
+    )
     np.testing.assert_array_equal(ds.sigma_bar.sel(phi=20, delta=15).values, one.sigma_bar.values)
 
 

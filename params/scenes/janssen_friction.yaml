@@ -7,5 +7,5 @@ material: {phi: 30, delta: 15, state: passive}
 effects:
   friction_noise: {eps: 0.3}
 grid: {depth: 10, dy: 0.005, scheme: milstein}
-ensemble: {realizations: 4000, chunk: 1000, seed: 1}
-output: {fields: [sigma_bar], y_every: 10}
+ensemble: {realizations: 20000, chunk: 2500, seed: 1}
+output: {fields: [sigma_bar], y_every: 4}

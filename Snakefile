@@ -1,0 +1,21 @@
+# binstress workflow: scenes -> runs -> products -> figures, every step through the CLI.
+# Configuration: params/config.yaml (validated against params/config.schema.yaml).
+from snakemake.utils import min_version, validate
+
+min_version("8.0")
+
+
+configfile: "params/config.yaml"
+
+
+validate(config, "params/config.schema.yaml")
+
+
+include: "pipeline/rules/common.smk"
+include: "pipeline/rules/janssen.smk"
+
+
+rule all:
+    input:
+        ALL_FIGURES,
+    default_target: True
