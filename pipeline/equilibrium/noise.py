@@ -1,0 +1,74 @@
+"""Random fields of the equilibrium problem, drawn from the counter-based streams.
+
+xi at node k of level n of realization r is lane k % 4 of the Philox block with counter
+(k // 4, n, r, stream), centred uniform on (-1/2, 1/2). The wall friction of level n uses
+node index 0 (left wall) and 1 (right wall) of its own stream.
+
+The random friction angle phi (1 + zeta xi) enters only through its sine (and cosine); since
+it varies over a narrow band around phi, sin and cos are evaluated by the angle-addition
+formula with Taylor polynomials in the offset h = phi zeta xi (|h| <= 0.8 rad for every
+scene the validation admits; truncation error below 1e-11 there), which vectorizes where
+a libm call per node would not.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..streams import centered_uniform, philox4x32
+
+
+@numba.njit(nogil=True, cache=True)
+def fill_uniform(out, level, r0, stream, k0, k1):
+    """out[k, r] = xi of node k, level ``level``, realization r0 + r."""
+    n_nodes, n_real = out.shape
+    for kb in range(0, n_nodes, 4):
+        for r in range(n_real):
+            x0, x1, x2, x3 = philox4x32(kb // 4, level, r0 + r, stream, k0, k1)
+            out[kb, r] = centered_uniform(x0)
+            if kb + 1 < n_nodes:
+                out[kb + 1, r] = centered_uniform(x1)
+            if kb + 2 < n_nodes:
+                out[kb + 2, r] = centered_uniform(x2)
+            if kb + 3 < n_nodes:
+                out[kb + 3, r] = centered_uniform(x3)
+
+
+def sincos_offset(sin0, cos0, h):
+    """(sin(a + h), cos(a + h)) from sin a, cos a and a small offset h, by polynomials."""
+    h2 = h * h
+    sin_h = h * (
+        1.0
+        + h2
+        * (
+            -1.0 / 6
+            + h2
+            * (
+                1.0 / 120
+                + h2
+                * (-1.0 / 5040 + h2 * (1.0 / 362880 + h2 * (-1.0 / 39916800 + h2 / 6227020800.0)))
+            )
+        )
+    )
+    cos_h = 1.0 + h2 * (
+        -0.5
+        + h2
+        * (
+            1.0 / 24
+            + h2 * (-1.0 / 720 + h2 * (1.0 / 40320 + h2 * (-1.0 / 3628800 + h2 / 479001600.0)))
+        )
+    )
+    return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
+
+
+sincos_offset_jit = numba.njit(inline="always", cache=True)(sincos_offset)
+
+
+def uniform_field(
+    seed_key: tuple[int, int], level: int, n_nodes: int, r0: int, n_real: int, stream: int
+) -> np.ndarray:
+    """xi for every node of one level, shape (n_nodes, n_real)."""
+    out = np.empty((n_nodes, n_real))
+    fill_uniform(out, level, r0, stream, *seed_key)
+    return out
