@@ -224,9 +224,6 @@ def march(
             il = np.arange(-1, m_dst - 1)
             ir = il + 1
 
-        def flux_a(idx, s_eval):
-            return mc.sigma_xx(ch[idx], bh[idx], s_eval, br)
-
         if p.conservative:
             fa_src = mc.sigma_xx(ch, bh, s, br)
 
