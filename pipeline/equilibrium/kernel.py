@@ -16,7 +16,7 @@ from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRIC
 from . import constitutive as _mc
 from .noise import fill_uniform, sincos_offset_jit
 
-_jit = numba.njit(inline="always", cache=True, nogil=True)
+_jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 sigma_xx = _jit(_mc.sigma_xx)
 
 WALL_CODES = {"coulomb": 0, "paper": 1, "periodic": 2}
@@ -74,7 +74,7 @@ def _wall_state(c, b, s, r_w, side, br):
     return side * r_w * b_w, b_w
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _fill_level(s, w, tc, xi, m, level, r0, k0, k1, prm):
     """sin(phi), density factor and cap ratio of the m cells of one level."""
     phi, zphi, zrho, g2, br = prm[0], prm[1], prm[2], prm[3], prm[4]
@@ -101,7 +101,7 @@ def _fill_level(s, w, tc, xi, m, level, r0, k0, k1, prm):
         w[:m] = 1.0
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _wall_ratios(rl, rr, xiw, level, s_l, s_r, tc_l, tc_r, r0, k0, k1, prm, wall, caps_w):
     delta, zdel, br = prm[5], prm[6], prm[4]
     n_real = rl.shape[0]
@@ -122,16 +122,37 @@ def _wall_ratios(rl, rr, xiw, level, s_l, s_r, tc_l, tc_r, r0, k0, k1, prm, wall
         rr[r] = b
 
 
-@numba.njit(cache=True, nogil=True)
+BLOCK = 128  # realizations marched together: the working set stays in the L2 cache
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def march_kernel(
     prm, nx, n_half, dy, theta, conservative, wall, surcharge, keep, x_idx,
     out_xy, out_yy, out_xx, caps, caps_w, cfl_max, load, wall_shear, r0, k0, k1,
 ):
-    """Advance realizations r0 .. r0+R-1 through n_half half steps.
+    """Advance realizations r0 .. r0+R-1 through n_half half steps, BLOCK at a time.
 
     prm = (phi, zeta_phi, zeta_rho, branch*2*gamma, branch, delta, zeta_delta). Returns
     (realization, half step, node) of the first non-finite value, or (-1, -1, -1).
     """
+    n_real = caps.shape[0]
+    for a in range(0, n_real, BLOCK):
+        e = min(a + BLOCK, n_real)
+        res = _march_block(
+            prm, nx, n_half, dy, theta, conservative, wall, surcharge, keep, x_idx,
+            out_xy[:, :, a:e], out_yy[:, :, a:e], out_xx[:, :, a:e], caps[a:e], caps_w[a:e],
+            cfl_max[a:e], load[:, a:e], wall_shear[:, :, a:e], r0 + a, k0, k1,
+        )
+        if res[0] >= 0:
+            return res
+    return -1, -1, -1
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _march_block(
+    prm, nx, n_half, dy, theta, conservative, wall, surcharge, keep, x_idx,
+    out_xy, out_yy, out_xx, caps, caps_w, cfl_max, load, wall_shear, r0, k0, k1,
+):
     n_real = caps.shape[0]
     br = prm[4]
     per = wall == 2
@@ -336,7 +357,7 @@ def march_kernel(
     return -1, -1, -1
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _load(load, lev, b, m, per, nx):
     n_real = load.shape[1]
     dx = 1.0 / nx
@@ -348,7 +369,7 @@ def _load(load, lev, b, m, per, nx):
         load[lev, r] = tot * dx
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def _store(j, lev, c, b, s, tc, m_nodes, per, x_idx, out_xy, out_yy, out_xx, rl, rr, xiw,
            r0, k0, k1, prm, wall, caps_w, br):
     n_real = c.shape[1]
