@@ -72,6 +72,7 @@ def _progress_bar(total: int):
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from .equilibrium.solver import NonFiniteStressError
     from .runs import effective_realizations, run_all, total_realizations
     from .sde import NonFiniteError
 
@@ -89,7 +90,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     with _progress_bar(total_realizations(scene)) as bar:
         try:
             ds = run_all(scene, progress=bar.update)
-        except NonFiniteError as exc:
+        except (NonFiniteError, NonFiniteStressError) as exc:
             return _fail(str(exc), status=1)
     write_atomic(ds, out, float32=args.float32)
     print(str(out))

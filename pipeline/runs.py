@@ -30,10 +30,6 @@ from .store import provenance
 STRESS_UNITS = "rho g D"
 
 
-class NotImplementedModelError(SceneError):
-    """The scene is valid but its model cannot be run yet."""
-
-
 def effective_realizations(scene: Scene) -> tuple[int, str]:
     """Realizations to run, and a note when a deterministic scene asked for more than one."""
     n = scene.ensemble.realizations
@@ -187,10 +183,9 @@ def run(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Datas
     if isinstance(scene, SdeScene):
         return sde_dataset(scene, progress)
     if isinstance(scene, EquilibriumScene):
-        raise NotImplementedModelError(
-            "model = 'equilibrium': the equilibrium solver is not available in this version; "
-            "use model 'janssen' or 'janssen-sde'"
-        )
+        from .equilibrium.solver import solve
+
+        return solve(scene, progress)
     raise SceneError(f"model = {scene.model!r}: cannot be run")  # pragma: no cover
 
 
@@ -205,6 +200,8 @@ def run_all(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.D
         ds = run(point, progress)
         if "eps" in axes:
             ds = ds.assign_coords(eps=next(e.eps for _, e in point.effects if e is not None))
+        if "zeta" in axes:
+            ds = ds.assign_coords(zeta=next(e.zeta for _, e in point.effects if e is not None))
         ds = ds.expand_dims(axes)
         # parameters derived from the swept ones vary along the sweep too
         derived = [c for c in ds.coords if ds[c].ndim == 0 and c not in axes]

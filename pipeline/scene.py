@@ -169,6 +169,7 @@ class EquilibriumScene(_SceneBase):
     grid: EquilibriumGrid = EquilibriumGrid()
     wall: Literal["coulomb", "paper", "periodic"] = "coulomb"
     coupling: Literal["coefficient", "conservative"] = "coefficient"
+    surcharge: float = Field(default=0.0, ge=0, description="uniform sigma_yy at y = 0")
     output: EquilibriumOutput = EquilibriumOutput()
 
 
@@ -248,6 +249,16 @@ def _check_consistency(scene: Scene) -> None:
                 f"effects.density.zeta = {scene.effects.density.zeta!r}: the weight "
                 "rho g (1 + zeta*xi) must stay positive (zeta < 2)"
             )
+        if out_x := scene.output.x:
+            if not isinstance(out_x, str) and any(not -0.5 <= v <= 0.5 for v in out_x):
+                raise SceneError(f"output.x = {list(out_x)!r}: positions must lie in [-0.5, 0.5]")
+        from .equilibrium.problem import InadmissibleSceneError
+        from .equilibrium.solver import problem_from_scene
+
+        try:
+            problem_from_scene(scene)
+        except InadmissibleSceneError as exc:
+            raise SceneError(str(exc)) from None
     else:
         g = scene.grid
         n = g.depth / g.dy

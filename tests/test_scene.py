@@ -135,14 +135,16 @@ def test_cli_set_overrides_are_validated_too(tmp_path, capsys):
     assert main(["validate", str(scene), "--set", "material.phi=20"]) == 0
 
 
-def test_equilibrium_scenes_validate_but_are_refused_to_run_until_the_solver_exists(
-    tmp_path, capsys
-):
-    scene = write(tmp_path, EQ)
-    assert main(["validate", str(scene)]) == 0
-    assert main(["run", str(scene), "-o", str(tmp_path / "x.nc")]) == 2
-    assert "equilibrium solver is not available" in capsys.readouterr().err
-    assert not (tmp_path / "x.nc").exists()
+def test_equilibrium_delta_beyond_the_wall_bound_is_refused_with_the_bound_and_alternatives():
+    with pytest.raises(SceneError, match=r"delta must be below 19\.1066 degrees.*wall: paper"):
+        validate(with_(EQ, "material.delta=19.2"))
+    validate(with_(EQ, "material.delta=19.0"))
+    validate(with_(with_(EQ, "material.delta=19.2"), "wall=paper"))
+
+
+def test_a_given_dy_above_the_stable_limit_is_refused():
+    with pytest.raises(SceneError, match=r"grid\.dy = 0\.01: above the stable limit"):
+        validate(with_(EQ, "grid.dy=0.01"))
 
 
 def test_deterministic_scene_runs_one_realization_and_says_so(tmp_path, capsys):

@@ -127,19 +127,20 @@ BLOCK = 128  # realizations marched together: the working set stays in the L2 ca
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def march_kernel(
-    prm, nx, n_half, dy, theta, conservative, wall, surcharge, keep, x_idx,
+    prm, nx, n_half, dy, theta, conservative, wall, init_c, init_b, keep, x_idx,
     out_xy, out_yy, out_xx, caps, caps_w, cfl_max, load, wall_shear, r0, k0, k1,
 ):
     """Advance realizations r0 .. r0+R-1 through n_half half steps, BLOCK at a time.
 
-    prm = (phi, zeta_phi, zeta_rho, branch*2*gamma, branch, delta, zeta_delta). Returns
+    prm = (phi, zeta_phi, zeta_rho, branch*2*gamma, branch, delta, zeta_delta); init_c,
+    init_b the stresses of the nodes at y = 0 (the same for every realization). Returns
     (realization, half step, node) of the first non-finite value, or (-1, -1, -1).
     """
     n_real = caps.shape[0]
     for a in range(0, n_real, BLOCK):
         e = min(a + BLOCK, n_real)
         res = _march_block(
-            prm, nx, n_half, dy, theta, conservative, wall, surcharge, keep, x_idx,
+            prm, nx, n_half, dy, theta, conservative, wall, init_c, init_b, keep, x_idx,
             out_xy[:, :, a:e], out_yy[:, :, a:e], out_xx[:, :, a:e], caps[a:e], caps_w[a:e],
             cfl_max[a:e], load[:, a:e], wall_shear[:, :, a:e], r0 + a, k0, k1,
         )
@@ -150,7 +151,7 @@ def march_kernel(
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _march_block(
-    prm, nx, n_half, dy, theta, conservative, wall, surcharge, keep, x_idx,
+    prm, nx, n_half, dy, theta, conservative, wall, init_c, init_b, keep, x_idx,
     out_xy, out_yy, out_xx, caps, caps_w, cfl_max, load, wall_shear, r0, k0, k1,
 ):
     n_real = caps.shape[0]
@@ -184,7 +185,9 @@ def _march_block(
     fr_a = np.empty(n_real)
     fr_c = np.empty(n_real)
 
-    b[:m_nodes] = surcharge
+    for k in range(m_nodes):
+        c[k, :] = init_c[k]
+        b[k, :] = init_b[k]
     _fill_level(s, w, tc, xi, m_nodes, 0, r0, k0, k1, prm)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:

@@ -125,9 +125,12 @@ def speed_bound(phi, delta, wall, branch, zeta_phi=0.0, zeta_delta=0.0) -> tuple
     nominal = float(walls.wall_margin(phi, delta, wall, branch))
     if not nominal > 0:
         bound = np.degrees(walls.max_wall_friction(phi, wall, branch))
+        other = "paper" if wall == "coulomb" else "coulomb"
+        alt = np.degrees(walls.max_wall_friction(phi, other, branch))
         raise InadmissibleSceneError(
             f"material.delta = {np.degrees(delta):.6g}: the {wall} wall is not time-like for "
-            f"phi = {np.degrees(phi):.6g} (delta must be below {bound:.4f} degrees)"
+            f"phi = {np.degrees(phi):.6g} (delta must be below {bound:.4f} degrees); use a "
+            f"smaller delta, wall: {other} (delta < {alt:.4f}) or wall: periodic"
         )
     p, d = np.meshgrid(_extremes(phi, zeta_phi), _extremes(delta, zeta_delta))
     with np.errstate(invalid="ignore"):

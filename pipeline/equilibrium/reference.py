@@ -142,8 +142,10 @@ def march(
     key = split_seed(seed)
     fields = _Fields(p, key, r0, n_real)
 
-    c = np.zeros((m_nodes, n_real))
-    b = np.full((m_nodes, n_real), float(p.surcharge))
+    if initial is None:
+        initial = (np.zeros(m_nodes), np.full(m_nodes, float(p.surcharge)))
+    c = np.repeat(np.asarray(initial[0], dtype=float)[:, None], n_real, axis=1)
+    b = np.repeat(np.asarray(initial[1], dtype=float)[:, None], n_real, axis=1)
     s, w, t_cap = fields.level(0, m_nodes)
 
     caps = np.zeros(n_real)
