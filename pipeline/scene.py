@@ -99,11 +99,16 @@ class SdeGrid(_Strict):
 class EquilibriumGrid(_Strict):
     dx: float = Field(default=0.02, gt=0, le=0.5, description="node spacing across the bin [D]")
     depth: float = Field(default=10.0, gt=0, description="bin depth H [D]")
-    cfl: float = Field(default=0.5, gt=0, le=0.5, description="|lambda| dy/dx, staggered limit 1/2")
+    cfl: float = Field(
+        default=0.45, gt=0, le=0.5, description="|lambda| dy/dx of the fastest wall state (<= 1/2)"
+    )
     dy: float | None = Field(default=None, gt=0, description="fixed depth step [D], overrides cfl")
     scheme: Literal["nt", "lxf"] = "nt"
     limiter: Literal["minmod", "mc", "gminmod"] = "minmod"
     theta: float = Field(default=1.5, ge=1, le=2, description="generalized minmod parameter")
+    cap_speed: float | None = Field(
+        default=None, ge=1, description="return-map cap, in units of the wall-state speed"
+    )
 
     @field_validator("dx")
     @classmethod

@@ -18,7 +18,7 @@ cos 2psi = s, |psi| = mu = pi/4 - phi/2, where a characteristic turns horizontal
 The flux Jacobian J = [[a_c, a_b], [1, 0]] depends on the ratio t = c/b only (a is
 homogeneous of degree one). Its eigenvalues are the characteristic slopes dx/dy,
 
-    lambda_(+/-) = cot(psi -/+ mu),
+    lambda_(+/-) = cot(psi +/- mu),
 
 i.e. the characteristics are inclined at +/- mu to the major principal direction (paper,
 Sec. 3), with right eigenvectors (lambda, 1).

@@ -77,7 +77,7 @@ def _wall_state(c, b, s, r_w, side, br):
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _fill_level(s, w, tc, xi, m, level, r0, k0, k1, prm):
     """sin(phi), density factor and cap ratio of the m cells of one level."""
-    phi, zphi, zrho, g2, br = prm[0], prm[1], prm[2], prm[3], prm[4]
+    phi, zphi, zrho, g2 = prm[0], prm[1], prm[2], prm[3]
     s0, c0 = np.sin(phi), np.cos(phi)
     cg, sg = np.cos(g2), np.sin(g2)
     n_real = s.shape[1]
@@ -127,8 +127,28 @@ BLOCK = 128  # realizations marched together: the working set stays in the L2 ca
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def march_kernel(
-    prm, nx, n_half, dy, theta, conservative, wall, init_c, init_b, keep, x_idx,
-    out_xy, out_yy, out_xx, caps, caps_w, cfl_max, load, wall_shear, r0, k0, k1,
+    prm,
+    nx,
+    n_half,
+    dy,
+    theta,
+    conservative,
+    wall,
+    init_c,
+    init_b,
+    keep,
+    x_idx,
+    out_xy,
+    out_yy,
+    out_xx,
+    caps,
+    caps_w,
+    cfl_max,
+    load,
+    wall_shear,
+    r0,
+    k0,
+    k1,
 ):
     """Advance realizations r0 .. r0+R-1 through n_half half steps, BLOCK at a time.
 
@@ -140,9 +160,28 @@ def march_kernel(
     for a in range(0, n_real, BLOCK):
         e = min(a + BLOCK, n_real)
         res = _march_block(
-            prm, nx, n_half, dy, theta, conservative, wall, init_c, init_b, keep, x_idx,
-            out_xy[:, :, a:e], out_yy[:, :, a:e], out_xx[:, :, a:e], caps[a:e], caps_w[a:e],
-            cfl_max[a:e], load[:, a:e], wall_shear[:, :, a:e], r0 + a, k0, k1,
+            prm,
+            nx,
+            n_half,
+            dy,
+            theta,
+            conservative,
+            wall,
+            init_c,
+            init_b,
+            keep,
+            x_idx,
+            out_xy[:, :, a:e],
+            out_yy[:, :, a:e],
+            out_xx[:, :, a:e],
+            caps[a:e],
+            caps_w[a:e],
+            cfl_max[a:e],
+            load[:, a:e],
+            wall_shear[:, :, a:e],
+            r0 + a,
+            k0,
+            k1,
         )
         if res[0] >= 0:
             return res
@@ -151,8 +190,28 @@ def march_kernel(
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _march_block(
-    prm, nx, n_half, dy, theta, conservative, wall, init_c, init_b, keep, x_idx,
-    out_xy, out_yy, out_xx, caps, caps_w, cfl_max, load, wall_shear, r0, k0, k1,
+    prm,
+    nx,
+    n_half,
+    dy,
+    theta,
+    conservative,
+    wall,
+    init_c,
+    init_b,
+    keep,
+    x_idx,
+    out_xy,
+    out_yy,
+    out_xx,
+    caps,
+    caps_w,
+    cfl_max,
+    load,
+    wall_shear,
+    r0,
+    k0,
+    k1,
 ):
     n_real = caps.shape[0]
     br = prm[4]
@@ -191,8 +250,30 @@ def _march_block(
     _fill_level(s, w, tc, xi, m_nodes, 0, r0, k0, k1, prm)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, c, b, s, tc, m_nodes, per, x_idx, out_xy, out_yy, out_xx, rl, rr, xiw,
-               r0, k0, k1, prm, wall, caps_w, br)
+        _store(
+            0,
+            0,
+            c,
+            b,
+            s,
+            tc,
+            m_nodes,
+            per,
+            x_idx,
+            out_xy,
+            out_yy,
+            out_xx,
+            rl,
+            rr,
+            xiw,
+            r0,
+            k0,
+            k1,
+            prm,
+            wall,
+            caps_w,
+            br,
+        )
         j_keep = 1
     if diag:
         _load(load, 0, b, m_nodes, per, nx)
@@ -251,12 +332,27 @@ def _march_block(
                     fa[k, r] = sigma_xx(ch[k, r], bh[k, r], s[k, r], br)
 
         if not per:
-            _wall_ratios(rl, rr, xiw, n, s[0], s[m_src - 1], tc[0], tc[m_src - 1], r0, k0, k1,
-                         prm, wall, caps_w)
+            _wall_ratios(
+                rl,
+                rr,
+                xiw,
+                n,
+                s[0],
+                s[m_src - 1],
+                tc[0],
+                tc[m_src - 1],
+                r0,
+                k0,
+                k1,
+                prm,
+                wall,
+                caps_w,
+            )
             for r in range(n_real):
                 cl, bl = _wall_state(ch[0, r], bh[0, r], s[0, r], rl[r], -1.0, br)
-                cr, brr = _wall_state(ch[m_src - 1, r], bh[m_src - 1, r], s[m_src - 1, r],
-                                      rr[r], 1.0, br)
+                cr, brr = _wall_state(
+                    ch[m_src - 1, r], bh[m_src - 1, r], s[m_src - 1, r], rr[r], 1.0, br
+                )
                 fl_a[r] = sigma_xx(cl, bl, s[0, r], br)
                 fl_c[r] = cl
                 fr_a[r] = sigma_xx(cr, brr, s[m_src - 1, r], br)
@@ -322,7 +418,11 @@ def _march_block(
                         cc_, _ = _cap(ch[k, r], bh[k, r], tc2[j, r])
                         fin = sigma_xx(cc_, bh[k, r], s2[j, r], br)
                     cn = (c[k, r] - 0.25 * sc[k, r]) - 2.0 * lam * (fin - fl_a[r])
-                    bn = (b[k, r] - 0.25 * sb[k, r]) - 2.0 * lam * (ch[k, r] - fl_c[r]) + dy * w2[j, r]
+                    bn = (
+                        (b[k, r] - 0.25 * sb[k, r])
+                        - 2.0 * lam * (ch[k, r] - fl_c[r])
+                        + dy * w2[j, r]
+                    )
                 else:
                     k = il
                     if conservative:
@@ -331,7 +431,11 @@ def _march_block(
                         cc_, _ = _cap(ch[k, r], bh[k, r], tc2[j, r])
                         fin = sigma_xx(cc_, bh[k, r], s2[j, r], br)
                     cn = (c[k, r] + 0.25 * sc[k, r]) - 2.0 * lam * (fr_a[r] - fin)
-                    bn = (b[k, r] + 0.25 * sb[k, r]) - 2.0 * lam * (fr_c[r] - ch[k, r]) + dy * w2[j, r]
+                    bn = (
+                        (b[k, r] + 0.25 * sb[k, r])
+                        - 2.0 * lam * (fr_c[r] - ch[k, r])
+                        + dy * w2[j, r]
+                    )
                 cn, hit = _cap(cn, bn, tc2[j, r])
                 caps[r] += hit
                 c2[j, r] = cn
@@ -354,8 +458,30 @@ def _march_block(
         if diag:
             _load(load, n + 1, b, m_dst, per, nx)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
-            _store(j_keep, n + 1, c, b, s, tc, m_nodes, per, x_idx, out_xy, out_yy, out_xx,
-                   rl, rr, xiw, r0, k0, k1, prm, wall, caps_w, br)
+            _store(
+                j_keep,
+                n + 1,
+                c,
+                b,
+                s,
+                tc,
+                m_nodes,
+                per,
+                x_idx,
+                out_xy,
+                out_yy,
+                out_xx,
+                rl,
+                rr,
+                xiw,
+                r0,
+                k0,
+                k1,
+                prm,
+                wall,
+                caps_w,
+                br,
+            )
             j_keep += 1
     return -1, -1, -1
 
@@ -373,13 +499,49 @@ def _load(load, lev, b, m, per, nx):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _store(j, lev, c, b, s, tc, m_nodes, per, x_idx, out_xy, out_yy, out_xx, rl, rr, xiw,
-           r0, k0, k1, prm, wall, caps_w, br):
+def _store(
+    j,
+    lev,
+    c,
+    b,
+    s,
+    tc,
+    m_nodes,
+    per,
+    x_idx,
+    out_xy,
+    out_yy,
+    out_xx,
+    rl,
+    rr,
+    xiw,
+    r0,
+    k0,
+    k1,
+    prm,
+    wall,
+    caps_w,
+    br,
+):
     n_real = c.shape[1]
     if not per:
         dummy = np.zeros(n_real)
-        _wall_ratios(rl, rr, xiw, lev, s[0], s[m_nodes - 1], tc[0], tc[m_nodes - 1], r0, k0,
-                     k1, prm, wall, dummy)
+        _wall_ratios(
+            rl,
+            rr,
+            xiw,
+            lev,
+            s[0],
+            s[m_nodes - 1],
+            tc[0],
+            tc[m_nodes - 1],
+            r0,
+            k0,
+            k1,
+            prm,
+            wall,
+            dummy,
+        )
     for q in range(x_idx.shape[0]):
         k = x_idx[q]
         if per and k == m_nodes:

@@ -132,13 +132,17 @@ def speed_bound(phi, delta, wall, branch, zeta_phi=0.0, zeta_delta=0.0) -> tuple
             f"phi = {np.degrees(phi):.6g} (delta must be below {bound:.4f} degrees); use a "
             f"smaller delta, wall: {other} (delta < {alt:.4f}) or wall: periodic"
         )
-    p, d = np.meshgrid(_extremes(phi, zeta_phi), _extremes(delta, zeta_delta))
+    # a wall state made with one node's friction angle is carried to neighbours with another:
+    # the worst case is the largest wall angle (smallest phi, largest delta) seen by the node
+    # with the narrowest cone (largest phi)
+    phis = _extremes(phi, zeta_phi)
+    p, d = np.meshgrid(phis, _extremes(delta, zeta_delta))
     with np.errstate(invalid="ignore"):
-        m = walls.wall_margin(p, d, wall, branch)
+        psi_max = float(np.nanmax(walls.wall_angle(p, d, wall, branch)))
+    margin = float(np.min(edge_angle(phis, branch))) - psi_max
     # beyond half the nominal margin, random wall states are capped (and counted) instead of
     # shrinking every step of the run
-    margin = max(float(np.nanmin(m)), 0.5 * nominal)
-    margin = min(margin, nominal)
+    margin = min(max(margin, 0.5 * nominal), nominal)
     return 1.0 / np.tan(margin), nominal
 
 
@@ -160,10 +164,13 @@ def build_problem(
     zeta_delta: float = 0.0,
     zeta_rho: float = 0.0,
     surcharge: float = 0.0,
+    cap_speed: float | None = None,
 ) -> BinProblem:
     """Derive the discrete problem; refuse what cannot be marched stably.
 
-    ``dy`` given explicitly is honoured only if lambda_bound dy / dx <= 1/2.
+    ``dy`` given explicitly is honoured only if lambda_bound dy / dx <= 1/2. ``cap_speed``
+    places the return map: states are kept to |lambda| <= cap_speed * lambda_bound; the
+    default, and the largest stable value, is 1 / (2 cfl) (|lambda| dy/dx <= 1/2).
     """
     phi, delta = np.radians(phi_deg), np.radians(delta_deg)
     branch = 1.0 if state == "passive" else -1.0
@@ -185,7 +192,15 @@ def build_problem(
     n_half = 2 * int(np.ceil(depth / (2.0 * dy_max) - 1e-9))
     step = depth / n_half
     design_cfl = lam * step / dx
-    gamma = float(np.arctan(2.0 * design_cfl / lam))
+    stable = 0.5 / design_cfl
+    if cap_speed is None:
+        cap_speed = stable
+    if not 1.0 <= cap_speed <= stable * (1 + 1e-12):
+        raise InadmissibleSceneError(
+            f"grid.cap_speed = {cap_speed!r}: must lie in [1, 1/(2 cfl) = {stable:.6g}] (1: cap at "
+            "the fastest wall state; 1/(2 cfl): at the stability limit)"
+        )
+    gamma = float(np.arctan(1.0 / (cap_speed * lam)))
     th = 0.0 if scheme == "lxf" else (theta if limiter == "gminmod" else LIMITER_THETA[limiter])
     return BinProblem(
         phi=float(phi),

@@ -132,9 +132,18 @@ class _Fields:
 
 
 def march(
-    p: BinProblem, n_real: int, seed: int = 0, r0: int = 0, keep=None, diagnostics: bool = False
+    p: BinProblem,
+    n_real: int,
+    seed: int = 0,
+    r0: int = 0,
+    keep=None,
+    diagnostics: bool = False,
+    initial=None,
 ) -> MarchResult:
-    """Run the scheme for realizations r0 .. r0 + n_real - 1 and keep the listed levels."""
+    """Run the scheme for realizations r0 .. r0 + n_real - 1 and keep the listed levels.
+
+    ``initial`` = (sigma_xy, sigma_yy) at the nodes of y = 0 replaces the uniform surcharge.
+    """
     nx, dy, lam, br = p.nx, p.dy, p.dy / p.dx, p.branch
     per = p.periodic
     m_nodes = nx if per else nx + 1

@@ -50,6 +50,7 @@ def problem_from_scene(scene) -> BinProblem:
         zeta_delta=e.wall_friction.zeta if e.wall_friction else 0.0,
         zeta_rho=e.density.zeta if e.density else 0.0,
         surcharge=scene.surcharge,
+        cap_speed=g.cap_speed,
     )
 
 
@@ -94,21 +95,39 @@ def march(
     n_real = len(realizations)
     shape = (len(levels), len(nodes), n_real)
     empty = np.empty((0, len(nodes), n_real))
-    out = {f: (np.empty(shape) if f in fields else empty) for f in ("sigma_xx", "sigma_xy",
-                                                                   "sigma_yy")}
+    out = {
+        f: (np.empty(shape) if f in fields else empty) for f in ("sigma_xx", "sigma_xy", "sigma_yy")
+    }
     caps, caps_w, cfl = np.zeros(n_real), np.zeros(n_real), np.zeros(n_real)
     load = np.empty((p.n_half + 1, n_real)) if diagnostics else np.empty((0, n_real))
     shear = np.zeros((p.n_half, 2, n_real)) if diagnostics else np.empty((0, 2, n_real))
-    prm = np.array([p.phi, p.zeta_phi, p.zeta_rho, p.branch * 2 * p.gamma, p.branch, p.delta,
-                    p.zeta_delta])
+    prm = np.array(
+        [p.phi, p.zeta_phi, p.zeta_rho, p.branch * 2 * p.gamma, p.branch, p.delta, p.zeta_delta]
+    )
     k0, k1 = split_seed(seed)
     r_bad, n_bad, j_bad = kernel.march_kernel(
-        prm, p.nx, p.n_half, p.dy, p.theta, p.conservative, kernel.WALL_CODES[p.wall],
+        prm,
+        p.nx,
+        p.n_half,
+        p.dy,
+        p.theta,
+        p.conservative,
+        kernel.WALL_CODES[p.wall],
         np.ascontiguousarray(initial[0], dtype=float),
         np.ascontiguousarray(initial[1], dtype=float),
         np.ascontiguousarray(levels, dtype=np.int64),
-        np.ascontiguousarray(nodes, dtype=np.int64), out["sigma_xy"], out["sigma_yy"],
-        out["sigma_xx"], caps, caps_w, cfl, load, shear, realizations.start, k0, k1,
+        np.ascontiguousarray(nodes, dtype=np.int64),
+        out["sigma_xy"],
+        out["sigma_yy"],
+        out["sigma_xx"],
+        caps,
+        caps_w,
+        cfl,
+        load,
+        shear,
+        realizations.start,
+        k0,
+        k1,
     )
     if r_bad >= 0:
         grid = "node" if n_bad % 2 == 0 else "cell"
@@ -156,53 +175,107 @@ def to_dataset(scene, p: BinProblem, parts, levels, nodes, provenance) -> xr.Dat
     data = {}
     for f in scene.output.fields:
         arr = np.concatenate([q[f] for q in parts], axis=2)  # (y, x, R)
-        data[f] = (("realization", "y", "x"), np.ascontiguousarray(arr.transpose(2, 0, 1)),
-                   {"units": "rho g D", "long_name": _LONG[f]})
+        data[f] = (
+            ("realization", "y", "x"),
+            np.ascontiguousarray(arr.transpose(2, 0, 1)),
+            {"units": "rho g D", "long_name": _LONG[f]},
+        )
     n_cells = (p.nx + 1) * p.n_half
     caps = np.concatenate([q["caps"] for q in parts])
     wall_caps = np.concatenate([q["wall_caps"] for q in parts])
     cfl = np.concatenate([q["cfl_max"] for q in parts])
-    data["cap_events"] = ("realization", caps.astype(np.int64), {
-        "long_name": "cell updates returned onto the capped yield cone", "units": "1"})
-    data["wall_cap_events"] = ("realization", wall_caps.astype(np.int64), {
-        "long_name": "wall states whose random friction exceeded the cap", "units": "1"})
-    data["cfl_realized"] = ("realization", cfl, {
-        "long_name": "largest realized |lambda| dy/dx at node levels", "units": "1"})
+    data["cap_events"] = (
+        "realization",
+        caps.astype(np.int64),
+        {"long_name": "cell updates returned onto the capped yield cone", "units": "1"},
+    )
+    data["wall_cap_events"] = (
+        "realization",
+        wall_caps.astype(np.int64),
+        {"long_name": "wall states whose random friction exceeded the cap", "units": "1"},
+    )
+    data["cfl_realized"] = (
+        "realization",
+        cfl,
+        {"long_name": "largest realized |lambda| dy/dx at node levels", "units": "1"},
+    )
     e = scene.effects
     zetas = {
         "zeta_internal": e.internal_friction.zeta if e.internal_friction else 0.0,
         "zeta_wall": e.wall_friction.zeta if e.wall_friction else 0.0,
         "zeta_density": e.density.zeta if e.density else 0.0,
     }
-    listed = {v for k, v in zetas.items() if getattr(e, {"zeta_internal": "internal_friction",
-              "zeta_wall": "wall_friction", "zeta_density": "density"}[k]) is not None}
+    listed = {
+        v
+        for k, v in zetas.items()
+        if getattr(
+            e,
+            {
+                "zeta_internal": "internal_friction",
+                "zeta_wall": "wall_friction",
+                "zeta_density": "density",
+            }[k],
+        )
+        is not None
+    }
     coords = {
-        "realization": ("realization", np.arange(len(caps)),
-                        {"long_name": "realization index (random stream key)"}),
-        "y": ("y", y, {"units": "D", "long_name": "depth below the fill surface",
-                       "positive": "down"}),
+        "realization": (
+            "realization",
+            np.arange(len(caps)),
+            {"long_name": "realization index (random stream key)"},
+        ),
+        "y": (
+            "y",
+            y,
+            {"units": "D", "long_name": "depth below the fill surface", "positive": "down"},
+        ),
         "x": ("x", x, {"units": "D", "long_name": "position across the bin (walls at +-1/2)"}),
-        "phi": ((), scene.material.phi, {"units": "degree", "long_name": "internal friction angle"}),
-        "delta": ((), scene.material.delta, {"units": "degree",
-                                              "long_name": "wall friction angle"}),
-        "zeta": ((), listed.pop() if len(listed) == 1 else 0.0 if not listed else np.nan,
-                 {"units": "1", "long_name": "common relative spread of the random effects"}),
-        **{k: ((), v, {"units": "1", "long_name": f"relative spread, {k[5:]}"})
-           for k, v in zetas.items()},
+        "phi": (
+            (),
+            scene.material.phi,
+            {"units": "degree", "long_name": "internal friction angle"},
+        ),
+        "delta": (
+            (),
+            scene.material.delta,
+            {"units": "degree", "long_name": "wall friction angle"},
+        ),
+        "zeta": (
+            (),
+            listed.pop() if len(listed) == 1 else 0.0 if not listed else np.nan,
+            {"units": "1", "long_name": "common relative spread of the random effects"},
+        ),
+        **{
+            k: ((), v, {"units": "1", "long_name": f"relative spread, {k[5:]}"})
+            for k, v in zetas.items()
+        },
     }
     ds = xr.Dataset(data, coords=coords)
     frac = float(caps.sum()) / max(1, n_cells * len(caps))
-    ds.attrs = provenance(scene, {
-        "scheme": scene.grid.scheme, "limiter": scene.grid.limiter, "theta": p.theta,
-        "wall": p.wall, "coupling": scene.coupling, "state": scene.material.state,
-        "dx": p.dx, "dy": p.dy, "cfl": p.cfl, "n_half_steps": p.n_half,
-        "lambda_bound": p.lambda_bound, "cap_angle_deg": np.degrees(p.gamma),
-        "psi_wall_deg": np.degrees(p.psi_wall), "surcharge": p.surcharge,
-        "cap_events_total": int(caps.sum()), "cap_fraction": frac,
-        "cap_fraction_warn_threshold": CAP_FRACTION_WARN,
-        "wall_cap_events_total": int(wall_caps.sum()),
-        "cfl_realized_max": float(cfl.max()),
-    })
+    ds.attrs = provenance(
+        scene,
+        {
+            "scheme": scene.grid.scheme,
+            "limiter": scene.grid.limiter,
+            "theta": p.theta,
+            "wall": p.wall,
+            "coupling": scene.coupling,
+            "state": scene.material.state,
+            "dx": p.dx,
+            "dy": p.dy,
+            "cfl": p.cfl,
+            "n_half_steps": p.n_half,
+            "lambda_bound": p.lambda_bound,
+            "cap_angle_deg": np.degrees(p.gamma),
+            "psi_wall_deg": np.degrees(p.psi_wall),
+            "surcharge": p.surcharge,
+            "cap_events_total": int(caps.sum()),
+            "cap_fraction": frac,
+            "cap_fraction_warn_threshold": CAP_FRACTION_WARN,
+            "wall_cap_events_total": int(wall_caps.sum()),
+            "cfl_realized_max": float(cfl.max()),
+        },
+    )
     if frac > CAP_FRACTION_WARN:
         warnings.warn(
             f"scene {scene.name!r}: {frac:.2%} of cell updates needed the return map onto the "
