@@ -14,7 +14,7 @@ import numpy as np
 
 from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRICTION
 from . import constitutive as _mc
-from .noise import fill_uniform, sincos_offset_jit
+from .noise import fill_uniform, sincos_offset_jit, sincos_offset_short
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 sigma_xx = _jit(_mc.sigma_xx)
@@ -75,8 +75,8 @@ def _wall_state(c, b, s, r_w, side, br):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _fill_level(s, w, tc, xi, m, level, r0, k0, k1, prm):
-    """sin(phi), density factor and cap ratio of the m cells of one level."""
+def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
+    """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level."""
     phi, zphi, zrho, g2 = prm[0], prm[1], prm[2], prm[3]
     s0, c0 = np.sin(phi), np.cos(phi)
     cg, sg = np.cos(g2), np.sin(g2)
@@ -84,21 +84,20 @@ def _fill_level(s, w, tc, xi, m, level, r0, k0, k1, prm):
     if zphi > 0.0:
         fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
         for k in range(m):
-            for r in range(n_real):
-                sk, ck = sincos_offset_jit(s0, c0, phi * zphi * xi[k, r])
-                s[k, r] = sk
-                tc[k, r] = sk * (ck * cg - sk * sg) / (1.0 - sk * (sk * cg + ck * sg))
-    else:
+            _friction_row(s[k], tc[k], q[k], xi[k], s0, c0, phi * zphi, cg, sg)
+    elif level == 0:
+        # constant in depth: filled once, both buffers (they alternate)
         t0 = s0 * (c0 * cg - s0 * sg) / (1.0 - s0 * (s0 * cg + c0 * sg))
-        s[:m] = s0
-        tc[:m] = t0
+        s[:] = s0
+        tc[:] = t0
+        q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
         fill_uniform(xi[:m], level, r0, STREAM_DENSITY, k0, k1)
         for k in range(m):
             for r in range(n_real):
                 w[k, r] = 1.0 + zrho * xi[k, r]
-    else:
-        w[:m] = 1.0
+    elif level == 0:
+        w[:] = 1.0
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -120,6 +119,131 @@ def _wall_ratios(rl, rr, xiw, level, s_l, s_r, tc_l, tc_r, r0, k0, k1, prm, wall
             caps_w[r] += 1.0
         rl[r] = a
         rr[r] = b
+
+
+# contract: fused multiply-adds (rounding differs from the reference at the 1e-16 level only)
+_row = numba.njit(
+    cache=True, nogil=True, error_model="numpy", inline="never", fastmath={"contract"}
+)
+
+
+@_row
+def _friction_row(s, tc, q, xi, s0, c0, h_scale, cg, sg):
+    """sin(phi), cap ratio and 1/(1 - sin^2 phi) of phi (1 + zeta xi), for one row."""
+    short = 0.5 * abs(h_scale) <= 0.1
+    for r in range(s.shape[0]):
+        if short:
+            sk, ck = sincos_offset_short(s0, c0, h_scale * xi[r])
+        else:
+            sk, ck = sincos_offset_jit(s0, c0, h_scale * xi[r])
+        s[r] = sk
+        one_m = 1.0 - sk * sk
+        den = 1.0 - sk * (sk * cg + ck * sg)
+        inv = 1.0 / (one_m * den)  # one division for both quotients
+        tc[r] = sk * (ck * cg - sk * sg) * one_m * inv
+        q[r] = den * inv
+
+
+@_row
+def _slope_row(out, vm, v, vp, theta):
+    """minmod(theta d-, (d- + d+)/2, theta d+), branch-free."""
+    for r in range(out.shape[0]):
+        dm = v[r] - vm[r]
+        dp = vp[r] - v[r]
+        a, b, c = theta * dm, 0.5 * (dm + dp), theta * dp
+        out[r] = max(min(a, b, c), 0.0) + min(max(a, b, c), 0.0)
+
+
+@_row
+def _jac_row(ac, ab, c, b, s, q, br):
+    for r in range(ac.shape[0]):
+        t = c[r] / max(b[r], 1e-300)
+        s2 = s[r] * s[r]
+        ir = 1.0 / np.sqrt(max(s2 - (1.0 - s2) * t * t, 1e-300))
+        ac[r] = -br * 2.0 * t * ir
+        ab[r] = ((1.0 + s2) + br * 2.0 * s2 * ir) * q[r]
+
+
+@_row
+def _cfl_row(cf, ac, ab, lam):
+    for r in range(cf.shape[0]):
+        a = ac[r]
+        cf[r] = max(cf[r], lam * 0.5 * (abs(a) + np.sqrt(a * a + 4.0 * ab[r])))
+
+
+@_row
+def _flux_row(fa, c, b, s, q, br):
+    """sigma_xx on the cone (passive br = +1, active -1)."""
+    for r in range(fa.shape[0]):
+        s2 = s[r] * s[r]
+        disc = max(s2 * b[r] * b[r] - (1.0 - s2) * c[r] * c[r], 0.0)
+        fa[r] = ((1.0 + s2) * b[r] + br * 2.0 * np.sqrt(disc)) * q[r]
+
+
+@_row
+def _flux_cap_row(fa, c, b, s, q, tc, br):
+    """sigma_xx of (c, b) returned onto another node's capped cone first."""
+    for r in range(fa.shape[0]):
+        lim = tc[r] * max(b[r], 0.0)
+        cc = min(max(c[r], -lim), lim)
+        s2 = s[r] * s[r]
+        disc = max(s2 * b[r] * b[r] - (1.0 - s2) * cc * cc, 0.0)
+        fa[r] = ((1.0 + s2) * b[r] + br * 2.0 * np.sqrt(disc)) * q[r]
+
+
+@_row
+def _sfa_row(out, ac, ab, sc, sb):
+    for r in range(out.shape[0]):
+        out[r] = ac[r] * sc[r] + ab[r] * sb[r]
+
+
+@_row
+def _bh_row(bh, b, sc, w, lam, dy):
+    for r in range(bh.shape[0]):
+        bh[r] = b[r] - 0.5 * lam * sc[r] + 0.5 * dy * w[r]
+
+
+@_row
+def _ch_row(ch, c, sfa, bh, tc, lam):
+    for r in range(ch.shape[0]):
+        x = c[r] - 0.5 * lam * sfa[r]
+        lim = tc[r] * max(bh[r], 0.0)
+        ch[r] = min(max(x, -lim), lim)
+
+
+@_row
+def _corr_c_row(out, cl, scl, cr, scr, fal, far, lam):
+    for r in range(out.shape[0]):
+        out[r] = 0.5 * ((cl[r] + 0.25 * scl[r]) + (cr[r] - 0.25 * scr[r])) - lam * (far[r] - fal[r])
+
+
+@_row
+def _corr_b_row(out, bl, sbl, brr, sbr, chl, chr_, w, lam, dy):
+    for r in range(out.shape[0]):
+        out[r] = (
+            0.5 * ((bl[r] + 0.25 * sbl[r]) + (brr[r] - 0.25 * sbr[r]))
+            - lam * (chr_[r] - chl[r])
+            + dy * w[r]
+        )
+
+
+@_row
+def _cap_row(c, b, tc, caps):
+    """Return map onto the capped cone, counting the cells it moved."""
+    for r in range(c.shape[0]):
+        lim = tc[r] * max(b[r], 0.0)
+        x = c[r]
+        y = min(max(x, -lim), lim)
+        caps[r] += 1.0 if y != x else 0.0
+        c[r] = y
+
+
+@_row
+def _count_nonfinite(c, b):
+    bad = 0
+    for r in range(c.shape[0]):
+        bad += (c[r] - c[r] != 0.0) | (b[r] - b[r] != 0.0)
+    return bad
 
 
 BLOCK = 128  # realizations marched together: the working set stays in the L2 cache
@@ -215,6 +339,7 @@ def _march_block(
 ):
     n_real = caps.shape[0]
     br = prm[4]
+    zphi = prm[1]
     per = wall == 2
     m_nodes = nx if per else nx + 1
     lam = dy * nx
@@ -235,6 +360,13 @@ def _march_block(
     ch = np.empty((mmax, n_real))
     bh = np.empty((mmax, n_real))
     fa = np.empty((mmax, n_real))
+    sfa = np.empty((mmax, n_real))
+    ta = np.empty((mmax, n_real))
+    tb = np.empty((mmax, n_real))
+    q = np.empty((mmax, n_real))
+    q2 = np.empty((mmax, n_real))
+    fl_row = np.empty(n_real)
+    fr_row = np.empty(n_real)
     xi = np.empty((mmax, n_real))
     xiw = np.zeros((2, n_real))
     rl = np.empty(n_real)
@@ -247,7 +379,9 @@ def _march_block(
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
-    _fill_level(s, w, tc, xi, m_nodes, 0, r0, k0, k1, prm)
+    # the depth-constant fields are filled once, into both buffers; random ones every level
+    _fill_level(s2, w2, tc2, q2, xi, mmax, 0, r0, k0, k1, prm)
+    _fill_level(s, w, tc, q, xi, m_nodes, 0, r0, k0, k1, prm)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
         _store(
@@ -283,53 +417,40 @@ def _march_block(
         m_src = m_nodes if on_nodes else nx
         m_dst = nx if (on_nodes or per) else nx + 1
 
-        # slopes, realized CFL, predictor
+        # slopes, realized CFL, predictor: one short loop per row and quantity, so that
+        # each loop touches few arrays and LLVM vectorizes it
         for k in range(m_src):
             km = k - 1 if k > 0 else (m_src - 1 if per else k)
             kp = k + 1 if k < m_src - 1 else (0 if per else k)
-            edge = (not per) and (k == 0 or k == m_src - 1)
-            for r in range(n_real):
-                if theta > 0.0 and not edge:
-                    dm = c[k, r] - c[km, r]
-                    dp = c[kp, r] - c[k, r]
-                    sc[k, r] = _minmod3(theta * dm, 0.5 * (dm + dp), theta * dp)
-                    dm = b[k, r] - b[km, r]
-                    dp = b[kp, r] - b[k, r]
-                    sb[k, r] = _minmod3(theta * dm, 0.5 * (dm + dp), theta * dp)
-                else:
-                    sc[k, r] = 0.0
-                    sb[k, r] = 0.0
+            if theta > 0.0 and (per or 0 < k < m_src - 1):
+                _slope_row(sc[k], c[km], c[k], c[kp], theta)
+                _slope_row(sb[k], b[km], b[k], b[kp], theta)
+            else:
+                sc[k, :] = 0.0
+                sb[k, :] = 0.0
+            _jac_row(ta[k], tb[k], c[k], b[k], s[k], q[k], br)
+            _cfl_row(cfl_max, ta[k], tb[k], lam)
         if conservative:
             for k in range(m_src):
-                for r in range(n_real):
-                    fa[k, r] = sigma_xx(c[k, r], b[k, r], s[k, r], br)
+                _flux_row(fa[k], c[k], b[k], s[k], q[k], br)
+            for k in range(m_src):
+                km = k - 1 if k > 0 else (m_src - 1 if per else k)
+                kp = k + 1 if k < m_src - 1 else (0 if per else k)
+                if theta > 0.0 and (per or 0 < k < m_src - 1):
+                    _slope_row(sfa[k], fa[km], fa[k], fa[kp], theta)
+                else:
+                    sfa[k, :] = 0.0
+        else:
+            for k in range(m_src):
+                _sfa_row(sfa[k], ta[k], tb[k], sc[k], sb[k])
         for k in range(m_src):
-            km = k - 1 if k > 0 else (m_src - 1 if per else k)
-            kp = k + 1 if k < m_src - 1 else (0 if per else k)
-            edge = (not per) and (k == 0 or k == m_src - 1)
-            for r in range(n_real):
-                t = _ratio(c[k, r], b[k, r])
-                a_c, a_b = _jac(t, s[k, r], br)
-                speed = 0.5 * (abs(a_c) + np.sqrt(a_c * a_c + 4.0 * a_b))
-                cfl_max[r] = max(cfl_max[r], lam * speed)
-                if conservative:
-                    if theta > 0.0 and not edge:
-                        dm = fa[k, r] - fa[km, r]
-                        dp = fa[kp, r] - fa[k, r]
-                        sfa = _minmod3(theta * dm, 0.5 * (dm + dp), theta * dp)
-                    else:
-                        sfa = 0.0
-                else:
-                    sfa = a_c * sc[k, r] + a_b * sb[k, r]
-                chk = c[k, r] - 0.5 * lam * sfa
-                bhk = b[k, r] - 0.5 * lam * sc[k, r] + 0.5 * dy * w[k, r]
-                chk, _ = _cap(chk, bhk, tc[k, r])
-                ch[k, r] = chk
-                bh[k, r] = bhk
-        if conservative:
+            _bh_row(bh[k], b[k], sc[k], w[k], lam, dy)
+            _ch_row(ch[k], c[k], sfa[k], bh[k], tc[k], lam)
+        shared = conservative or zphi == 0.0
+        if shared:
+            # one flux per predicted cell, used by both dst cells it borders
             for k in range(m_src):
-                for r in range(n_real):
-                    fa[k, r] = sigma_xx(ch[k, r], bh[k, r], s[k, r], br)
+                _flux_row(fa[k], ch[k], bh[k], s[k], q[k], br)
 
         if not per:
             _wall_ratios(
@@ -361,7 +482,7 @@ def _march_block(
                     wall_shear[n, 0, r] = cl
                     wall_shear[n, 1, r] = cr
 
-        _fill_level(s2, w2, tc2, xi, m_dst, n + 1, r0, k0, k1, prm)
+        _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm)
 
         # corrector
         for j in range(m_dst):
@@ -375,77 +496,65 @@ def _march_block(
             else:
                 il, ir = j - 1, j
                 kind = 3 if j == 0 else (4 if j == m_dst - 1 else 0)
-            for r in range(n_real):
-                fal = 0.0
-                far = 0.0
-                if kind == 0 or kind == 1 or kind == 2:
-                    if kind == 1:
-                        # cell next to the left wall: the half cell il=0 enters whole
-                        rc = 0.5 * (c[il, r] + (c[ir, r] - 0.25 * sc[ir, r]))
-                        rb = 0.5 * (b[il, r] + (b[ir, r] - 0.25 * sb[ir, r]))
-                    elif kind == 2:
-                        rc = 0.5 * ((c[il, r] + 0.25 * sc[il, r]) + c[ir, r])
-                        rb = 0.5 * ((b[il, r] + 0.25 * sb[il, r]) + b[ir, r])
-                    else:
-                        rc = 0.5 * ((c[il, r] + 0.25 * sc[il, r]) + (c[ir, r] - 0.25 * sc[ir, r]))
-                        rb = 0.5 * ((b[il, r] + 0.25 * sb[il, r]) + (b[ir, r] - 0.25 * sb[ir, r]))
-                    if conservative:
-                        fal = fa[il, r]
-                        far = fa[ir, r]
-                    else:
-                        se, tce = s2[j, r], tc2[j, r]
-                        if kind != 1:
-                            cl_, _ = _cap(ch[il, r], bh[il, r], tce)
-                            fal = sigma_xx(cl_, bh[il, r], se, br)
-                        if kind != 2:
-                            cr_, _ = _cap(ch[ir, r], bh[ir, r], tce)
-                            far = sigma_xx(cr_, bh[ir, r], se, br)
-                    fcl = ch[il, r]
-                    fcr = ch[ir, r]
-                    if kind == 1:
-                        fal = fl_a[r]
-                        fcl = fl_c[r]
-                    elif kind == 2:
-                        far = fr_a[r]
-                        fcr = fr_c[r]
-                    cn = rc - lam * (far - fal)
-                    bn = rb - lam * (fcr - fcl) + dy * w2[j, r]
-                elif kind == 3:
-                    k = ir
-                    if conservative:
-                        fin = fa[k, r]
-                    else:
-                        cc_, _ = _cap(ch[k, r], bh[k, r], tc2[j, r])
-                        fin = sigma_xx(cc_, bh[k, r], s2[j, r], br)
-                    cn = (c[k, r] - 0.25 * sc[k, r]) - 2.0 * lam * (fin - fl_a[r])
-                    bn = (
-                        (b[k, r] - 0.25 * sb[k, r])
-                        - 2.0 * lam * (ch[k, r] - fl_c[r])
-                        + dy * w2[j, r]
-                    )
+            if kind == 0:
+                if shared:
+                    fal_row, far_row = fa[il], fa[ir]
                 else:
-                    k = il
-                    if conservative:
-                        fin = fa[k, r]
+                    _flux_cap_row(fl_row, ch[il], bh[il], s2[j], q2[j], tc2[j], br)
+                    _flux_cap_row(fr_row, ch[ir], bh[ir], s2[j], q2[j], tc2[j], br)
+                    fal_row, far_row = fl_row, fr_row
+                _corr_c_row(c2[j], c[il], sc[il], c[ir], sc[ir], fal_row, far_row, lam)
+                _corr_b_row(b2[j], b[il], sb[il], b[ir], sb[ir], ch[il], ch[ir], w2[j], lam, dy)
+            else:
+                for r in range(n_real):
+                    if kind == 1 or kind == 2:
+                        if kind == 1:
+                            # cell next to the left wall: the half cell il=0 enters whole
+                            k = ir
+                            rc = 0.5 * (c[il, r] + (c[k, r] - 0.25 * sc[k, r]))
+                            rb = 0.5 * (b[il, r] + (b[k, r] - 0.25 * sb[k, r]))
+                        else:
+                            k = il
+                            rc = 0.5 * ((c[k, r] + 0.25 * sc[k, r]) + c[ir, r])
+                            rb = 0.5 * ((b[k, r] + 0.25 * sb[k, r]) + b[ir, r])
+                        if shared:
+                            fin = fa[k, r]
+                        else:
+                            cc_, _ = _cap(ch[k, r], bh[k, r], tc2[j, r])
+                            fin = sigma_xx(cc_, bh[k, r], s2[j, r], br)
+                        if kind == 1:
+                            cn = rc - lam * (fin - fl_a[r])
+                            bn = rb - lam * (ch[k, r] - fl_c[r]) + dy * w2[j, r]
+                        else:
+                            cn = rc - lam * (fr_a[r] - fin)
+                            bn = rb - lam * (fr_c[r] - ch[k, r]) + dy * w2[j, r]
                     else:
-                        cc_, _ = _cap(ch[k, r], bh[k, r], tc2[j, r])
-                        fin = sigma_xx(cc_, bh[k, r], s2[j, r], br)
-                    cn = (c[k, r] + 0.25 * sc[k, r]) - 2.0 * lam * (fr_a[r] - fin)
-                    bn = (
-                        (b[k, r] + 0.25 * sb[k, r])
-                        - 2.0 * lam * (fr_c[r] - ch[k, r])
-                        + dy * w2[j, r]
-                    )
-                cn, hit = _cap(cn, bn, tc2[j, r])
-                caps[r] += hit
-                c2[j, r] = cn
-                b2[j, r] = bn
+                        k = ir if kind == 3 else il
+                        if shared:
+                            fin = fa[k, r]
+                        else:
+                            cc_, _ = _cap(ch[k, r], bh[k, r], tc2[j, r])
+                            fin = sigma_xx(cc_, bh[k, r], s2[j, r], br)
+                        if kind == 3:
+                            cn = (c[k, r] - 0.25 * sc[k, r]) - 2.0 * lam * (fin - fl_a[r])
+                            bn = (
+                                (b[k, r] - 0.25 * sb[k, r])
+                                - 2.0 * lam * (ch[k, r] - fl_c[r])
+                                + dy * w2[j, r]
+                            )
+                        else:
+                            cn = (c[k, r] + 0.25 * sc[k, r]) - 2.0 * lam * (fr_a[r] - fin)
+                            bn = (
+                                (b[k, r] + 0.25 * sb[k, r])
+                                - 2.0 * lam * (fr_c[r] - ch[k, r])
+                                + dy * w2[j, r]
+                            )
+                    c2[j, r] = cn
+                    b2[j, r] = bn
+            _cap_row(c2[j], b2[j], tc2[j], caps)
         # stop at the first non-finite value, saying where
         for j in range(m_dst):
-            ok = True
-            for r in range(n_real):
-                ok &= np.isfinite(c2[j, r]) and np.isfinite(b2[j, r])
-            if not ok:
+            if _count_nonfinite(c2[j], b2[j]) > 0:
                 for r in range(n_real):
                     if not (np.isfinite(c2[j, r]) and np.isfinite(b2[j, r])):
                         return r0 + r, n + 1, j
@@ -454,6 +563,7 @@ def _march_block(
         s, s2 = s2, s
         w, w2 = w2, w
         tc, tc2 = tc2, tc
+        q, q2 = q2, q
         on_nodes = not on_nodes
         if diag:
             _load(load, n + 1, b, m_dst, per, nx)

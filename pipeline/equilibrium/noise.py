@@ -65,6 +65,15 @@ def sincos_offset(sin0, cos0, h):
 sincos_offset_jit = numba.njit(inline="always", cache=True)(sincos_offset)
 
 
+@numba.njit(inline="always", cache=True)
+def sincos_offset_short(sin0, cos0, h):
+    """:func:`sincos_offset` for |h| <= 0.1 (zeta phi <= 0.2): truncation below 3e-15."""
+    h2 = h * h
+    sin_h = h * (1.0 + h2 * (-1.0 / 6 + h2 * (1.0 / 120 + h2 * (-1.0 / 5040))))
+    cos_h = 1.0 + h2 * (-0.5 + h2 * (1.0 / 24 + h2 * (-1.0 / 720 + h2 / 40320.0)))
+    return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
+
+
 def uniform_field(
     seed_key: tuple[int, int], level: int, n_nodes: int, r0: int, n_real: int, stream: int
 ) -> np.ndarray:
