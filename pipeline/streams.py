@@ -33,31 +33,33 @@ STREAM_SCHEME = "philox4x32-10; key=(seed lo32, seed hi32); counter=(c0, c1, rea
 
 _M0 = np.uint64(0xD2511F53)
 _M1 = np.uint64(0xCD9E8D57)
-_W0 = np.uint32(0x9E3779B9)
-_W1 = np.uint32(0xBB67AE85)
+_W0 = np.uint64(0x9E3779B9)
+_W1 = np.uint64(0xBB67AE85)
 _MASK = np.uint64(0xFFFFFFFF)
 _S32 = np.uint64(32)
 
 
 @numba.njit(inline="always", cache=True)
 def philox4x32(c0, c1, c2, c3, k0, k1):
-    """Ten Philox rounds on a 128-bit counter with a 64-bit key; returns four uint32."""
-    c0 = np.uint32(c0)
-    c1 = np.uint32(c1)
-    c2 = np.uint32(c2)
-    c3 = np.uint32(c3)
-    k0 = np.uint32(k0)
-    k1 = np.uint32(k1)
+    """Ten Philox rounds on a 128-bit counter with a 64-bit key; returns four uint32 values
+    (held in uint64). Every word is masked to 32 bits, so the products are 32 x 32 -> 64-bit
+    multiplies that vectorize."""
+    c0 = np.uint64(c0) & _MASK
+    c1 = np.uint64(c1) & _MASK
+    c2 = np.uint64(c2) & _MASK
+    c3 = np.uint64(c3) & _MASK
+    k0 = np.uint64(k0) & _MASK
+    k1 = np.uint64(k1) & _MASK
     for i in range(10):
         if i > 0:
-            k0 = np.uint32(k0 + _W0)
-            k1 = np.uint32(k1 + _W1)
-        p0 = _M0 * np.uint64(c0)
-        p1 = _M1 * np.uint64(c2)
-        n0 = np.uint32(p1 >> _S32) ^ c1 ^ k0
-        n2 = np.uint32(p0 >> _S32) ^ c3 ^ k1
-        c1 = np.uint32(p1 & _MASK)
-        c3 = np.uint32(p0 & _MASK)
+            k0 = (k0 + _W0) & _MASK
+            k1 = (k1 + _W1) & _MASK
+        p0 = _M0 * c0
+        p1 = _M1 * c2
+        n0 = (p1 >> _S32) ^ c1 ^ k0
+        n2 = (p0 >> _S32) ^ c3 ^ k1
+        c1 = p1 & _MASK
+        c3 = p0 & _MASK
         c0 = n0
         c2 = n2
     return c0, c1, c2, c3
@@ -65,8 +67,13 @@ def philox4x32(c0, c1, c2, c3, k0, k1):
 
 @numba.njit(inline="always", cache=True)
 def centered_uniform(x):
-    """uint32 -> a uniform number in (-1/2, 1/2) on the grid (k + 1/2) 2^-32 - 1/2."""
-    return (np.float64(x) + 0.5) * 2.3283064365386963e-10 - 0.5
+    """uint32 -> a uniform number in (-1/2, 1/2) on the grid (k + 1/2) 2^-32 - 1/2.
+
+    Shifted to a signed 32-bit integer first: int32 -> float64 converts in vector registers
+    on AVX2, uint64 -> float64 does not. The result is exact either way.
+    """
+    v = np.int32(np.int64(x) - 2147483648)
+    return (np.float64(v) + 0.5) * 2.3283064365386963e-10
 
 
 @numba.njit(inline="always", cache=True)

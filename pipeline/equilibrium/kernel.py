@@ -54,13 +54,19 @@ def _cap(c, b, tc):
 
 
 @_jit
-def _wall_ratio(s, delta, wall, br):
+def _wall_ratio(s, sd, cd, wall, br):
+    """r_w at a wall node with sin(phi) = s and wall friction sin/cos (sd, cd), without
+    inverse trigonometry: coulomb 2 psi_w = omega + br delta with sin(omega) = sd / s;
+    paper 2 psi_w = 2 delta."""
     if wall == 1:
-        psi = delta
+        s2p = 2.0 * sd * cd
+        c2p = cd * cd - sd * sd
     else:
-        omega = np.arcsin(min(np.sin(delta) / s, 1.0))
-        psi = 0.5 * (omega + br * delta)
-    return s * np.sin(2.0 * psi) / (1.0 - br * s * np.cos(2.0 * psi))
+        so = min(sd / s, 1.0)
+        co = np.sqrt(max(1.0 - so * so, 0.0))
+        s2p = so * cd + br * co * sd
+        c2p = co * cd - br * so * sd
+    return s * s2p / (1.0 - br * s * c2p)
 
 
 @_jit
@@ -104,13 +110,17 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
 def _wall_ratios(rl, rr, xiw, level, s_l, s_r, tc_l, tc_r, r0, k0, k1, prm, wall, caps_w):
     delta, zdel, br = prm[5], prm[6], prm[4]
     n_real = rl.shape[0]
+    sd0, cd0 = np.sin(delta), np.cos(delta)
     if zdel > 0.0:
         fill_uniform(xiw, level, r0, STREAM_WALL_FRICTION, k0, k1)
     for r in range(n_real):
-        dl = delta * (1.0 + zdel * xiw[0, r]) if zdel > 0.0 else delta
-        dr = delta * (1.0 + zdel * xiw[1, r]) if zdel > 0.0 else delta
-        a = _wall_ratio(s_l[r], dl, wall, br)
-        b = _wall_ratio(s_r[r], dr, wall, br)
+        if zdel > 0.0:
+            sdl, cdl = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[0, r])
+            sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r])
+        else:
+            sdl, cdl, sdr, cdr = sd0, cd0, sd0, cd0
+        a = _wall_ratio(s_l[r], sdl, cdl, wall, br)
+        b = _wall_ratio(s_r[r], sdr, cdr, wall, br)
         if a > tc_l[r]:
             a = tc_l[r]
             caps_w[r] += 1.0
@@ -156,12 +166,14 @@ def _slope_row(out, vm, v, vp, theta):
 
 @_row
 def _jac_row(ac, ab, c, b, s, q, br):
+    """Flux Jacobian entries from D = sqrt(s^2 b^2 - (1 - s^2) c^2) (one division, no
+    c / b). At a stress-free node (b = c = 0) a_b is not the limit K; that state only
+    occurs at y = 0, where all slopes vanish and the realized CFL is not taken."""
     for r in range(ac.shape[0]):
-        t = c[r] / max(b[r], 1e-300)
         s2 = s[r] * s[r]
-        ir = 1.0 / np.sqrt(max(s2 - (1.0 - s2) * t * t, 1e-300))
-        ac[r] = -br * 2.0 * t * ir
-        ab[r] = ((1.0 + s2) + br * 2.0 * s2 * ir) * q[r]
+        inv_d = 1.0 / np.sqrt(max(s2 * b[r] * b[r] - (1.0 - s2) * c[r] * c[r], 1e-300))
+        ac[r] = -br * 2.0 * c[r] * inv_d
+        ab[r] = ((1.0 + s2) + br * 2.0 * s2 * b[r] * inv_d) * q[r]
 
 
 @_row
@@ -429,7 +441,8 @@ def _march_block(
                 sc[k, :] = 0.0
                 sb[k, :] = 0.0
             _jac_row(ta[k], tb[k], c[k], b[k], s[k], q[k], br)
-            _cfl_row(cfl_max, ta[k], tb[k], lam)
+            if n > 0:
+                _cfl_row(cfl_max, ta[k], tb[k], lam)
         if conservative:
             for k in range(m_src):
                 _flux_row(fa[k], c[k], b[k], s[k], q[k], br)

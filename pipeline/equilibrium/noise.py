@@ -19,20 +19,36 @@ import numpy as np
 from ..streams import centered_uniform, philox4x32
 
 
+@numba.njit(nogil=True, cache=True, inline="never")
+def _philox_rows(o0, o1, o2, o3, block, level, r0, stream, k0, k1):
+    # four output rows, no reads: a loop LLVM vectorizes
+    for r in range(o0.shape[0]):
+        x0, x1, x2, x3 = philox4x32(block, level, r0 + r, stream, k0, k1)
+        o0[r] = centered_uniform(x0)
+        o1[r] = centered_uniform(x1)
+        o2[r] = centered_uniform(x2)
+        o3[r] = centered_uniform(x3)
+
+
 @numba.njit(nogil=True, cache=True)
 def fill_uniform(out, level, r0, stream, k0, k1):
     """out[k, r] = xi of node k, level ``level``, realization r0 + r."""
     n_nodes, n_real = out.shape
-    for kb in range(0, n_nodes, 4):
+    full = n_nodes - n_nodes % 4
+    for kb in range(0, full, 4):
+        _philox_rows(
+            out[kb], out[kb + 1], out[kb + 2], out[kb + 3], kb // 4, level, r0, stream, k0, k1
+        )
+    if full < n_nodes:
+        lanes = np.empty(4)
         for r in range(n_real):
-            x0, x1, x2, x3 = philox4x32(kb // 4, level, r0 + r, stream, k0, k1)
-            out[kb, r] = centered_uniform(x0)
-            if kb + 1 < n_nodes:
-                out[kb + 1, r] = centered_uniform(x1)
-            if kb + 2 < n_nodes:
-                out[kb + 2, r] = centered_uniform(x2)
-            if kb + 3 < n_nodes:
-                out[kb + 3, r] = centered_uniform(x3)
+            x0, x1, x2, x3 = philox4x32(full // 4, level, r0 + r, stream, k0, k1)
+            lanes[0] = centered_uniform(x0)
+            lanes[1] = centered_uniform(x1)
+            lanes[2] = centered_uniform(x2)
+            lanes[3] = centered_uniform(x3)
+            for k in range(full, n_nodes):
+                out[k, r] = lanes[k - full]
 
 
 def sincos_offset(sin0, cos0, h):

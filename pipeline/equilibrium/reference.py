@@ -194,9 +194,10 @@ def march(
     for n in range(p.n_half):
         m_src = c.shape[0]
         m_dst = nx if (on_nodes or per) else nx + 1
-        # realized CFL of the states being advanced
+        # realized CFL of the states being advanced (not of the stress-free top)
         t = np.where(b > 0, c / np.where(b > 0, b, 1.0), 0.0)
-        cfl_max = np.maximum(cfl_max, lam * np.max(mc.max_speed(t, s, br), axis=0))
+        if n > 0:
+            cfl_max = np.maximum(cfl_max, lam * np.max(mc.max_speed(t, s, br), axis=0))
 
         sc = limited_slope(c, p.theta, per)
         sb = limited_slope(b, p.theta, per)
