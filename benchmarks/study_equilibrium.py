@@ -35,14 +35,29 @@ def deterministic(wall: str) -> dict:
     p = build_problem(30, 15, wall=wall, dx=0.02, depth=10.0)
     d = march(p, range(1), 0, np.array([p.n_half]), np.array([p.nx // 2, p.nx]), ("sigma_yy",))
     c, w = d["sigma_yy"][0, :, 0]
-    return {"wall": wall, "center_y10": c, "wall_y10": w, "wall_over_center": w / c,
-            "janssen_y10": float(janssen.mean_stress(10.0, 30, 15)),
-            "center_over_janssen": c / float(janssen.mean_stress(10.0, 30, 15))}
+    return {
+        "wall": wall,
+        "center_y10": c,
+        "wall_y10": w,
+        "wall_over_center": w / c,
+        "janssen_y10": float(janssen.mean_stress(10.0, 30, 15)),
+        "center_over_janssen": c / float(janssen.mean_stress(10.0, 30, 15)),
+    }
 
 
 def fluctuations(wall, coupling, delta, n_real, cfl=0.45, cap_speed=None, seed=7) -> dict:
-    p = build_problem(30, delta, wall=wall, dx=0.02, depth=50.0, coupling=coupling,
-                      zeta_phi=0.1, zeta_delta=0.1, cfl=cfl, cap_speed=cap_speed)
+    p = build_problem(
+        30,
+        delta,
+        wall=wall,
+        dx=0.02,
+        depth=50.0,
+        coupling=coupling,
+        zeta_phi=0.1,
+        zeta_delta=0.1,
+        cfl=cfl,
+        cap_speed=cap_speed,
+    )
     levels = np.arange(0, p.n_half + 1, 2)
     y = levels * p.dy
     keep = levels[(y >= 20) & (y <= 50)]
@@ -55,10 +70,18 @@ def fluctuations(wall, coupling, delta, n_real, cfl=0.45, cap_speed=None, seed=7
     half_range = 0.5 * (np.percentile(dev, 99, axis=0) - np.percentile(dev, 1, axis=0))
     se = lambda v: float(v.std(ddof=1) / np.sqrt(len(v)))  # noqa: E731
     return {
-        "wall": wall, "coupling": coupling, "delta": delta, "cfl": p.cfl,
-        "cap_speed": cap_speed, "dy": p.dy, "realizations": n_real,
-        "center_mean": float(s.mean()), "fluct_std": float(std.mean()), "fluct_std_se": se(std),
-        "fluct_half_range_1_99": float(half_range.mean()), "half_range_se": se(half_range),
+        "wall": wall,
+        "coupling": coupling,
+        "delta": delta,
+        "cfl": p.cfl,
+        "cap_speed": cap_speed,
+        "dy": p.dy,
+        "realizations": n_real,
+        "center_mean": float(s.mean()),
+        "fluct_std": float(std.mean()),
+        "fluct_std_se": se(std),
+        "fluct_half_range_1_99": float(half_range.mean()),
+        "half_range_se": se(half_range),
         "cap_fraction": float(d["caps"].sum() / (n_real * p.n_half * (p.nx + 1))),
         "seconds": el,
     }
@@ -68,30 +91,40 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--realizations", type=int, default=32)
     args = ap.parse_args()
-    rec = {"date": datetime.now(UTC).strftime("%Y-%m-%d"), "deterministic": [],
-           "fluctuations": [], "cap_position": []}
+    rec = {
+        "date": datetime.now(UTC).strftime("%Y-%m-%d"),
+        "deterministic": [],
+        "fluctuations": [],
+        "cap_position": [],
+    }
     for wall in ("coulomb", "paper"):
         r = deterministic(wall)
         rec["deterministic"].append(r)
-        print(f"{wall:8s} y=10: center {r['center_y10']:.4f} wall {r['wall_y10']:.4f} "
-              f"wall/center {r['wall_over_center']:.3f} center/Janssen "
-              f"{r['center_over_janssen']:.3f}")
+        print(
+            f"{wall:8s} y=10: center {r['center_y10']:.4f} wall {r['wall_y10']:.4f} "
+            f"wall/center {r['wall_over_center']:.3f} center/Janssen "
+            f"{r['center_over_janssen']:.3f}"
+        )
     for wall in ("coulomb", "paper"):
         for coupling in ("coefficient", "conservative"):
             for delta in (15, 5):
                 r = fluctuations(wall, coupling, delta, args.realizations)
                 rec["fluctuations"].append(r)
-                print(f"{wall:8s} {coupling:12s} delta {delta:2d}: std {r['fluct_std']:.4f}"
-                      f"±{r['fluct_std_se']:.4f}  half-range(1-99%) "
-                      f"{r['fluct_half_range_1_99']:.4f}±{r['half_range_se']:.4f}  caps "
-                      f"{r['cap_fraction']:.1e}  ({r['seconds']:.1f} s)")
+                print(
+                    f"{wall:8s} {coupling:12s} delta {delta:2d}: std {r['fluct_std']:.4f}"
+                    f"±{r['fluct_std_se']:.4f}  half-range(1-99%) "
+                    f"{r['fluct_half_range_1_99']:.4f}±{r['half_range_se']:.4f}  caps "
+                    f"{r['cap_fraction']:.1e}  ({r['seconds']:.1f} s)"
+                )
     for wall in ("coulomb", "paper"):
         for cap in (1.0, 1.125, 1.25):
             r = fluctuations(wall, "coefficient", 15, args.realizations, cfl=0.4, cap_speed=cap)
             rec["cap_position"].append(r)
-            print(f"{wall:8s} cfl 0.4 cap {cap:5.3f}: std {r['fluct_std']:.5f}"
-                  f"±{r['fluct_std_se']:.5f} mean {r['center_mean']:.4f} caps "
-                  f"{r['cap_fraction']:.1e}")
+            print(
+                f"{wall:8s} cfl 0.4 cap {cap:5.3f}: std {r['fluct_std']:.5f}"
+                f"±{r['fluct_std_se']:.5f} mean {r['center_mean']:.4f} caps "
+                f"{r['cap_fraction']:.1e}"
+            )
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(rec, indent=2))
     print(f"wrote {OUT}")

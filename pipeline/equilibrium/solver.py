@@ -197,7 +197,7 @@ def to_dataset(scene, p: BinProblem, parts, levels, nodes, provenance) -> xr.Dat
     data["cfl_realized"] = (
         "realization",
         cfl,
-        {"long_name": "largest realized |lambda| dy/dx at node levels", "units": "1"},
+        {"long_name": "largest realized |lambda| dy/dx over the run", "units": "1"},
     )
     e = scene.effects
     zetas = {
