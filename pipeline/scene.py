@@ -242,12 +242,19 @@ def _check_consistency(scene: Scene) -> None:
             (scene.effects.internal_friction, m.phi, "phi"),
             (scene.effects.wall_friction, m.delta, "delta"),
         ):
-            if eff is not None and nominal * (1 + eff.zeta / 2) >= 90:
-                which = "internal" if label == "phi" else "wall"
+            if eff is None:
+                continue
+            which = "internal" if label == "phi" else "wall"
+            if nominal * (1 + eff.zeta / 2) >= 90:
                 raise SceneError(
                     f"effects.{which}_friction.zeta = {eff.zeta!r}: {label}*(1 + zeta/2) = "
                     f"{nominal * (1 + eff.zeta / 2):.4g} must stay below 90 degrees "
                     f"(zeta < {2 * (90 / nominal - 1):.4g})"
+                )
+            if eff.zeta >= 2 and (label == "phi" or nominal > 0):
+                raise SceneError(
+                    f"effects.{which}_friction.zeta = {eff.zeta!r}: {label}*(1 - zeta/2) must "
+                    "stay positive (zeta < 2)"
                 )
         if scene.effects.density is not None and scene.effects.density.zeta >= 2:
             raise SceneError(
