@@ -124,9 +124,17 @@ def chunks(n: int, size: int) -> list[range]:
     return [range(i, min(i + size, n)) for i in range(0, n, size)]
 
 
-def sde_dataset(scene: SdeScene, progress: Callable[[int], None] | None = None) -> xr.Dataset:
-    """Monte Carlo ensemble of the Janssen SDE: ``sigma_bar(realization, y)``."""
-    n_real, _ = effective_realizations(scene)
+def sde_dataset(
+    scene: SdeScene,
+    progress: Callable[[int], None] | None = None,
+    realizations: range | None = None,
+) -> xr.Dataset:
+    """Monte Carlo ensemble of the Janssen SDE: ``sigma_bar(realization, y)``.
+
+    ``realizations`` restricts the run to one block (an ensemble chunk).
+    """
+    if realizations is None:
+        realizations = range(effective_realizations(scene)[0])
     nsteps, keep = depth_levels(scene)
     a = _alpha(scene)
     e = scene.effects
@@ -143,7 +151,8 @@ def sde_dataset(scene: SdeScene, progress: Callable[[int], None] | None = None) 
             stacklevel=2,
         )
     blocks = []
-    for block in chunks(n_real, scene.ensemble.chunk):
+    for sub in chunks(len(realizations), scene.ensemble.chunk):
+        block = range(realizations.start + sub.start, realizations.start + sub.stop)
         blocks.append(
             simulate(
                 problem, scene.grid.dy, nsteps, block, scene.ensemble.seed, scene.grid.scheme, keep
@@ -163,7 +172,7 @@ def sde_dataset(scene: SdeScene, progress: Callable[[int], None] | None = None) 
         coords={
             "realization": (
                 "realization",
-                np.arange(n_real),
+                np.arange(realizations.start, realizations.stop),
                 {"long_name": "realization index (random stream key)"},
             ),
             "y": _y_coord(keep * scene.grid.dy),
@@ -176,16 +185,23 @@ def sde_dataset(scene: SdeScene, progress: Callable[[int], None] | None = None) 
     return ds
 
 
-def run(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:
-    """Run one scene point (no sweep) and return its labelled result."""
+def run(
+    scene: Scene,
+    progress: Callable[[int], None] | None = None,
+    realizations: range | None = None,
+) -> xr.Dataset:
+    """Run one scene point (no sweep) and return its labelled result.
+
+    ``realizations`` runs one block of the ensemble only (what an ensemble chunk task does).
+    """
     if isinstance(scene, JanssenScene):
         return janssen_dataset(scene)
     if isinstance(scene, SdeScene):
-        return sde_dataset(scene, progress)
+        return sde_dataset(scene, progress, realizations)
     if isinstance(scene, EquilibriumScene):
         from .equilibrium.solver import solve
 
-        return solve(scene, progress)
+        return solve(scene, progress, realizations)
     raise SceneError(f"model = {scene.model!r}: cannot be run")  # pragma: no cover
 
 

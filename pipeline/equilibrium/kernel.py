@@ -258,7 +258,7 @@ def _count_nonfinite(c, b):
     return bad
 
 
-BLOCK = 128  # realizations marched together: the working set stays in the L2 cache
+BLOCK = 256  # realizations marched together: the working set stays in the L2 cache
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")

@@ -142,23 +142,35 @@ def march(
     return res
 
 
-def solve(scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:
-    """Run an equilibrium scene: ``sigma_*(realization, y, x)`` as its output selects."""
+def solve(
+    scene,
+    progress: Callable[[int], None] | None = None,
+    realizations: range | None = None,
+) -> xr.Dataset:
+    """Run an equilibrium scene: ``sigma_*(realization, y, x)`` as its output selects.
+
+    ``realizations`` restricts the run to one block (an ensemble chunk); without it every
+    realization runs here and the return-map summary is checked (:func:`summarize_caps`).
+    """
     from ..runs import chunks, effective_realizations
     from ..store import provenance
 
     p = problem_from_scene(scene)
-    n_real, _ = effective_realizations(scene)
+    whole = realizations is None
+    if whole:
+        realizations = range(effective_realizations(scene)[0])
     out_sel = scene.output
     levels = kept_levels(p, out_sel.y_every, out_sel.y)
     nodes = kept_nodes(p, out_sel.x)
     fields = tuple(out_sel.fields)
     parts = []
-    for block in chunks(n_real, scene.ensemble.chunk):
+    for sub in chunks(len(realizations), scene.ensemble.chunk):
+        block = range(realizations.start + sub.start, realizations.start + sub.stop)
         parts.append(march(p, block, scene.ensemble.seed, levels, nodes, fields))
         if progress is not None:
             progress(len(block))
-    return to_dataset(scene, p, parts, levels, nodes, provenance)
+    ds = to_dataset(scene, p, parts, levels, nodes, provenance, realizations.start)
+    return summarize_caps(ds, warn=whole)
 
 
 _LONG = {
@@ -168,7 +180,7 @@ _LONG = {
 }
 
 
-def to_dataset(scene, p: BinProblem, parts, levels, nodes, provenance) -> xr.Dataset:
+def to_dataset(scene, p: BinProblem, parts, levels, nodes, provenance, start=0) -> xr.Dataset:
     """Label the kernel's arrays: dims (realization, y, x), parameters as scalar coords."""
     x = node_positions(p)[nodes]
     y = levels * p.dy
@@ -251,7 +263,6 @@ def to_dataset(scene, p: BinProblem, parts, levels, nodes, provenance) -> xr.Dat
         },
     }
     ds = xr.Dataset(data, coords=coords)
-    frac = float(caps.sum()) / max(1, n_cells * len(caps))
     ds.attrs = provenance(
         scene,
         {
@@ -269,18 +280,31 @@ def to_dataset(scene, p: BinProblem, parts, levels, nodes, provenance) -> xr.Dat
             "cap_angle_deg": np.degrees(p.gamma),
             "psi_wall_deg": np.degrees(p.psi_wall),
             "surcharge": p.surcharge,
-            "cap_events_total": int(caps.sum()),
-            "cap_fraction": frac,
+            "cell_updates_per_realization": n_cells,
             "cap_fraction_warn_threshold": CAP_FRACTION_WARN,
-            "wall_cap_events_total": int(wall_caps.sum()),
-            "cfl_realized_max": float(cfl.max()),
         },
     )
-    if frac > CAP_FRACTION_WARN:
+    return ds
+
+
+def summarize_caps(ds: xr.Dataset, warn: bool = True) -> xr.Dataset:
+    """Record the return-map totals in the attributes; warn above the threshold."""
+    n_cells = int(ds.attrs["cell_updates_per_realization"])
+    caps = ds.cap_events.values
+    frac = float(caps.sum()) / max(1, n_cells * len(caps))
+    ds.attrs.update(
+        {
+            "cap_events_total": int(caps.sum()),
+            "cap_fraction": frac,
+            "wall_cap_events_total": int(ds.wall_cap_events.values.sum()),
+            "cfl_realized_max": float(ds.cfl_realized.values.max()),
+        }
+    )
+    if warn and frac > CAP_FRACTION_WARN:
         warnings.warn(
-            f"scene {scene.name!r}: {frac:.2%} of cell updates needed the return map onto the "
-            f"capped yield cone (threshold {CAP_FRACTION_WARN:.1%}); the statistics depend on "
-            "that treatment here",
+            f"scene {ds.attrs.get('scene_name')!r}: {frac:.2%} of cell updates needed the "
+            f"return map onto the capped yield cone (threshold {CAP_FRACTION_WARN:.1%}); the "
+            "statistics depend on that treatment here",
             CapWarning,
             stacklevel=2,
         )
