@@ -40,6 +40,23 @@ def _parser() -> argparse.ArgumentParser:
         help="override a scene key, e.g. --set material.phi=20 (repeatable)",
     )
     run.add_argument("--float32", action="store_true", help="store stresses as float32")
+    run.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="run chunks on a local dask.distributed cluster of N processes",
+    )
+    run.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run chunks on the Dask cluster at ADDRESS (or DASK_SCHEDULER_ADDRESS)",
+    )
+    run.add_argument(
+        "--shards",
+        action="store_true",
+        help="keep the per-chunk shard folder OUT.shards as the result "
+        "(open with xarray.open_mfdataset) instead of one combined file",
+    )
 
     val = sub.add_parser("validate", help="check a scene without running it")
     val.add_argument("scene")
@@ -87,8 +104,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
         note = effective_realizations(point)[1]
         if note:
             print(f"binstress: note: {note}", file=sys.stderr)
+    if args.workers is not None and args.workers < 1:
+        return _fail(f"--workers = {args.workers}: must be at least 1")
+    chunked = scene.model != "janssen" and scene.sweep is None
     with _progress_bar(total_realizations(scene)) as bar:
         try:
+            if chunked:
+                from .ensemble import run_ensemble
+
+                result = run_ensemble(
+                    scene,
+                    out,
+                    workers=args.workers,
+                    scheduler=args.scheduler,
+                    keep_shards=args.shards,
+                    float32=args.float32,
+                    progress=bar.update,
+                )
+                print(str(result))
+                return 0
             ds = run_all(scene, progress=bar.update)
         except (NonFiniteError, NonFiniteStressError) as exc:
             return _fail(str(exc), status=1)
@@ -187,6 +221,12 @@ def main(argv: list[str] | None = None) -> int:
             return handlers[args.command](args)
     except (SceneError, UnsafePathError) as exc:
         return _fail(str(exc))
+    except Exception as exc:
+        from .ensemble import SchedulerError
+
+        if isinstance(exc, SchedulerError):
+            return _fail(str(exc))
+        raise
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -13,6 +13,7 @@ import os
 import shlex
 import subprocess
 import sys
+import threading
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -28,6 +29,10 @@ REFERENCE = (
     "E. B. Pitman, Forces on bins: the effect of random friction (1997); "
     "H. A. Janssen, Z. Ver. Dtsch. Ing. 39 (1895) 1045"
 )
+
+
+# HDF5 (under netCDF4) is not thread-safe: shards written from dask threads take turns
+_HDF5_WRITE_LOCK = threading.Lock()
 
 
 class UnsafePathError(ValueError):
@@ -133,7 +138,8 @@ def write_atomic(ds: xr.Dataset, path: str | Path, float32: bool = False) -> Pat
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding_for(ds, float32))
+        with _HDF5_WRITE_LOCK:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding_for(ds, float32))
         os.replace(tmp, path)
     finally:
         if tmp.exists():

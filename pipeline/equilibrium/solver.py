@@ -233,7 +233,7 @@ def to_dataset(scene, p: BinProblem, parts, levels, nodes, provenance, start=0) 
     coords = {
         "realization": (
             "realization",
-            np.arange(len(caps)),
+            start + np.arange(len(caps)),
             {"long_name": "realization index (random stream key)"},
         ),
         "y": (

@@ -1,0 +1,185 @@
+"""Ensembles at scale: realization chunks as dask tasks, each written as its own NetCDF shard.
+
+A run of R realizations is split into chunks of ``ensemble.chunk``; each chunk is one task that
+runs the kernel (which releases the GIL) for its block and writes a shard to a temporary name
+that is then renamed, so a shard that exists is complete. A run that is interrupted and started
+again keeps every valid shard and computes only the missing ones; a shard that is truncated,
+unreadable or made by another scene, seed or block is recomputed, never merged. The result is
+one NetCDF file (default) or the shard folder itself, which ``xarray.open_mfdataset`` opens as
+one dataset.
+
+Schedulers: dask's threaded scheduler on this machine's cores (default); a local
+``dask.distributed`` cluster of N single-threaded worker processes (``workers``); or an existing
+cluster at ``scheduler`` (or ``DASK_SCHEDULER_ADDRESS``). Realization r is the same numbers on
+all of them: its random streams are keyed by (seed, r), never by the task that runs it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import dask
+import xarray as xr
+
+from .runs import chunks, effective_realizations, run
+from .scene import Scene, scene_yaml
+from .store import write_atomic
+
+SCHEDULER_TIMEOUT_S = 5
+
+
+class SchedulerError(RuntimeError):
+    """No Dask scheduler answered at the given address."""
+
+
+def scene_key(scene: Scene) -> str:
+    """Identity of a run for its shards: the canonical scene and the package version."""
+    from . import __version__
+
+    text = scene_yaml(scene) + __version__
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def shard_dir_for(out: Path) -> Path:
+    return out.with_name(out.name + ".shards")
+
+
+def shard_path(folder: Path, block: range) -> Path:
+    return folder / f"r{block.start:09d}-{block.stop:09d}.nc"
+
+
+def shard_is_valid(path: Path, key: str, block: range) -> bool:
+    """A shard is reused only if it opens and says it is this run's block."""
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            a = ds.attrs
+            return (
+                a.get("shard_key") == key
+                and int(a.get("shard_start", -1)) == block.start
+                and int(a.get("shard_stop", -1)) == block.stop
+                and ds.sizes.get("realization") == len(block)
+            )
+    except Exception:  # any unreadable file is simply not a valid shard
+        return False
+
+
+def _compute_shard(scene: Scene, block: range, path: str, key: str, float32: bool) -> str:
+    ds = run(scene, realizations=block)
+    ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
+    write_atomic(ds, Path(path), float32=float32)
+    return path
+
+
+def connect(workers: int | None = None, scheduler: str | None = None):
+    """A distributed client for ``workers`` local processes or the cluster at ``scheduler``;
+    None for the threaded scheduler. Fails fast on an address nobody answers."""
+    scheduler = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
+    if scheduler is None and not workers:
+        return None
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            return Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SchedulerError(
+                f"--scheduler {scheduler!r}: no Dask scheduler answered within "
+                f"{SCHEDULER_TIMEOUT_S} s ({type(exc).__name__}: {exc})"
+            ) from None
+    cluster = LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    return Client(cluster)
+
+
+def run_ensemble(
+    scene: Scene,
+    out: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    keep_shards: bool = False,
+    float32: bool = False,
+    progress: Callable[[int], None] | None = None,
+) -> Path:
+    """Run one scene point as chunked tasks with shards; return the result path.
+
+    The result is ``out`` (a single NetCDF file) or, with ``keep_shards``, the shard folder
+    ``out.shards`` (one file per chunk, ``xarray.open_mfdataset(folder + '/*.nc')``).
+    """
+    out = Path(out)
+    client = connect(workers, scheduler)  # first: a bad address fails before any work
+    folder = shard_dir_for(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    key = scene_key(scene)
+    n_real, _ = effective_realizations(scene)
+    blocks = chunks(n_real, scene.ensemble.chunk)
+    todo = []
+    for block in blocks:
+        path = shard_path(folder, block)
+        if path.exists() and shard_is_valid(path, key, block):
+            if progress is not None:
+                progress(len(block))
+            continue
+        if path.exists():
+            path.unlink()  # truncated or foreign: recompute, never merge
+        todo.append((block, path))
+    # anything in the folder that is not an expected shard is left out of the result
+    try:
+        tasks = [dask.delayed(_compute_shard)(scene, b, str(p), key, float32) for b, p in todo]
+        if client is None:
+            # batches of one task per core, so progress advances as shards land
+            n = max(1, os.cpu_count() or 1)
+            for i in range(0, len(tasks), n):
+                dask.compute(*tasks[i : i + n], scheduler="threads", num_workers=n)
+                if progress is not None:
+                    progress(sum(len(b) for b, _ in todo[i : i + n]))
+        else:
+            from distributed import as_completed
+
+            futures = client.compute(tasks)
+            sizes = {f.key: len(b) for f, (b, _) in zip(futures, todo, strict=True)}
+            for fut in as_completed(futures):
+                fut.result()
+                if progress is not None:
+                    progress(sizes[fut.key])
+    finally:
+        if client is not None:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None and workers:
+                cluster.close()
+    if keep_shards:
+        return folder
+    combined = combine_shards([shard_path(folder, b) for b in blocks], scene)
+    write_atomic(combined, out, float32=float32)
+    shutil.rmtree(folder)
+    return out
+
+
+def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
+    """Concatenate shards along realization; the provenance is the run's, not a shard's."""
+    parts = [xr.open_dataset(p, engine="netcdf4") for p in paths]
+    try:
+        ds = xr.concat(
+            [p.load() for p in parts],
+            dim="realization",
+            data_vars="minimal",
+            coords="minimal",
+            compat="override",
+            combine_attrs="override",
+        )
+    finally:
+        for p in parts:
+            p.close()
+    for k in ("shard_key", "shard_start", "shard_stop"):
+        ds.attrs.pop(k, None)
+    if "cap_events" in ds:
+        from .equilibrium.solver import summarize_caps
+
+        ds = summarize_caps(ds)
+    return ds

@@ -1,0 +1,147 @@
+"""Chunked ensembles: invariant to chunking and workers, resumable, never merging bad shards."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from pipeline.ensemble import SchedulerError, run_ensemble, scene_key, shard_dir_for
+from pipeline.runs import run
+from pipeline.scene import apply_overrides, validate
+
+SDE = {
+    "name": "ens",
+    "model": "janssen-sde",
+    "material": {"phi": 30, "delta": 15},
+    "effects": {"friction_noise": {"eps": 0.3}},
+    "grid": {"depth": 2.0, "dy": 0.01},
+    "ensemble": {"realizations": 30, "chunk": 30, "seed": 4},
+    "output": {"y_every": 10},
+}
+EQ = {
+    "name": "ens_eq",
+    "model": "equilibrium",
+    "material": {"phi": 30, "delta": 15},
+    "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
+    "grid": {"dx": 0.05, "depth": 2.0},
+    "wall": "paper",
+    "ensemble": {"realizations": 12, "chunk": 5, "seed": 2},
+    "output": {"fields": ["sigma_yy", "sigma_xy"], "x": [0.0, 0.5], "y_every": 5},
+}
+
+
+def data(path):
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+@pytest.mark.parametrize("raw,var", [(SDE, "sigma_bar"), (EQ, "sigma_yy")])
+@pytest.mark.parametrize("chunk", [1, 7])
+def test_result_is_identical_whatever_the_chunk_size(tmp_path, raw, var, chunk):
+    whole = run_ensemble(validate(apply_overrides(raw, ["ensemble.chunk=100"])), tmp_path / "a.nc")
+    part = run_ensemble(
+        validate(apply_overrides(raw, [f"ensemble.chunk={chunk}"])), tmp_path / "b.nc"
+    )
+    xr.testing.assert_identical(data(whole)[var], data(part)[var])
+    assert not shard_dir_for(tmp_path / "b.nc").exists()
+
+
+def test_result_is_identical_on_one_and_two_worker_processes(tmp_path):
+    scene = validate(apply_overrides(EQ, ["ensemble.chunk=3"]))
+    one = run_ensemble(scene, tmp_path / "one.nc", workers=1)
+    two = run_ensemble(scene, tmp_path / "two.nc", workers=2)
+    threads = run_ensemble(scene, tmp_path / "threads.nc")
+    xr.testing.assert_identical(data(one).sigma_yy, data(two).sigma_yy)
+    xr.testing.assert_identical(data(one).sigma_yy, data(threads).sigma_yy)
+
+
+def test_every_attribute_round_trips_and_matches_the_in_memory_run(tmp_path):
+    scene = validate(EQ)
+    path = run_ensemble(scene, tmp_path / "r.nc")
+    mem = run(scene)
+    ds = data(path)
+    for k, v in mem.attrs.items():
+        if k == "history":
+            continue
+        assert ds.attrs[k] == (v if not isinstance(v, np.generic) else v.item()), k
+    for name in mem.variables:
+        assert ds[name].attrs == mem[name].attrs, name
+    np.testing.assert_array_equal(ds.sigma_yy.values, mem.sigma_yy.values)
+
+
+def test_truncated_and_foreign_shards_are_recomputed_not_merged(tmp_path):
+    scene = validate(EQ)
+    clean = data(run_ensemble(scene, tmp_path / "clean.nc"))
+    out = tmp_path / "r.nc"
+    folder = shard_dir_for(out)
+    folder.mkdir()
+    # a truncated shard under an expected name
+    (folder / "r000000000-000000005.nc").write_bytes(b"CDF\x01 truncated")
+    # a complete, valid NetCDF made by another scene, under the next expected name
+    other = validate(apply_overrides(EQ, ["ensemble.seed=99"]))
+    foreign = run(other, realizations=range(5, 10))
+    foreign.attrs.update(shard_key=scene_key(other), shard_start=5, shard_stop=10)
+    foreign.to_netcdf(folder / "r000000005-000000010.nc")
+    result = data(run_ensemble(scene, out))
+    xr.testing.assert_identical(result.sigma_yy, clean.sigma_yy)
+
+
+def test_shard_folder_opens_as_one_dataset(tmp_path):
+    scene = validate(EQ)
+    folder = run_ensemble(scene, tmp_path / "r.nc", keep_shards=True)
+    with xr.open_mfdataset(str(folder / "*.nc"), combine="by_coords") as ds:
+        assert ds.sizes["realization"] == 12
+        np.testing.assert_array_equal(ds.sigma_yy.values, run(scene).sigma_yy.values)
+
+
+def test_a_killed_run_resumes_from_its_finished_shards(tmp_path):
+    raw = apply_overrides(EQ, ["ensemble.realizations=40", "ensemble.chunk=2", "grid.depth=6.0"])
+    scene_file = tmp_path / "s.yaml"
+    scene_file.write_text(yaml.safe_dump(raw))
+    out = tmp_path / "r.nc"
+    folder = shard_dir_for(out)
+    cmd = [sys.executable, "-m", "pipeline.cli", "run", str(scene_file), "-o", str(out)]
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(folder.glob("r*.nc"))) < 4:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = {p.name: p.stat().st_mtime_ns for p in folder.glob("r*.nc")}
+    assert 4 <= len(done) < 20, "the run must be killed part-way"
+    assert not out.exists()
+    # resume in-process, watching which shards get written
+    written = []
+    import pipeline.ensemble as ens
+
+    real = ens._compute_shard
+
+    def spy(scene, block, path, key, float32):
+        written.append(os.path.basename(path))
+        return real(scene, block, path, key, float32)
+
+    ens._compute_shard = spy
+    try:
+        result = data(run_ensemble(validate(raw), out))
+    finally:
+        ens._compute_shard = real
+    assert not set(written) & set(done), "finished shards were recomputed"
+    assert len(written) == 20 - len(done)
+    uninterrupted = data(run_ensemble(validate(raw), tmp_path / "u.nc"))
+    xr.testing.assert_identical(result.sigma_yy, uninterrupted.sigma_yy)
+
+
+def test_a_bad_scheduler_address_fails_fast_and_leaves_nothing(tmp_path):
+    t = time.time()
+    with pytest.raises(SchedulerError, match=r"--scheduler 'tcp://127\.0\.0\.1:9': no Dask"):
+        run_ensemble(validate(EQ), tmp_path / "r.nc", scheduler="tcp://127.0.0.1:9")
+    assert time.time() - t < 30
+    assert list(tmp_path.iterdir()) == []
