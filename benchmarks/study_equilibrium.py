@@ -10,7 +10,8 @@ For wall in {coulomb, paper} x coupling in {coefficient, conservative}:
     normalized centerline deviation over 20 < y < 50 (paper Fig. 5: "about +-4%" and
     "+-2.5%"), as the std and the 1st-99th percentile half-range, mean over realizations with
     its standard error; cap events per cell update.
-  * the return-map cap position at fixed dy (paper wall and coulomb wall).
+  * the return-map cap position at fixed dy (paper wall and coulomb wall);
+  * carrying the stresses or the paper's (sigma, psi) across a change of friction angle.
 Writes data/benchmarks/equilibrium_study.json and prints a table.
 """
 
@@ -125,9 +126,41 @@ def main() -> None:
                 f"±{r['fluct_std_se']:.5f} mean {r['center_mean']:.4f} caps "
                 f"{r['cap_fraction']:.1e}"
             )
+    rec["carry"] = carry_study()
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(rec, indent=2))
     print(f"wrote {OUT}")
+
+
+def carry_study(n_real: int = 8) -> list[dict]:
+    """Carry the conserved stresses or the paper's (sigma, psi) across a change of phi.
+
+    Numpy reference (the kernel carries stresses only), paper wall, phi 30 / delta 15,
+    zeta 0.1 on internal friction, dx 0.05, to y = 20.
+    """
+    from pipeline.equilibrium import reference
+
+    rows = []
+    for carry in ("stress", "angle"):
+        p = build_problem(30, 15, wall="paper", dx=0.05, depth=20.0, zeta_phi=0.1)
+        r = reference.march(p, n_real, seed=3, diagnostics=True, carry=carry)
+        load, sh = r.load, r.wall_shear
+        resid = (load[1:] - load[:-1]) - p.dy * (1 - (sh[:, 1] - sh[:, 0]))
+        y = r.levels * p.dy
+        c = r.sigma_yy[y >= 10, p.nx // 2, :]
+        dev = (c - c.mean(axis=0)) / c.mean(axis=0)
+        rows.append(
+            {
+                "carry": carry,
+                "force_balance_residual_max_per_step": float(np.abs(resid).max()),
+                "load_drift_at_y20": float(np.abs(resid.sum(axis=0)).mean()),
+                "center_mean": float(c.mean()),
+                "fluct_std": float(dev.std(axis=0).mean()),
+                "fluct_std_se": float(dev.std(axis=0).std(ddof=1) / np.sqrt(n_real)),
+            }
+        )
+        print(rows[-1])
+    return rows
 
 
 if __name__ == "__main__":

@@ -139,10 +139,15 @@ def march(
     keep=None,
     diagnostics: bool = False,
     initial=None,
+    carry: str = "stress",
 ) -> MarchResult:
     """Run the scheme for realizations r0 .. r0 + n_real - 1 and keep the listed levels.
 
     ``initial`` = (sigma_xy, sigma_yy) at the nodes of y = 0 replaces the uniform surcharge.
+    ``carry`` is an analysis option (the kernel has only "stress"): "angle" re-derives each new
+    state from its (sigma, psi), taken with the mean sin(phi) of the two cells it came from,
+    using the new node's sin(phi) — the paper's variables carried across the change of friction
+    angle instead of the conserved stresses.
     """
     nx, dy, lam, br = p.nx, p.dy, p.dy / p.dx, p.branch
     per = p.periodic
@@ -295,6 +300,14 @@ def march(
                         c_new[jj] = rec_c - 2 * lam * (f_wall[0] - fa_in)
                         b_new[jj] = rec_b - 2 * lam * (f_wall[1] - ch[i_in]) + dy * w_new[jj]
 
+        if carry == "angle":
+            # wall half cells come from one cell only
+            s_from = 0.5 * (s[np.clip(il, 0, m_src - 1)] + s[np.clip(ir, 0, m_src - 1)])
+            a_from = mc.sigma_xx(c_new, b_new, s_from, br)
+            sig = 0.5 * (a_from + b_new)
+            two_psi = np.arctan2(2.0 * c_new, a_from - b_new)
+            c_new = sig * s_new * np.sin(two_psi)
+            b_new = sig * (1.0 - br * s_new * np.cos(two_psi))
         c_new, hit = mc.cap_shear(c_new, b_new, t_cap_new)
         caps += hit.sum(axis=0)
         if not (np.all(np.isfinite(c_new)) and np.all(np.isfinite(b_new))):
