@@ -70,7 +70,7 @@ def shard_is_valid(path: Path, key: str, block: range) -> bool:
 def _compute_shard(scene: Scene, block: range, path: str, key: str, float32: bool) -> str:
     ds = run(scene, realizations=block)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
-    write_atomic(ds, Path(path), float32=float32)
+    write_atomic(ds, Path(path), float32=float32, realization_chunk=len(block))
     return path
 
 
@@ -156,8 +156,31 @@ def run_ensemble(
     if keep_shards:
         return folder
     combined = combine_shards([shard_path(folder, b) for b in blocks], scene)
-    write_atomic(combined, out, float32=float32)
+    write_atomic(combined, out, float32=float32, realization_chunk=scene.ensemble.chunk)
     shutil.rmtree(folder)
+    return out
+
+
+def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
+    """Every sweep point as its own chunked run and file, then one combined dataset.
+
+    Point files go to ``out.points/<point name>.nc`` (each resumable like any run); the
+    combined file, with the swept parameters as dimensions, is ``out``.
+    """
+    from .runs import combine_points
+    from .scene import sweep_points
+
+    out = Path(out)
+    folder = out.with_name(out.name + ".points")
+    points = sweep_points(scene)
+    paths = [run_ensemble(p, folder / f"{p.name}.nc", **kwargs) for p in points]
+    results = []
+    for path in paths:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            results.append(ds.load())
+    write_atomic(
+        combine_points(scene, points, results), out, realization_chunk=scene.ensemble.chunk
+    )
     return out
 
 

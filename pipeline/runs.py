@@ -210,16 +210,23 @@ def run_all(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.D
     points = _sweep_points(scene)
     if len(points) == 1:
         return run(points[0], progress)
+    return combine_points(scene, points, [run(p, progress) for p in points])
+
+
+def combine_points(scene: Scene, points: list[Scene], results: list[xr.Dataset]) -> xr.Dataset:
+    """One dataset from the results of a sweep's points, the swept axes as dimensions.
+
+    ``ds.sigma_yy.sel(phi=30, delta=15)`` then selects a point; parameters derived from the
+    swept ones (alpha, the per-effect spreads) become coordinates along the sweep.
+    """
     axes = [a for a in ("phi", "delta", "eps", "zeta") if getattr(scene.sweep, a)]
     parts = []
-    for point in points:
-        ds = run(point, progress)
+    for point, ds in zip(points, results, strict=True):
         if "eps" in axes:
             ds = ds.assign_coords(eps=next(e.eps for _, e in point.effects if e is not None))
         if "zeta" in axes:
             ds = ds.assign_coords(zeta=next(e.zeta for _, e in point.effects if e is not None))
         ds = ds.expand_dims(axes)
-        # parameters derived from the swept ones vary along the sweep too
         derived = [c for c in ds.coords if ds[c].ndim == 0 and c not in axes]
         varying = [c for c in derived if c == "alpha" or c.startswith(("eps_", "zeta_"))]
         parts.append(ds.assign_coords({c: ds[c].expand_dims(axes) for c in varying}))

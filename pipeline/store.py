@@ -116,8 +116,10 @@ def safe_output_path(path: str | Path, root: str | Path | None = None) -> Path:
     return full
 
 
-def encoding_for(ds: xr.Dataset, float32: bool = False) -> dict[str, dict[str, Any]]:
-    """zlib-compressed variables, chunked one realization block at a time."""
+def encoding_for(
+    ds: xr.Dataset, float32: bool = False, realization_chunk: int = 256
+) -> dict[str, dict[str, Any]]:
+    """zlib-compressed variables, chunked along realization as the ensemble was."""
     enc: dict[str, dict[str, Any]] = {}
     for name, var in ds.data_vars.items():
         e: dict[str, Any] = {"zlib": True, "complevel": 4}
@@ -125,21 +127,25 @@ def encoding_for(ds: xr.Dataset, float32: bool = False) -> dict[str, dict[str, A
             e["dtype"] = "float32"
         if var.ndim:
             e["chunksizes"] = tuple(
-                max(1, min(n, 4096 if d != "realization" else 256))
+                max(1, min(n, 4096 if d != "realization" else realization_chunk))
                 for d, n in zip(var.dims, var.shape, strict=True)
             )
         enc[name] = e
     return enc
 
 
-def write_atomic(ds: xr.Dataset, path: str | Path, float32: bool = False) -> Path:
+def write_atomic(
+    ds: xr.Dataset, path: str | Path, float32: bool = False, realization_chunk: int = 256
+) -> Path:
     """Write ``ds`` to NetCDF (netCDF4 engine) via a temporary file and an atomic rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with _HDF5_WRITE_LOCK:
-            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding_for(ds, float32))
+            ds.to_netcdf(
+                tmp, engine="netcdf4", encoding=encoding_for(ds, float32, realization_chunk)
+            )
         os.replace(tmp, path)
     finally:
         if tmp.exists():

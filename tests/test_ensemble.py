@@ -145,3 +145,22 @@ def test_a_bad_scheduler_address_fails_fast_and_leaves_nothing(tmp_path):
         run_ensemble(validate(EQ), tmp_path / "r.nc", scheduler="tcp://127.0.0.1:9")
     assert time.time() - t < 30
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_sweep_writes_one_file_per_point_and_one_queryable_dataset(tmp_path):
+    from pipeline.ensemble import run_sweep
+
+    raw = apply_overrides(
+        EQ, ["sweep.phi=[25, 30]", "sweep.delta=[5, 15]", "ensemble.realizations=4"]
+    )
+    out = run_sweep(validate(raw), tmp_path / "sweep.nc")
+    assert len(list((tmp_path / "sweep.nc.points").glob("*.nc"))) == 4
+    ds = data(out)
+    one = run(
+        validate(apply_overrides(raw, ["sweep=null", "material.phi=30", "material.delta=15"]))
+    )
+    got = ds.sigma_yy.sel(phi=30, delta=15).sel(x=0, method="nearest")
+    # each point has its own depth step (it follows the wall speed): the combined dataset
+    # holds the union of depths, NaN where a point has no level
+    got = got.dropna("y", how="all")
+    np.testing.assert_array_equal(got.values, one.sigma_yy.sel(x=0, method="nearest").values)
