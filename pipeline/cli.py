@@ -17,7 +17,14 @@ from .store import UnsafePathError, safe_output_path, write_atomic
 
 DEFAULT_RUNS = Path("data") / "runs"
 # product name -> (module attribute path); resolved lazily so `binstress --help` stays fast
-REDUCTIONS = {"moments": "ensemble_moments"}
+REDUCTIONS = {
+    "moments": "ensemble_moments",
+    "profiles": "profiles",
+    "cross-section": "cross_section",
+    "saturation": "saturation_stats",
+    "spectrum": "spectrum",
+    "histogram": "histogram",
+}
 FIGURES = {"janssen-moments": ("janssen_moments", 2)}
 
 
@@ -183,7 +190,10 @@ def _cmd_reduce(args: argparse.Namespace) -> int:
     from . import products
 
     with _open(args.file) as ds:
-        product = getattr(products, REDUCTIONS[args.product])(ds.load())
+        try:
+            product = getattr(products, REDUCTIONS[args.product])(ds.load())
+        except (ValueError, KeyError) as exc:
+            return _fail(f"reduce {args.product} {args.file!r}: {exc}")
     write_atomic(product, Path(args.output))
     print(args.output)
     return 0

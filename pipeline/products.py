@@ -66,3 +66,184 @@ def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
         "product": "ensemble_moments",
     }
     return out.assign_coords({k: ds[k] for k in ds.coords if ds[k].ndim == 0})
+
+
+# --- equilibrium products ------------------------------------------------------------------
+
+
+def _center(ds: xr.Dataset, var: str = "sigma_yy") -> xr.DataArray:
+    return ds[var].sel(x=0.0, method="nearest")
+
+
+def _window(c: xr.DataArray, y0: float, y1: float) -> xr.DataArray:
+    w = c.sel(y=slice(y0, y1))
+    if w.sizes["y"] < 2:
+        raise ValueError(
+            f"window {y0} < y < {y1}: the result holds depths {float(c.y.min()):g} to "
+            f"{float(c.y.max()):g} only (run the scene deeper or choose another window)"
+        )
+    return w
+
+
+def profiles(ds: xr.Dataset) -> xr.Dataset:
+    """sigma_yy at the centerline and at the wall, and its width average, against depth.
+
+    The width average is the trapezoidal integral over the kept nodes (needs ``x: all``);
+    the Janssen mean (eq. jansensoln) is added for comparison.
+    """
+    yy = ds.sigma_yy
+    out = xr.Dataset(
+        {
+            "center": _center(ds)
+            .drop_vars("x")
+            .assign_attrs(units="rho g D", long_name="sigma_yy at the centerline x = 0"),
+            "wall": yy.sel(x=0.5, method="nearest")
+            .drop_vars("x")
+            .assign_attrs(units="rho g D", long_name="sigma_yy at the wall x = 1/2"),
+        }
+    )
+    if yy.sizes["x"] > 2:
+        out["width_mean"] = yy.integrate("x").assign_attrs(
+            units="rho g D", long_name="width average of sigma_yy (sigma_bar)"
+        )
+    out["janssen"] = (
+        "y",
+        janssen.mean_stress(ds.y.values, float(ds.phi), float(ds.delta)),
+        {"units": "rho g D", "long_name": "Janssen mean stress (eq. jansensoln)"},
+    )
+    out.attrs = {**ds.attrs, "product": "profiles"}
+    return out
+
+
+def cross_section(ds: xr.Dataset, y: float = 10.0) -> xr.Dataset:
+    """sigma_yy across the bin at the kept level nearest to depth ``y``."""
+    sec = ds.sigma_yy.sel(y=y, method="nearest")
+    out = xr.Dataset({"sigma_yy": sec})
+    out.attrs = {**ds.attrs, "product": "cross_section", "depth": float(sec.y)}
+    return out
+
+
+def saturation_stats(ds: xr.Dataset, y0: float = 20.0, y1: float = 50.0) -> xr.Dataset:
+    """Centerline stress over the window y0 < y < y1 (the paper's Fig. 5 procedure).
+
+    Returns, per realization, the window mean, the normalized deviation (s - mean)/mean along
+    depth, its standard deviation and its half range (max - min)/2.
+    """
+    c = _window(_center(ds), y0, y1)
+    mean = c.mean("y")
+    dev = (c - mean) / mean
+    out = xr.Dataset(
+        {
+            "mean": mean.assign_attrs(units="rho g D", long_name="window mean of centerline"),
+            "deviation": dev.assign_attrs(units="1", long_name="(s - mean) / mean"),
+            "std": dev.std("y").assign_attrs(units="1", long_name="std of the deviation"),
+            "half_range": ((dev.max("y") - dev.min("y")) / 2).assign_attrs(
+                units="1", long_name="(max - min)/2 of the deviation"
+            ),
+        }
+    )
+    out.attrs = {**ds.attrs, "product": "saturation_stats", "window": f"{y0} < y < {y1}"}
+    return out
+
+
+def spectrum(
+    ds: xr.Dataset, y0: float = 20.0, y1: float = 50.0, segment_depth: float = 10.0
+) -> xr.Dataset:
+    """Welch power spectrum of the normalized centerline deviation, per unit depth.
+
+    The signal is the centerline at every kept node level (every second half step, as the
+    paper samples every second step) over y0 < y < y1. Window and segment length are given in
+    depth units, not samples, so spectra from runs with different dy are comparable; Hann
+    windows with 50% overlap. Frequency is in cycles per unit depth (1/D). The spectrum is
+    averaged over realizations, with the standard error of that mean.
+    """
+    from scipy.signal import welch
+
+    c = _window(_center(ds), y0, y1)
+    dy = float(np.diff(c.y.values).mean())
+    if not np.allclose(np.diff(c.y.values), dy, rtol=1e-6):
+        raise ValueError("spectrum: the depth samples must be uniform (keep every level)")
+    nper = round(segment_depth / dy)
+    if nper < 8 or nper > c.sizes["y"]:
+        raise ValueError(
+            f"segment_depth = {segment_depth}: gives {nper} samples at dy = {dy:.4g}, need 8 to "
+            f"{c.sizes['y']}"
+        )
+    dev = (c - c.mean("y")) / c.mean("y")
+    f, p = welch(
+        dev.values,
+        fs=1.0 / dy,
+        window="hann",
+        nperseg=nper,
+        noverlap=nper // 2,
+        axis=dev.get_axis_num("y"),
+        detrend="constant",
+    )
+    pa = xr.DataArray(
+        p, dims=[d if d != "y" else "wavenumber" for d in dev.dims], coords={"wavenumber": f}
+    )
+    n = pa.sizes.get("realization", 1)
+    mean = pa.mean("realization") if "realization" in pa.dims else pa
+    se = pa.std("realization", ddof=1) / np.sqrt(n) if n > 1 else xr.zeros_like(mean)
+    out = xr.Dataset(
+        {
+            "power": mean.assign_attrs(
+                units="D", long_name="power spectral density of the normalized centerline deviation"
+            ),
+            "power_se": se.assign_attrs(units="D", long_name="standard error over realizations"),
+        }
+    )
+    out.wavenumber.attrs = {"units": "1/D", "long_name": "cycles per unit depth"}
+    out.attrs = {
+        **ds.attrs,
+        "product": "spectrum",
+        "window": f"{y0} < y < {y1}",
+        "segment_depth": segment_depth,
+        "sample_spacing": dy,
+        "realizations": n,
+    }
+    return out
+
+
+def histogram(ds: xr.Dataset, y: float = 50.0, bins: int = 40) -> xr.Dataset:
+    """Distribution over realizations of the normalized centerline deviation at depth ``y``.
+
+    With mean, standard deviation, skewness, excess kurtosis, the D'Agostino-Pearson normality
+    test, and the best-fit Gaussian and two-sided exponential (Laplace) densities, since the
+    paper's point is Gaussian (continuum) against exponential (q-model).
+    """
+    from scipy import stats
+
+    s = _center(ds).sel(y=y, method="nearest").values.ravel()
+    dev = (s - s.mean()) / s.mean()
+    counts, edges = np.histogram(dev, bins=bins)
+    centers = 0.5 * (edges[1:] + edges[:-1])
+    width = edges[1] - edges[0]
+    mu, sd = dev.mean(), dev.std(ddof=1)
+    loc, scale = stats.laplace.fit(dev)
+    k2, p_norm = stats.normaltest(dev)
+    out = xr.Dataset(
+        {
+            "count": ("deviation", counts, {"long_name": "realizations per bin", "units": "1"}),
+            "density": ("deviation", counts / (len(dev) * width), {"units": "1"}),
+            "gaussian": ("deviation", stats.norm.pdf(centers, mu, sd), {"units": "1"}),
+            "exponential": ("deviation", stats.laplace.pdf(centers, loc, scale), {"units": "1"}),
+        },
+        coords={
+            "deviation": ("deviation", centers, {"units": "1", "long_name": "(s - mean) / mean"})
+        },
+    )
+    out.attrs = {
+        **ds.attrs,
+        "product": "histogram",
+        "depth": float(y),
+        "realizations": len(dev),
+        "mean": float(mu),
+        "std": float(sd),
+        "skewness": float(stats.skew(dev)),
+        "excess_kurtosis": float(stats.kurtosis(dev)),
+        "normaltest_statistic": float(k2),
+        "normaltest_pvalue": float(p_norm),
+        "laplace_scale": float(scale),
+    }
+    return out
