@@ -13,9 +13,14 @@ validate(config, "params/config.schema.yaml")
 
 include: "pipeline/rules/common.smk"
 include: "pipeline/rules/janssen.smk"
+include: "pipeline/rules/figures.smk"
 
 
 rule all:
     input:
         ALL_FIGURES,
     default_target: True
+
+
+onsuccess:
+    print(f"binstress: figures in {FIGURES}/: " + ", ".join(sorted(config["figures"])))

@@ -2,16 +2,33 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: binstress workflow configuration (params/config.yaml)
 type: object
 additionalProperties: false
+required: [figures, zeta, effects]
 properties:
+  zeta: {type: number, minimum: 0, description: relative spread of every random effect}
+  effects:
+    type: object
+    additionalProperties: {type: string}
+    description: named effect sets (YAML mappings as text, ZETA replaced by zeta)
   figures:
     type: object
-    additionalProperties: false
     properties:
       janssen_moments:
         type: object
         additionalProperties: false
         required: [friction, density]
         properties:
-          friction: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"}
-          density: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"}
-required: [figures]
+          friction: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
+          density: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [scene, walls]
+      properties:
+        scene: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
+        walls: {type: array, items: {enum: [coulomb, paper, periodic]}, minItems: 1}
+        effects:
+          oneOf:
+            - {type: string}
+            - {type: array, items: {type: string}, minItems: 1}
+        phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}, minItems: 1}
+        delta: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 90}, minItems: 1}

@@ -1,6 +1,25 @@
-# What `snakemake --cores 2` builds: every figure listed here, from the scenes it names.
-# Scene files live in params/scenes/<name>.yaml.
+# What `snakemake --cores 2` builds: every figure below, from the scenes in params/scenes/.
+# Runs are named {wall}_{effects}_phi{phi}_delta{delta}; `effects` names an entry of
+# `effects` here. Sweeps are the lists under each figure: one job per point.
+
+zeta: 0.1
+effects:
+  none: "{}"
+  both: "{internal_friction: {zeta: ZETA}, wall_friction: {zeta: ZETA}}"
+  internal: "{internal_friction: {zeta: ZETA}}"
+  wall: "{wall_friction: {zeta: ZETA}}"
+
 figures:
   janssen_moments:
     friction: janssen_friction
     density: janssen_density
+  fig2a: {scene: profile, effects: none, walls: [paper, coulomb], phi: [30], delta: [15]}
+  fig2b: {scene: profile, effects: both, walls: [paper, coulomb], phi: [30], delta: [15]}
+  fig3: {scene: profile, effects: [none, both], walls: [paper, coulomb], phi: [30], delta: [15]}
+  fig4a: {scene: profile, effects: both, walls: [paper], phi: [15, 20, 25, 30], delta: [15]}
+  # phi = 15 with delta = 15 is not admissible on a Coulomb wall (delta < 13.19 there)
+  fig4a_coulomb: {scene: profile, effects: both, walls: [coulomb], phi: [20, 25, 30], delta: [15]}
+  fig4b: {scene: profile, effects: both, walls: [paper, coulomb], phi: [30], delta: [5, 10, 15]}
+  fig5: {scene: fluct, effects: both, walls: [paper, coulomb], phi: [30], delta: [15, 5]}
+  fig6: {scene: fluct, effects: [none, both, internal, wall], walls: [paper, coulomb], phi: [30], delta: [15]}
+  fig7: {scene: fig7, walls: [paper]}   # the run is params/scenes/fig7.yaml as it stands

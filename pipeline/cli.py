@@ -25,7 +25,16 @@ REDUCTIONS = {
     "spectrum": "spectrum",
     "histogram": "histogram",
 }
-FIGURES = {"janssen-moments": ("janssen_moments", 2)}
+# figure name -> (function, number of inputs; None: any, with --label per input)
+FIGURES = {
+    "janssen-moments": ("janssen_moments", 2),
+    "profiles": ("depth_profiles", None),
+    "centerlines": ("depth_profiles", None),
+    "cross-sections": ("cross_sections", None),
+    "fluctuations": ("fluctuations", None),
+    "spectra": ("spectra", None),
+    "histogram": ("histogram", None),
+}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -47,6 +56,12 @@ def _parser() -> argparse.ArgumentParser:
         help="override a scene key, e.g. --set material.phi=20 (repeatable)",
     )
     run.add_argument("--float32", action="store_true", help="store stresses as float32")
+    run.add_argument(
+        "--threads",
+        type=int,
+        metavar="N",
+        help="threads of the default (threaded) scheduler; default: all cores",
+    )
     run.add_argument(
         "--workers",
         type=int,
@@ -81,6 +96,13 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument("figure", choices=sorted(FIGURES), help="which figure")
     plot.add_argument("inputs", nargs="+", help="product files, in the order the figure takes")
     plot.add_argument("-o", "--output", required=True, help="figure path (.png and .pdf)")
+    plot.add_argument(
+        "--label",
+        action="append",
+        default=[],
+        help="one per input, 'panel: curve' to group curves into panels",
+    )
+    plot.add_argument("--title", default="", help="figure title")
     return p
 
 
@@ -113,21 +135,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(f"binstress: note: {note}", file=sys.stderr)
     if args.workers is not None and args.workers < 1:
         return _fail(f"--workers = {args.workers}: must be at least 1")
-    chunked = scene.model != "janssen" and scene.sweep is None
+    chunked = scene.model != "janssen"
     with _progress_bar(total_realizations(scene)) as bar:
         try:
             if chunked:
-                from .ensemble import run_ensemble
+                from .ensemble import run_ensemble, run_sweep
 
-                result = run_ensemble(
-                    scene,
-                    out,
+                kw = dict(
                     workers=args.workers,
                     scheduler=args.scheduler,
-                    keep_shards=args.shards,
                     float32=args.float32,
                     progress=bar.update,
+                    threads=args.threads,
                 )
+                if scene.sweep is not None:
+                    result = run_sweep(scene, out, **kw)
+                else:
+                    result = run_ensemble(scene, out, keep_shards=args.shards, **kw)
                 print(str(result))
                 return 0
             ds = run_all(scene, progress=bar.update)
@@ -203,11 +227,23 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from . import figures
 
     name, n_inputs = FIGURES[args.figure]
-    if len(args.inputs) != n_inputs:
+    if n_inputs is not None and len(args.inputs) != n_inputs:
         return _fail(f"plot {args.figure}: takes {n_inputs} product files, got {len(args.inputs)}")
+    if n_inputs is None and len(args.label) != len(args.inputs):
+        return _fail(
+            f"plot {args.figure}: give one --label per input ({len(args.inputs)} inputs,"
+            f" {len(args.label)} labels)"
+        )
     datasets = [_open(p) for p in args.inputs]
     try:
-        paths = getattr(figures, name)(*[d.load() for d in datasets], args.output)
+        loaded = [d.load() for d in datasets]
+        func = getattr(figures, name)
+        if n_inputs is not None:
+            paths = func(*loaded, args.output)
+        elif args.figure == "centerlines":
+            paths = func(loaded, args.label, args.title, args.output, wall=False)
+        else:
+            paths = func(loaded, args.label, args.title, args.output)
     finally:
         for d in datasets:
             d.close()

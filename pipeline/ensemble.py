@@ -105,6 +105,7 @@ def run_ensemble(
     keep_shards: bool = False,
     float32: bool = False,
     progress: Callable[[int], None] | None = None,
+    threads: int | None = None,
 ) -> Path:
     """Run one scene point as chunked tasks with shards; return the result path.
 
@@ -133,7 +134,7 @@ def run_ensemble(
         tasks = [dask.delayed(_compute_shard)(scene, b, str(p), key, float32) for b, p in todo]
         if client is None:
             # batches of one task per core, so progress advances as shards land
-            n = max(1, os.cpu_count() or 1)
+            n = threads or max(1, os.cpu_count() or 1)
             for i in range(0, len(tasks), n):
                 dask.compute(*tasks[i : i + n], scheduler="threads", num_workers=n)
                 if progress is not None:

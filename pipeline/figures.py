@@ -97,3 +97,122 @@ def janssen_moments(friction: xr.Dataset, density: xr.Dataset, out: str | Path) 
         top.set_xlabel(r"depth $y$  [$D$]")
     fig.suptitle("Stochastic Janssen equation (Itô): exact moments against Monte Carlo")
     return _save(fig, out)
+
+
+def _grouped(datasets, labels):
+    """Split labels 'group: curve' into panels (one per group), preserving order."""
+    groups: dict[str, list] = {}
+    for ds, lab in zip(datasets, labels, strict=True):
+        g, _, c = lab.partition(": ")
+        groups.setdefault(g if c else "", []).append((ds, c or g))
+    return groups
+
+
+def depth_profiles(datasets, labels, title, out, wall: bool = True) -> list[Path]:
+    """sigma_yy against depth at the centerline (and the wall), with the Janssen curve.
+
+    ``datasets`` are :func:`pipeline.products.profiles` products; labels 'panel: curve'.
+    """
+    groups = _grouped(datasets, labels)
+    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
+    for ax, (g, items) in zip(axes[0], groups.items(), strict=True):
+        for i, (p, lab) in enumerate(items):
+            color = f"C{i}"
+            ax.plot(p.y, p.center.squeeze(), color=color, lw=1.2, label=f"{lab} centerline")
+            if wall:
+                ax.plot(p.y, p.wall.squeeze(), color=color, lw=1.0, ls="--", label=f"{lab} wall")
+            ax.plot(p.y, p.janssen, color=color, lw=0.8, ls=":", label=f"{lab} Janssen")
+        ax.set_title(g)
+        ax.set_xlabel(r"depth $y$  [$D$]")
+        ax.set_ylabel(r"$\sigma_{yy}$  [$\rho g D$]")
+        ax.legend(fontsize=7)
+    fig.suptitle(title)
+    return _save(fig, out)
+
+
+def cross_sections(datasets, labels, title, out) -> list[Path]:
+    """sigma_yy across the bin at one depth (:func:`pipeline.products.cross_section`)."""
+    groups = _grouped(datasets, labels)
+    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
+    for ax, (g, items) in zip(axes[0], groups.items(), strict=True):
+        for p, lab in items:
+            ax.plot(p.x, p.sigma_yy.squeeze(), marker=".", ms=3, label=lab)
+        ax.set_title(f"{g}, y = {items[0][0].attrs['depth']:.3g}")
+        ax.set_xlabel(r"position across the bin $x$  [$D$]")
+        ax.set_ylabel(r"$\sigma_{yy}$  [$\rho g D$]")
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, out)
+
+
+def fluctuations(datasets, labels, title, out, offset: float = 0.05) -> list[Path]:
+    """Normalized centerline deviation over the window (first realization), offset by 0.05
+    per curve as in the paper's Fig. 5 (:func:`pipeline.products.saturation_stats`)."""
+    groups = _grouped(datasets, labels)
+    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
+    for ax, (g, items) in zip(axes[0], groups.items(), strict=True):
+        for i, (p, lab) in enumerate(items):
+            d = p.deviation.isel(realization=0)
+            ax.plot(
+                d.y,
+                d + i * offset,
+                lw=0.7,
+                label=f"{lab}: half range {float(p.half_range.mean()):.3f}, "
+                f"std {float(p['std'].mean()):.4f}",
+            )
+        ax.set_title(g)
+        ax.set_xlabel(r"depth $y$  [$D$]")
+        ax.set_ylabel(r"$(\sigma_{yy} - \mathrm{mean})/\mathrm{mean}$ (offset)")
+        ax.legend(fontsize=7)
+    fig.suptitle(title)
+    return _save(fig, out)
+
+
+def spectra(datasets, labels, title, out) -> list[Path]:
+    """log10 Welch power against wavenumber, mean over realizations with a 2-SE band."""
+    import numpy as np
+
+    groups = _grouped(datasets, labels)
+    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
+    for ax, (g, items) in zip(axes[0], groups.items(), strict=True):
+        for p, lab in items:
+            k = p.wavenumber.values[1:]
+            pw, se = p.power.values[1:], p.power_se.values[1:]
+            line = ax.plot(k, np.log10(pw), lw=1, label=lab)[0]
+            lo = np.log10(np.maximum(pw - 2 * se, pw * 1e-3))
+            ax.fill_between(k, lo, np.log10(pw + 2 * se), color=line.get_color(), alpha=0.2, lw=0)
+        ax.set_title(g)
+        # the decades above ~20 cycles per D are the scheme's dissipation range
+        ax.set_xscale("log")
+        ax.set_xlabel(r"wavenumber  [cycles per $D$]")
+        ax.set_ylabel(r"$\log_{10}$ power  [$D$]")
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, out)
+
+
+def histogram(datasets, labels, title, out) -> list[Path]:
+    """Histogram of the normalized deviation with the best-fit Gaussian and exponential."""
+    fig, axes = plt.subplots(1, len(datasets), figsize=(6 * len(datasets), 4.5), squeeze=False)
+    for ax, p, lab in zip(axes[0], datasets, labels, strict=True):
+        w = float(p.deviation[1] - p.deviation[0])
+        ax.bar(
+            p.deviation,
+            p.density,
+            width=w,
+            color="0.75",
+            label=f"{lab} (N = {p.attrs['realizations']})",
+        )
+        ax.plot(p.deviation, p.gaussian, "C0", label="best-fit Gaussian")
+        ax.plot(p.deviation, p.exponential, "C3--", label="best-fit exponential (Laplace)")
+        a = p.attrs
+        ax.set_title(
+            f"y = {a['depth']:g}: skew {a['skewness']:.3f}, excess kurtosis "
+            f"{a['excess_kurtosis']:.3f}, normality p = {a['normaltest_pvalue']:.2g}",
+            fontsize=9,
+        )
+        ax.set_xlabel(r"$(\sigma_{yy} - \mathrm{mean})/\mathrm{mean}$")
+        ax.set_ylabel("probability density")
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, out)

@@ -232,6 +232,7 @@ def combine_points(scene: Scene, points: list[Scene], results: list[xr.Dataset])
         parts.append(ds.assign_coords({c: ds[c].expand_dims(axes) for c in varying}))
     combined = xr.combine_by_coords(
         parts,
+        data_vars="all",
         coords="different",
         compat="no_conflicts",
         join="outer",

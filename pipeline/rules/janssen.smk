@@ -5,13 +5,14 @@ JM = config["figures"].get("janssen_moments")
 
 rule figure_janssen_moments:
     input:
-        friction=f"{PRODUCTS}/{JM['friction']}_moments.nc",
-        density=f"{PRODUCTS}/{JM['density']}_moments.nc",
+        friction=f"{PRODUCTS}/{JM['friction']}.moments.nc",
+        density=f"{PRODUCTS}/{JM['density']}.moments.nc",
         code=CODE_FIGURES,
     output:
-        figure_files("janssen_moments"),
+        png=f"{FIGURES}/janssen_moments.png",
+        pdf=f"{FIGURES}/janssen_moments.pdf",
     log:
         "data/logs/figure_janssen_moments.log",
     shell:
         "binstress plot janssen-moments {input.friction} {input.density} "
-        "-o {FIGURES}/janssen_moments.png > {log} 2>&1"
+        "-o {output.png} > {log} 2>&1"

@@ -1,0 +1,77 @@
+# The paper's Figures 2-7: each figure rule names the products it reads, and so the runs.
+
+TITLES = {
+    "fig2a": "Fig. 2a: sigma_yy at the centerline and the wall, no random friction (phi 30, delta 15)",
+    "fig2b": "Fig. 2b: the same with random internal and wall friction (zeta 0.1)",
+    "fig3": "Fig. 3: sigma_yy across the bin at y = 10 (phi 30, delta 15)",
+    "fig4a": "Fig. 4a: centerline sigma_yy for phi 15-30, delta 15, random friction",
+    "fig4a_coulomb": "Fig. 4a, Coulomb wall: phi 20-30 (phi 15 is inadmissible with delta 15)",
+    "fig4b": "Fig. 4b: centerline sigma_yy for delta 5-15, phi 30, random friction",
+    "fig5": "Fig. 5: normalized centerline fluctuations, 20 < y < 50 (offset 0.05)",
+    "fig6": "Fig. 6: spectral power of the centerline fluctuations (phi 30, delta 15)",
+    "fig7": "Fig. 7: normalized centerline deviation at y = 50 over realizations",
+}
+KIND = {
+    "fig2a": ("profiles", "profiles"),
+    "fig2b": ("profiles", "profiles"),
+    "fig3": ("cross-section", "cross-sections"),
+    "fig4a": ("profiles", "centerlines"),
+    "fig4a_coulomb": ("profiles", "centerlines"),
+    "fig4b": ("profiles", "centerlines"),
+    "fig5": ("saturation", "fluctuations"),
+    "fig6": ("spectrum", "spectra"),
+}
+LABEL = {
+    "fig2a": lambda w, e, p, d: f"{w} wall: {w}",
+    "fig2b": lambda w, e, p, d: f"{w} wall: {w}",
+    "fig3": lambda w, e, p, d: f"{w} wall: {'random' if e != 'none' else 'no random'} friction",
+    "fig4a": lambda w, e, p, d: f"{w} wall: phi {p}",
+    "fig4a_coulomb": lambda w, e, p, d: f"{w} wall: phi {p}",
+    "fig4b": lambda w, e, p, d: f"{w} wall: delta {d}",
+    "fig5": lambda w, e, p, d: f"{w} wall: phi {p}, delta {d}",
+    "fig6": lambda w, e, p, d: f"{w} wall: random friction: {e}",
+}
+
+
+def labels(fig):
+    return " ".join(f"--label '{LABEL[fig](*pt)}'" for pt in figure_points(fig))
+
+
+for _fig in [f for f in KIND if f in config["figures"]]:
+
+    rule:
+        name:
+            f"figure_{_fig}"
+        input:
+            products=point_products(_fig, KIND[_fig][0]),
+            code=CODE_FIGURES,
+        output:
+            png=f"{FIGURES}/{_fig}.png",
+            pdf=f"{FIGURES}/{_fig}.pdf",
+        params:
+            kind=KIND[_fig][1],
+            labels=labels(_fig),
+            title=TITLES[_fig],
+        log:
+            f"data/logs/figure_{_fig}.log",
+        shell:
+            "binstress plot {params.kind} {input.products} {params.labels} "
+            "--title '{params.title}' -o {output.png} > {log} 2>&1"
+
+
+if "fig7" in config["figures"]:
+
+    rule figure_fig7:
+        input:
+            products=f"{PRODUCTS}/{config['figures']['fig7']['scene']}.histogram.nc",
+            code=CODE_FIGURES,
+        output:
+            png=f"{FIGURES}/fig7.png",
+            pdf=f"{FIGURES}/fig7.pdf",
+        params:
+            title=TITLES["fig7"],
+        log:
+            "data/logs/figure_fig7.log",
+        shell:
+            "binstress plot histogram {input.products} --label 'paper wall, phi 30, delta 15' "
+            "--title '{params.title}' -o {output.png} > {log} 2>&1"

@@ -1,0 +1,6 @@
+name: sde_friction
+model: janssen-sde
+material: {phi: 30, delta: 15}
+effects: {friction_noise: {eps: 0.3}}
+grid: {depth: 4, dy: 0.01}
+ensemble: {realizations: 200, chunk: 100, seed: 1}
