@@ -99,13 +99,15 @@ def janssen_moments(friction: xr.Dataset, density: xr.Dataset, out: str | Path) 
     return _save(fig, out)
 
 
-def _grouped(datasets, labels):
-    """Split labels 'group: curve' into panels (one per group), preserving order."""
+def _panels(datasets, labels):
+    """One panel per label group ('group: curve'); returns the figure and
+    [(axes, group, [(dataset, curve label), ...]), ...] in the labels' order."""
     groups: dict[str, list] = {}
     for ds, lab in zip(datasets, labels, strict=True):
         g, _, c = lab.partition(": ")
         groups.setdefault(g if c else "", []).append((ds, c or g))
-    return groups
+    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
+    return fig, [(ax, g, items) for ax, (g, items) in zip(axes[0], groups.items(), strict=True)]
 
 
 def depth_profiles(datasets, labels, title, out, wall: bool = True) -> list[Path]:
@@ -113,9 +115,8 @@ def depth_profiles(datasets, labels, title, out, wall: bool = True) -> list[Path
 
     ``datasets`` are :func:`pipeline.products.profiles` products; labels 'panel: curve'.
     """
-    groups = _grouped(datasets, labels)
-    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
-    for ax, (g, items) in zip(axes[0], groups.items(), strict=True):
+    fig, panels = _panels(datasets, labels)
+    for ax, g, items in panels:
         for i, (p, lab) in enumerate(items):
             color = f"C{i}"
             ax.plot(p.y, p.center.squeeze(), color=color, lw=1.2, label=f"{lab} centerline")
@@ -132,9 +133,8 @@ def depth_profiles(datasets, labels, title, out, wall: bool = True) -> list[Path
 
 def cross_sections(datasets, labels, title, out) -> list[Path]:
     """sigma_yy across the bin at one depth (:func:`pipeline.products.cross_section`)."""
-    groups = _grouped(datasets, labels)
-    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
-    for ax, (g, items) in zip(axes[0], groups.items(), strict=True):
+    fig, panels = _panels(datasets, labels)
+    for ax, g, items in panels:
         for p, lab in items:
             ax.plot(p.x, p.sigma_yy.squeeze(), marker=".", ms=3, label=lab)
         ax.set_title(f"{g}, y = {items[0][0].attrs['depth']:.3g}")
@@ -148,9 +148,8 @@ def cross_sections(datasets, labels, title, out) -> list[Path]:
 def fluctuations(datasets, labels, title, out, offset: float = 0.05) -> list[Path]:
     """Normalized centerline deviation over the window (first realization), offset by 0.05
     per curve as in the paper's Fig. 5 (:func:`pipeline.products.saturation_stats`)."""
-    groups = _grouped(datasets, labels)
-    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
-    for ax, (g, items) in zip(axes[0], groups.items(), strict=True):
+    fig, panels = _panels(datasets, labels)
+    for ax, g, items in panels:
         for i, (p, lab) in enumerate(items):
             d = p.deviation.isel(realization=0)
             ax.plot(
@@ -172,9 +171,8 @@ def spectra(datasets, labels, title, out) -> list[Path]:
     """log10 Welch power against wavenumber, mean over realizations with a 2-SE band."""
     import numpy as np
 
-    groups = _grouped(datasets, labels)
-    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
-    for ax, (g, items) in zip(axes[0], groups.items(), strict=True):
+    fig, panels = _panels(datasets, labels)
+    for ax, g, items in panels:
         for p, lab in items:
             k = p.wavenumber.values[1:]
             pw, se = p.power.values[1:], p.power_se.values[1:]
