@@ -1,7 +1,9 @@
 """The workflow end to end on a tiny configuration (tests/workflow/params)."""
 
+import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -12,11 +14,23 @@ TINY = Path(__file__).resolve().parent / "workflow"
 
 
 def snakemake(workdir: Path, *args: str) -> subprocess.CompletedProcess:
+    # this interpreter's snakemake, and its scripts (binstress) first on the rules' PATH
+    path = os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")])
     return subprocess.run(
-        ["snakemake", "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir), *args],
+        [
+            sys.executable,
+            "-m",
+            "snakemake",
+            "--snakefile",
+            str(ROOT / "Snakefile"),
+            "--directory",
+            str(workdir),
+            *args,
+        ],
         capture_output=True,
         text=True,
         timeout=600,
+        env={**os.environ, "PATH": path},
     )
 
 
