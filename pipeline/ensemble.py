@@ -61,14 +61,26 @@ def shard_is_valid(path: Path, key: str, block: range) -> bool:
                 a.get("shard_key") == key
                 and int(a.get("shard_start", -1)) == block.start
                 and int(a.get("shard_stop", -1)) == block.stop
-                and ds.sizes.get("realization") == len(block)
+                and (
+                    ds.sizes.get("realization") == len(block)
+                    or int(a.get("moment_count", -1)) == len(block)
+                )
             )
     except Exception:  # any unreadable file is simply not a valid shard
         return False
 
 
+def _reduced(scene: Scene) -> bool:
+    out = getattr(scene, "output", None)
+    return out is not None and getattr(out, "reduce", "none") == "moments"
+
+
 def _compute_shard(scene: Scene, block: range, path: str, key: str, float32: bool) -> str:
     ds = run(scene, realizations=block)
+    if _reduced(scene):
+        from .products import chunk_moments
+
+        ds = chunk_moments(ds)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
     write_atomic(ds, Path(path), float32=float32, realization_chunk=len(block))
     return path
@@ -188,6 +200,17 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
 def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
     """Concatenate shards along realization; the provenance is the run's, not a shard's."""
     parts = [xr.open_dataset(p, engine="netcdf4") for p in paths]
+    if _reduced(scene):
+        from .products import combine_moments, finish_moments
+
+        try:
+            ds = finish_moments(combine_moments([p.load() for p in parts]))
+        finally:
+            for p in parts:
+                p.close()
+        for k in ("shard_key", "shard_start", "shard_stop", "moment_count"):
+            ds.attrs.pop(k, None)
+        return ds
     try:
         ds = xr.concat(
             [p.load() for p in parts],

@@ -68,6 +68,79 @@ def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
     return out.assign_coords({k: ds[k] for k in ds.coords if ds[k].ndim == 0})
 
 
+# --- moments reduced inside ensemble tasks ---------------------------------------------------
+
+_FIELDS = ("sigma_bar", "sigma_xx", "sigma_xy", "sigma_yy")
+
+
+def chunk_moments(ds: xr.Dataset) -> xr.Dataset:
+    """Count, mean and sum of squared deviations over ``realization`` of each stress field:
+    all a chunk task keeps when the scene asks only for moments (memory independent of the
+    number of realizations). Per-realization counters are kept as they are."""
+    n = ds.sizes["realization"]
+    out = xr.Dataset(attrs=ds.attrs)
+    for v in _FIELDS:
+        if v in ds:
+            m = ds[v].mean("realization")
+            out[f"{v}_mean"] = m.assign_attrs(ds[v].attrs)
+            out[f"{v}_m2"] = (
+                ((ds[v] - m) ** 2)
+                .sum("realization")
+                .assign_attrs(units=f"({ds[v].attrs.get('units', '')})^2")
+            )
+    for v in ds.data_vars:
+        if v not in _FIELDS:
+            out[v] = ds[v]
+    out.attrs["moment_count"] = n
+    return out.assign_coords({k: ds[k] for k in ds.coords if "realization" not in ds[k].dims})
+
+
+def combine_moments(parts: list[xr.Dataset]) -> xr.Dataset:
+    """Chan et al.'s pairwise update: combine chunk moments without the cancellation of raw
+    sums of squares."""
+    acc = parts[0]
+    n = int(acc.attrs["moment_count"])
+    for p in parts[1:]:
+        k = int(p.attrs["moment_count"])
+        new = acc.copy()
+        for v in _FIELDS:
+            if f"{v}_mean" in acc:
+                d = p[f"{v}_mean"] - acc[f"{v}_mean"]
+                new[f"{v}_mean"] = (acc[f"{v}_mean"] + d * (k / (n + k))).assign_attrs(
+                    acc[f"{v}_mean"].attrs
+                )
+                new[f"{v}_m2"] = acc[f"{v}_m2"] + p[f"{v}_m2"] + d**2 * (n * k / (n + k))
+        others = [v for v in acc.data_vars if "realization" in acc[v].dims]
+        if others:
+            cat = xr.concat([acc[others], p[others]], dim="realization")
+            for v in others:
+                new[v] = cat[v]
+        n += k
+        new.attrs["moment_count"] = n
+        acc = new
+    return acc
+
+
+def finish_moments(ds: xr.Dataset) -> xr.Dataset:
+    """Mean, standard deviation and standard error of the mean from combined moments."""
+    n = int(ds.attrs["moment_count"])
+    out = ds.copy()
+    for v in _FIELDS:
+        if f"{v}_m2" in ds:
+            std = np.sqrt(ds[f"{v}_m2"] / max(n - 1, 1))
+            units = ds[f"{v}_mean"].attrs.get("units", "")
+            out[f"{v}_std"] = std.assign_attrs(
+                units=units, long_name=f"std of {v} over realizations"
+            )
+            out[f"{v}_se"] = (std / np.sqrt(n)).assign_attrs(
+                units=units, long_name=f"Monte Carlo standard error of the mean of {v}"
+            )
+            out[f"{v}_mean"].attrs["long_name"] = f"mean of {v} over realizations"
+            out = out.drop_vars(f"{v}_m2")
+    out.attrs["realizations"] = n
+    return out
+
+
 # --- equilibrium products ------------------------------------------------------------------
 
 

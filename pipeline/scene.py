@@ -123,6 +123,9 @@ class SdeOutput(_Strict):
     fields: tuple[Literal["sigma_bar"], ...] = ("sigma_bar",)
     y_every: int = Field(default=1, ge=1, description="keep every k-th depth level")
     y: tuple[float, ...] | None = Field(default=None, description="keep only these depths")
+    reduce: Literal["none", "moments"] = Field(
+        default="none", description="moments: keep only mean and std over realizations"
+    )
 
 
 class EquilibriumOutput(_Strict):
@@ -130,6 +133,9 @@ class EquilibriumOutput(_Strict):
     x: Literal["all"] | tuple[float, ...] = "all"
     y_every: int = Field(default=1, ge=1)
     y: tuple[float, ...] | None = None
+    reduce: Literal["none", "moments"] = Field(
+        default="none", description="moments: keep only mean and std over realizations"
+    )
 
 
 class Sweep(_Strict):
