@@ -28,7 +28,7 @@ def main() -> None:
     rec: dict = {"date": datetime.now(UTC).strftime("%Y-%m-%d")}
     for wall in ("paper", "coulomb"):
         for eff in ("none", "both"):
-            p = load(f"profile/{wall}_{eff}_phi30_delta15.profiles.nc")
+            p = load(f"profile/{wall}_{eff}_phi30_delta15_zeta0.1.profiles.nc")
             c = p.center.squeeze().sel(y=slice(5, 10)).mean().item()
             w = p.wall.squeeze().sel(y=slice(5, 10)).mean().item()
             j = p.janssen.sel(y=slice(5, 10)).mean().item()
@@ -38,14 +38,14 @@ def main() -> None:
             }
     for wall in ("paper", "coulomb"):
         for d in (15, 5):
-            s = load(f"fluct/{wall}_both_phi30_delta{d}.saturation.nc")
+            s = load(f"fluct/{wall}_both_phi30_delta{d}_zeta0.1.saturation.nc")
             rec[f"fig5_{wall}_delta{d}"] = {
                 "half_range_mean": float(s.half_range.mean()),
                 "std_mean": float(s["std"].mean()),
                 "std_se": float(s["std"].std(ddof=1) / np.sqrt(s.sizes["realization"])),
             }
         sp = {
-            e: load(f"fluct/{wall}_{e}_phi30_delta15.spectrum.nc")
+            e: load(f"fluct/{wall}_{e}_phi30_delta15_zeta0.1.spectrum.nc")
             for e in ("none", "both", "internal", "wall")
         }
         k = sp["both"].wavenumber.values[1:]

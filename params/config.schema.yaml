@@ -32,3 +32,4 @@ properties:
             - {type: array, items: {type: string}, minItems: 1}
         phi: {type: array, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}, minItems: 1}
         delta: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 90}, minItems: 1}
+        zeta: {type: array, items: {type: number, minimum: 0}, minItems: 1}

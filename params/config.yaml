@@ -1,6 +1,7 @@
 # What `snakemake --cores 2` builds: every figure below, from the scenes in params/scenes/.
-# Runs are named {wall}_{effects}_phi{phi}_delta{delta}; `effects` names an entry of
-# `effects` here. Sweeps are the lists under each figure: one job per point.
+# Runs are named {wall}_{effects}_phi{phi}_delta{delta}_zeta{zeta}; `effects` names an entry
+# of `effects` here. Sweeps are the lists under each figure (phi, delta, and zeta, which
+# defaults to the `zeta` below): one job per point.
 
 zeta: 0.1
 effects:
@@ -21,5 +22,7 @@ figures:
   fig4a_coulomb: {scene: profile, effects: both, walls: [coulomb], phi: [20, 25, 30], delta: [15]}
   fig4b: {scene: profile, effects: both, walls: [paper, coulomb], phi: [30], delta: [5, 10, 15]}
   fig5: {scene: fluct, effects: both, walls: [paper, coulomb], phi: [30], delta: [15, 5]}
+  # beyond the paper: the fluctuations against the spread of the random friction
+  fig5_zeta: {scene: fluct, effects: both, walls: [paper], phi: [30], delta: [15], zeta: [0.05, 0.1, 0.2]}
   fig6: {scene: fluct, effects: [none, both, internal, wall], walls: [paper, coulomb], phi: [30], delta: [15]}
   fig7: {scene: fig7, walls: [paper]}   # the run is params/scenes/fig7.yaml as it stands

@@ -170,12 +170,17 @@ def test_a_sweep_writes_one_file_per_point_and_one_queryable_dataset(tmp_path):
 def test_a_moments_only_scene_reduces_inside_the_tasks(tmp_path, raw, var):
     """Chunks keep only count/mean/m2: the combined mean and std equal the full ensemble's."""
     full = run(validate(raw))
-    red = data(run_ensemble(validate(apply_overrides(raw, ["output.reduce=moments",
-                                                           "ensemble.chunk=7"])),
-                            tmp_path / "m.nc"))
+    red = data(
+        run_ensemble(
+            validate(apply_overrides(raw, ["output.reduce=moments", "ensemble.chunk=7"])),
+            tmp_path / "m.nc",
+        )
+    )
     assert "realization" not in red[f"{var}_mean"].dims
-    np.testing.assert_allclose(red[f"{var}_mean"], full[var].mean("realization"), rtol=1e-12,
-                               atol=1e-15)
-    np.testing.assert_allclose(red[f"{var}_std"], full[var].std("realization", ddof=1),
-                               rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(
+        red[f"{var}_mean"], full[var].mean("realization"), rtol=1e-12, atol=1e-15
+    )
+    np.testing.assert_allclose(
+        red[f"{var}_std"], full[var].std("realization", ddof=1), rtol=1e-9, atol=1e-14
+    )
     assert red.attrs["realizations"] == full.sizes["realization"]

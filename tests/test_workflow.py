@@ -53,9 +53,9 @@ def test_products_open_with_xarray_and_hold_what_they_should(built):
     prod = built / "data" / "products"
     with xr.open_dataset(prod / "fig7.histogram.nc") as h:
         assert int(h["count"].sum()) == 60 and "normaltest_pvalue" in h.attrs
-    with xr.open_dataset(prod / "fluct" / "paper_both_phi30_delta15.saturation.nc") as s:
+    with xr.open_dataset(prod / "fluct" / "paper_both_phi30_delta15_zeta0.1.saturation.nc") as s:
         assert s.deviation.dims == ("realization", "y") and float(s.y.min()) >= 20
-    with xr.open_dataset(prod / "profile" / "coulomb_none_phi30_delta15.profiles.nc") as p:
+    with xr.open_dataset(prod / "profile" / "coulomb_none_phi30_delta15_zeta0.1.profiles.nc") as p:
         assert {"center", "wall", "width_mean", "janssen"} <= set(p.data_vars)
     with xr.open_dataset(prod / "sde_friction.moments.nc") as m:
         assert {"mean", "std", "exact_mean", "exact_std"} <= set(m.data_vars)
@@ -79,6 +79,7 @@ def test_changing_one_sweep_point_reruns_only_that_point(built):
         assert "run_point" in out and "figure_fig5" in out
         assert "figure_fig2a" not in out and "figure_fig7" not in out
         dry = snakemake(built, "-n")
-        assert "delta6" in dry.stdout and "delta15.nc" not in dry.stdout.split("Job stats")[0]
+        assert "delta6" in dry.stdout
+        assert "delta15_zeta0.1.nc" not in dry.stdout.split("Job stats")[0]
     finally:
         cfg.write_text(text)

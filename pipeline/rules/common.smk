@@ -4,8 +4,8 @@ import os
 RUNS = "data/runs"
 PRODUCTS = "data/products"
 FIGURES = "data/figures"
-ZETA = config["zeta"]
-EFFECTS = {k: v.replace("ZETA", str(ZETA)) for k, v in config["effects"].items()}
+ZETA = config["zeta"]  # default spread; a figure may sweep its own list `zeta`
+EFFECTS = config["effects"]  # templates: ZETA is replaced by the point's zeta
 PRODUCT_NAMES = "moments|profiles|cross-section|saturation|spectrum|histogram"
 
 
@@ -15,6 +15,7 @@ wildcard_constraints:
     effects="|".join(EFFECTS),
     phi=r"[0-9]+(\.[0-9]+)?",
     delta=r"[0-9]+(\.[0-9]+)?",
+    zeta=r"[0-9]+(\.[0-9]+)?",
     product=PRODUCT_NAMES,
 
 
@@ -37,15 +38,15 @@ def as_list(v):
     return v if isinstance(v, list) else [v]
 
 
-def point_name(wall, effects, phi, delta):
-    return f"{wall}_{effects}_phi{phi}_delta{delta}"
+def point_name(wall, effects, phi, delta, zeta):
+    return f"{wall}_{effects}_phi{phi}_delta{delta}_zeta{zeta}"
 
 
 def figure_points(fig):
-    """(wall, effects, phi, delta) of every run a figure needs, in its config order."""
+    """(wall, effects, phi, delta, zeta) of every run a figure needs, in config order."""
     f = config["figures"][fig]
-    return [(w, e, p, d) for w in f["walls"] for e in as_list(f["effects"])
-            for p in f["phi"] for d in f["delta"]]
+    return [(w, e, p, d, z) for w in f["walls"] for e in as_list(f["effects"])
+            for p in f["phi"] for d in f["delta"] for z in f.get("zeta", [ZETA])]
 
 
 def point_products(fig, product):
@@ -71,16 +72,16 @@ rule run_scene:
 
 
 rule run_point:
-    """One sweep point of a scene: wall, effects, phi and delta from the wildcards."""
+    """One sweep point of a scene: wall, effects, phi, delta and zeta from the wildcards."""
     input:
         scene="params/scenes/{scene}.yaml",
         code=CODE_RUN,
     output:
-        f"{RUNS}/{{scene}}/{{wall}}_{{effects}}_phi{{phi}}_delta{{delta}}.nc",
+        f"{RUNS}/{{scene}}/{{wall}}_{{effects}}_phi{{phi}}_delta{{delta}}_zeta{{zeta}}.nc",
     params:
-        effects=lambda w: EFFECTS[w.effects],
+        effects=lambda w: EFFECTS[w.effects].replace("ZETA", w.zeta),
     log:
-        "data/logs/{scene}/{wall}_{effects}_phi{phi}_delta{delta}.log",
+        "data/logs/{scene}/{wall}_{effects}_phi{phi}_delta{delta}_zeta{zeta}.log",
     threads: workflow.cores
     shell:
         "binstress run {input.scene} --threads {threads} --set wall={wildcards.wall} "
@@ -102,11 +103,12 @@ rule product_scene:
 
 rule product_point:
     input:
-        run=f"{RUNS}/{{scene}}/{{wall}}_{{effects}}_phi{{phi}}_delta{{delta}}.nc",
+        run=f"{RUNS}/{{scene}}/{{wall}}_{{effects}}_phi{{phi}}_delta{{delta}}_zeta{{zeta}}.nc",
         code=CODE_PRODUCTS,
     output:
-        f"{PRODUCTS}/{{scene}}/{{wall}}_{{effects}}_phi{{phi}}_delta{{delta}}.{{product}}.nc",
+        f"{PRODUCTS}/{{scene}}/{{wall}}_{{effects}}_phi{{phi}}_delta{{delta}}_zeta{{zeta}}"
+        ".{product}.nc",
     log:
-        "data/logs/{scene}/{wall}_{effects}_phi{phi}_delta{delta}.{product}.log",
+        "data/logs/{scene}/{wall}_{effects}_phi{phi}_delta{delta}_zeta{zeta}.{product}.log",
     shell:
         "binstress reduce {wildcards.product} {input.run} -o {output} 2> {log}"

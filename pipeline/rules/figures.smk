@@ -8,6 +8,7 @@ TITLES = {
     "fig4a_coulomb": "Fig. 4a, Coulomb wall: phi 20-30 (phi 15 is inadmissible with delta 15)",
     "fig4b": "Fig. 4b: centerline sigma_yy for delta 5-15, phi 30, random friction",
     "fig5": "Fig. 5: normalized centerline fluctuations, 20 < y < 50 (offset 0.05)",
+    "fig5_zeta": "Fig. 5 against the spread zeta (paper wall, phi 30, delta 15)",
     "fig6": "Fig. 6: spectral power of the centerline fluctuations (phi 30, delta 15)",
     "fig7": "Fig. 7: normalized centerline deviation at y = 50 over realizations",
 }
@@ -19,17 +20,19 @@ KIND = {
     "fig4a_coulomb": ("profiles", "centerlines"),
     "fig4b": ("profiles", "centerlines"),
     "fig5": ("saturation", "fluctuations"),
+    "fig5_zeta": ("saturation", "fluctuations"),
     "fig6": ("spectrum", "spectra"),
 }
 LABEL = {
-    "fig2a": lambda w, e, p, d: f"{w} wall: {w}",
-    "fig2b": lambda w, e, p, d: f"{w} wall: {w}",
-    "fig3": lambda w, e, p, d: f"{w} wall: {'random' if e != 'none' else 'no random'} friction",
-    "fig4a": lambda w, e, p, d: f"{w} wall: phi {p}",
-    "fig4a_coulomb": lambda w, e, p, d: f"{w} wall: phi {p}",
-    "fig4b": lambda w, e, p, d: f"{w} wall: delta {d}",
-    "fig5": lambda w, e, p, d: f"{w} wall: phi {p}, delta {d}",
-    "fig6": lambda w, e, p, d: f"{w} wall: random friction: {e}",
+    "fig2a": lambda w, e, p, d, z: f"{w} wall: {w}",
+    "fig2b": lambda w, e, p, d, z: f"{w} wall: {w}",
+    "fig3": lambda w, e, p, d, z: f"{w} wall: {'random' if e != 'none' else 'no random'} friction",
+    "fig4a": lambda w, e, p, d, z: f"{w} wall: phi {p}",
+    "fig4a_coulomb": lambda w, e, p, d, z: f"{w} wall: phi {p}",
+    "fig4b": lambda w, e, p, d, z: f"{w} wall: delta {d}",
+    "fig5": lambda w, e, p, d, z: f"{w} wall: phi {p}, delta {d}",
+    "fig5_zeta": lambda w, e, p, d, z: f"{w} wall: zeta {z}",
+    "fig6": lambda w, e, p, d, z: f"{w} wall: random friction: {e}",
 }
 
 
