@@ -12,6 +12,7 @@ properties:
   figures:
     type: object
     properties:
+      accuracy: {type: object, additionalProperties: false}
       janssen_moments:
         type: object
         additionalProperties: false

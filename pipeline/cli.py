@@ -28,6 +28,7 @@ REDUCTIONS = {
 # figure name -> (function, number of inputs; None: any, with --label per input)
 FIGURES = {
     "janssen-moments": ("janssen_moments", 2),
+    "work-precision": ("work_precision", 1),
     "profiles": ("depth_profiles", None),
     "centerlines": ("depth_profiles", None),
     "cross-sections": ("cross_sections", None),

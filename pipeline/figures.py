@@ -214,3 +214,45 @@ def histogram(datasets, labels, title, out) -> list[Path]:
         ax.legend(fontsize=8)
     fig.suptitle(title)
     return _save(fig, out)
+
+
+def work_precision(ds: xr.Dataset, out) -> list[Path]:
+    """Error at y = 10 against wall-clock seconds, one line per scheme, one panel per case
+    (benchmarks/work_precision.py); the observed L1 order of each scheme in its label and the
+    reference's own (Richardson) error as a dotted line."""
+    import numpy as np
+
+    cases = list(ds.case.values)
+    fig, axes = plt.subplots(1, len(cases), figsize=(6 * len(cases), 4.5), squeeze=False)
+    for ax, case in zip(axes[0], cases, strict=True):
+        for i, scheme in enumerate(ds.scheme.values):
+            d = ds.sel(case=case, scheme=scheme)
+            order = np.polyfit(np.log(d.dx), np.log(d.error_l1), 1)[0]
+            ax.loglog(
+                d.seconds,
+                d.error_center,
+                "o-",
+                color=f"C{i}",
+                label=f"{scheme} centerline (L1 order {order:.2f})",
+            )
+            ax.loglog(
+                d.seconds,
+                d.error_l1,
+                "s--",
+                color=f"C{i}",
+                ms=3,
+                lw=0.8,
+                label=f"{scheme} L1 profile",
+            )
+        ax.axhline(
+            float(ds.reference_error_center.sel(case=case)),
+            color="k",
+            ls=":",
+            label="reference error (Richardson)",
+        )
+        ax.set_title(str(case).replace("_", ", "))
+        ax.set_xlabel("wall-clock seconds (1 realization, 1 core)")
+        ax.set_ylabel(r"|error| of $\sigma_{yy}$ at $y = 10$  [$\rho g D$]")
+        ax.legend(fontsize=7)
+    fig.suptitle("What accuracy costs: equilibrium solver, Coulomb wall, deterministic")
+    return _save(fig, out)

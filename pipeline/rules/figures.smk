@@ -78,3 +78,31 @@ if "fig7" in config["figures"]:
         shell:
             "binstress plot histogram {input.products} --label 'paper wall, phi 30, delta 15' "
             "--title '{params.title}' -o {output.png} > {log} 2>&1"
+
+
+if "accuracy" in config["figures"]:
+
+    rule work_precision:
+        """The work-precision study (a benchmark script: it times the solver)."""
+        input:
+            script=os.path.join(workflow.basedir, "benchmarks", "work_precision.py"),
+            code=CODE_RUN,
+        output:
+            f"{PRODUCTS}/work_precision.nc",
+        log:
+            "data/logs/work_precision.log",
+        threads: workflow.cores
+        shell:
+            "python {input.script} -o {output} > {log} 2>&1"
+
+    rule figure_accuracy:
+        input:
+            products=f"{PRODUCTS}/work_precision.nc",
+            code=CODE_FIGURES,
+        output:
+            png=f"{FIGURES}/accuracy.png",
+            pdf=f"{FIGURES}/accuracy.pdf",
+        log:
+            "data/logs/figure_accuracy.log",
+        shell:
+            "binstress plot work-precision {input.products} -o {output.png} > {log} 2>&1"
