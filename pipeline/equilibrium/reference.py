@@ -31,6 +31,7 @@ from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRIC
 from . import constitutive as mc
 from .noise import sincos_offset, uniform_field
 from .problem import BinProblem
+from .walls import wall_ratio
 
 
 def limited_slope(v: np.ndarray, theta: float, periodic: bool) -> np.ndarray:
@@ -123,12 +124,10 @@ class _Fields:
             delta = p.delta * (1.0 + p.zeta_delta * xi)
         else:
             delta = np.full((2, self.n), p.delta)
-        out = []
-        for k, s in enumerate((s_left, s_right)):
-            from .walls import wall_ratio
-
-            out.append(wall_ratio(np.arcsin(s), delta[k], p.wall, p.branch))
-        return out
+        return [
+            wall_ratio(np.arcsin(s), delta[k], p.wall, p.branch)
+            for k, s in enumerate((s_left, s_right))
+        ]
 
 
 def march(
