@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import difflib
 import itertools
-import math
 import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -438,12 +437,3 @@ def sweep_points(scene: Scene) -> list[Scene]:
 
 def _fmt(v: float) -> str:
     return f"{v:g}".replace("-", "m")
-
-
-def swept_values(scene: Scene) -> dict[str, float]:
-    """The sweepable parameters of one scene as scalars (for coordinates)."""
-    out = {"phi": scene.material.phi, "delta": scene.material.delta}
-    for axis in ("eps", "zeta"):
-        vals = {getattr(e, axis) for _, e in scene.effects if e is not None and hasattr(e, axis)}
-        out[axis] = vals.pop() if len(vals) == 1 else (0.0 if not vals else math.nan)
-    return out

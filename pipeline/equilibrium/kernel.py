@@ -23,15 +23,6 @@ WALL_CODES = {"coulomb": 0, "paper": 1, "periodic": 2}
 
 
 @_jit
-def _minmod3(a, b, c):
-    if a > 0.0 and b > 0.0 and c > 0.0:
-        return min(a, b, c)
-    if a < 0.0 and b < 0.0 and c < 0.0:
-        return max(a, b, c)
-    return 0.0
-
-
-@_jit
 def _jac(t, s, br):
     s2 = s * s
     root = np.sqrt(max(s2 - (1.0 - s2) * t * t, 1e-300))
