@@ -29,10 +29,14 @@ from pipeline.equilibrium.solver import march
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "equilibrium_kernel.json"
 
 
-def problem(random: bool, depth: float):
-    z = 0.1 if random else 0.0
+# which effects are random: none; internal and wall friction (the paper's); all three
+MODES = {"deterministic": (0.0, 0.0), "friction": (0.1, 0.0), "all": (0.1, 0.1)}
+
+
+def problem(mode: str, depth: float):
+    z, zr = MODES[mode]
     return build_problem(
-        30, 15, wall="coulomb", dx=0.02, depth=depth, zeta_phi=z, zeta_delta=z, zeta_rho=0.0
+        30, 15, wall="coulomb", dx=0.02, depth=depth, zeta_phi=z, zeta_delta=z, zeta_rho=zr
     )
 
 
@@ -61,16 +65,16 @@ def main() -> None:
     # depth per case so that each timing lasts about a second
     cases = [(1, 20.0), (100, 2.0), (10000, 0.1)]
     rows = []
-    for random in (False, True):
+    for mode in MODES:
         for n_real, depth in cases:
-            p = problem(random, depth * scale)
+            p = problem(mode, depth * scale)
             k = kernel_rate(p, n_real)
             k1 = kernel_rate(p, n_real, workers=1)
-            pn = problem(random, min(depth * scale, 0.05 if n_real >= 100 else 1.0))
+            pn = problem(mode, min(depth * scale, 0.05 if n_real >= 100 else 1.0))
             n = numpy_rate(pn, n_real)
             rows.append(
                 {
-                    "random": random,
+                    "random": mode,
                     "realizations": n_real,
                     "nodes": p.nx + 1,
                     "half_steps": p.n_half,
@@ -81,7 +85,7 @@ def main() -> None:
                 }
             )
             print(
-                f"{'random' if random else 'determ.':8s} R={n_real:6d}  kernel 2 workers "
+                f"{mode:13s} R={n_real:6d}  kernel 2 workers "
                 f"{k:9.3g}/s  1 worker {k1:9.3g}/s  numpy {n:9.3g}/s  ratio {k / n:6.1f}"
             )
     OUT.parent.mkdir(parents=True, exist_ok=True)
@@ -89,8 +93,8 @@ def main() -> None:
         "benchmark": "equilibrium kernel cell updates per second",
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
-        "problem": "phi 30, delta 15, coulomb wall, dx 0.02, NT minmod; random: zeta 0.1 on "
-        "internal and wall friction",
+        "problem": "phi 30, delta 15, coulomb wall, dx 0.02, NT minmod, coefficient coupling; "
+        "friction: zeta 0.1 on internal and wall friction; all: and on the density",
         "rows": rows,
     }
     OUT.write_text(json.dumps(record, indent=2))

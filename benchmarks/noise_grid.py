@@ -1,56 +1,140 @@
 """How the fluctuation amplitude depends on the grid, with its Monte Carlo error bar.
 
-    python benchmarks/noise_grid.py [--realizations N]
+    python benchmarks/noise_grid.py [-o data/benchmarks/noise_grid.nc] [--realizations N]
 
 The friction noise is drawn per node per level, so the noise model itself changes with dx
-and, through cfl, with dy = cfl dx / lambda_bound. Paper wall, phi 30 / delta 15, zeta 0.1 on
-internal and wall friction, cfl 0.45: std of the normalized centerline deviation over
-20 < y < 50 against dx. Writes data/benchmarks/noise_grid.json.
+and, through cfl, with dy = cfl dx / lambda_bound. phi 30 / delta 15, zeta 0.1 on internal
+and wall friction (the Figure 5 scene), both wall readings. The amplitude is the std over
+20 < y < 50 of the centerline sigma_yy normalized by its ensemble mean at each depth, one value
+per realization; the table holds their mean and its standard error. Two sweeps over
+nx = 12 ... 192 (dx = 0.083 ... 0.0052; the issue's 0.08 ... 0.005 rounded to even nx;
+--max-nx 384 adds a finer grid):
+
+- ``fixed_cfl``: cfl 0.45, so dy shrinks with dx (what a user changing dx gets);
+- ``fixed_dy``: dy held at the finest grid's value (and the cap at the same speed as in
+  the other sweep), so only the lateral resolution changes.
+
+Seconds are wall-clock on both cores (two dask threads). Writes NetCDF.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import time
 from datetime import UTC, datetime
 from pathlib import Path
 
+import dask
 import numpy as np
+import xarray as xr
 
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 
-OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "noise_grid.json"
+ROOT = Path(__file__).resolve().parents[1]
+WALLS = ("paper", "coulomb")
+SWEEPS = ("fixed_cfl", "fixed_dy")
+Y0, Y1 = 20.0, 50.0
+CFL = 0.45
+
+
+def amplitude(p, n_real: int, seed: int) -> tuple[np.ndarray, float, float]:
+    """Per-realization fluctuation std, the capped fraction, and the seconds it took."""
+    lv = np.arange(0, p.n_half + 1, 2)
+    keep = lv[lv * p.dy >= Y0]
+    half = -(-n_real // 2)
+    blocks = [range(0, half), range(half, n_real)]
+    t = time.perf_counter()
+    parts = dask.compute(
+        *[
+            dask.delayed(march)(p, b, seed, keep, np.array([p.nx // 2]), ("sigma_yy",))
+            for b in blocks
+        ],
+        scheduler="threads",
+        num_workers=2,
+    )
+    sec = time.perf_counter() - t
+    s = np.concatenate([d["sigma_yy"][:, 0, :] for d in parts], axis=1)  # (y, realization)
+    caps = np.concatenate([d["caps"] for d in parts])
+    mean = s.mean(axis=1, keepdims=True)
+    std = ((s - mean) / mean).std(axis=0)
+    cells = (p.nx + 1) * p.n_half
+    return std, float(caps.sum() / (cells * n_real)), sec
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--realizations", type=int, default=16)
+    ap.add_argument("-o", "--output", default=str(ROOT / "data/benchmarks/noise_grid.nc"))
+    ap.add_argument("--realizations", type=int, default=64)
+    ap.add_argument("--max-nx", type=int, default=192, help="finest grid (12 * 2^k)")
+    ap.add_argument("--walls", nargs="+", default=list(WALLS), choices=WALLS)
+    ap.add_argument("--sweeps", nargs="+", default=list(SWEEPS), choices=SWEEPS)
+    ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
     args = ap.parse_args()
-    rows = []
-    for nx in (10, 20, 40, 80, 160):
-        p = build_problem(
-            30, 15, wall="paper", dx=1 / nx, depth=50.0, zeta_phi=0.1, zeta_delta=0.1, cfl=0.45
-        )
-        lv = np.arange(0, p.n_half + 1, 2)
-        keep = lv[lv * p.dy >= 20]
-        d = march(p, range(args.realizations), 5, keep, np.array([nx // 2]), ("sigma_yy",))
-        s = d["sigma_yy"][:, 0, :]
-        std = ((s - s.mean(0)) / s.mean(0)).std(0)
-        se = std.std(ddof=1) / np.sqrt(len(std))
-        rows.append({"dx": 1 / nx, "dy": p.dy, "std": float(std.mean()), "se": float(se)})
-        print(f"dx 1/{nx:3d} dy {p.dy:.5f}: std {std.mean():.5f} ± {se:.5f}")
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(
-        json.dumps(
-            {
-                "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-                "realizations": args.realizations,
-                "rows": rows,
-            },
-            indent=2,
-        )
+    walls, sweeps = tuple(args.walls), tuple(args.sweeps)
+    nxs = (
+        [12, 24, 48]
+        if args.quick
+        else [n for n in (12, 24, 48, 96, 192, 384, 768) if n <= args.max_nx]
     )
+    depth = 24.0 if args.quick else Y1
+    if args.quick:
+        args.realizations = min(args.realizations, 8)
+    shape = (len(sweeps), len(walls), len(nxs))
+    std, se, dys, capped, secs = (np.full(shape, np.nan) for _ in range(5))
+    for iw, wall in enumerate(walls):
+        kw = dict(wall=wall, depth=depth, zeta_phi=0.1, zeta_delta=0.1)
+        dy_fine = build_problem(30, 15, dx=1 / nxs[-1], cfl=CFL, **kw).dy
+        for isw, sweep in enumerate(sweeps):
+            for kn, nx in enumerate(nxs):
+                if sweep == "fixed_cfl":
+                    p = build_problem(30, 15, dx=1 / nx, cfl=CFL, **kw)
+                else:
+                    # the same cap as the fixed-cfl runs: only the grid changes
+                    p = build_problem(30, 15, dx=1 / nx, dy=dy_fine, cap_speed=1 / (2 * CFL), **kw)
+                a, frac, sec = amplitude(p, args.realizations, seed=5)
+                std[isw, iw, kn] = a.mean()
+                se[isw, iw, kn] = a.std(ddof=1) / np.sqrt(a.size)
+                dys[isw, iw, kn], capped[isw, iw, kn], secs[isw, iw, kn] = p.dy, frac, sec
+                print(
+                    f"{wall:7s} {sweep:9s} nx {nx:3d} dy {p.dy:.2e}: std {a.mean():.5f} "
+                    f"± {se[isw, iw, kn]:.5f}  capped {frac:.2%}  {sec:.1f} s"
+                )
+    dims = ("sweep", "wall", "dx")
+    ds = xr.Dataset(
+        {
+            "fluctuation_std": (
+                dims,
+                std,
+                {"long_name": "std of the normalized centerline sigma_yy, 20 < y < 50"},
+            ),
+            "fluctuation_se": (dims, se, {"long_name": "Monte Carlo standard error of that"}),
+            "dy": (dims, dys, {"units": "D"}),
+            "capped_fraction": (dims, capped, {"long_name": "cell updates moved by the cap"}),
+            "seconds": (dims, secs, {"units": "s", "long_name": "wall-clock, 2 threads"}),
+        },
+        coords={
+            "sweep": list(sweeps),
+            "wall": list(walls),
+            "dx": ("dx", 1.0 / np.array(nxs), {"units": "D"}),
+            "nx": ("dx", np.array(nxs)),
+        },
+        attrs={
+            "title": "binstress: grid dependence of the fluctuation amplitude",
+            "date": datetime.now(UTC).strftime("%Y-%m-%d"),
+            "machine": "2 cores (AMD EPYC Zen 1, AVX2)",
+            "scene": "phi 30, delta 15, zeta 0.1 internal + wall friction, coefficient coupling",
+            "realizations": args.realizations,
+            "seed": 5,
+            "cfl": CFL,
+        },
+    )
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp")
+    ds.to_netcdf(tmp)
+    tmp.replace(out)
+    print(f"wrote {out}")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,8 @@ properties:
     type: object
     properties:
       accuracy: {type: object, additionalProperties: false}
+      noise_grid: {type: object, additionalProperties: false}
+      sde_accuracy: {type: object, additionalProperties: false}
       janssen_moments:
         type: object
         additionalProperties: false

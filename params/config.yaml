@@ -26,5 +26,7 @@ figures:
   fig5_zeta: {scene: fluct, effects: both, walls: [paper], phi: [30], delta: [15], zeta: [0.05, 0.1, 0.2]}
   fig6: {scene: fluct, effects: [none, both, internal, wall], walls: [paper, coulomb], phi: [30], delta: [15]}
   fig7: {scene: fig7, walls: [paper]}   # the run is params/scenes/fig7.yaml as it stands
-  # the accuracy-versus-cost figure: benchmarks/work_precision.py (about 3 minutes)
-  accuracy: {}
+  # what accuracy costs (docs/accuracy.md): benchmark scripts that time the solver
+  accuracy: {}       # benchmarks/work_precision.py: error vs seconds, deterministic solver
+  noise_grid: {}     # benchmarks/noise_grid.py: fluctuation amplitude vs dx
+  sde_accuracy: {}   # benchmarks/sde_accuracy.py: EM / Milstein errors, Monte Carlo error

@@ -29,6 +29,8 @@ REDUCTIONS = {
 FIGURES = {
     "janssen-moments": ("janssen_moments", 2),
     "work-precision": ("work_precision", 1),
+    "noise-grid": ("noise_grid", 1),
+    "sde-accuracy": ("sde_accuracy", 1),
     "profiles": ("depth_profiles", None),
     "centerlines": ("depth_profiles", None),
     "cross-sections": ("cross_sections", None),

@@ -217,42 +217,119 @@ def histogram(datasets, labels, title, out) -> list[Path]:
 
 
 def work_precision(ds: xr.Dataset, out) -> list[Path]:
-    """Error at y = 10 against wall-clock seconds, one line per scheme, one panel per case
-    (benchmarks/work_precision.py); the observed L1 order of each scheme in its label and the
-    reference's own (Richardson) error as a dotted line."""
+    """Error at y = 10 against wall-clock seconds (benchmarks/work_precision.py): a row per
+    case, a column per norm, a line per scheme with its fitted order in dx; the reference's
+    own (Richardson) error as a dotted line."""
+    norms = {"center": "centerline", "wall": "wall", "l1": "L1 of the profile"}
+    cases = list(ds.case.values)
+    fig, axes = plt.subplots(
+        len(cases), len(norms), figsize=(5 * len(norms), 4 * len(cases)), squeeze=False
+    )
+    for row, case in zip(axes, cases, strict=True):
+        for ax, (k, name) in zip(row, norms.items(), strict=True):
+            for i, scheme in enumerate(ds.scheme.values):
+                d = ds.sel(case=case, scheme=scheme)
+                order = float(d[f"order_dx_{k}"])
+                ax.loglog(
+                    d.seconds,
+                    d[f"error_{k}"],
+                    "o-",
+                    color=f"C{i}",
+                    ms=4,
+                    label=f"{scheme} (order {order:.2f} in dx)",
+                )
+            ax.axhline(
+                float(ds[f"reference_error_{k}"].sel(case=case)),
+                color="k",
+                ls=":",
+                label="reference error (Richardson)",
+            )
+            ax.set_title(f"{str(case).replace('_', ', ')}: {name}", fontsize=10)
+            ax.set_xlabel("wall-clock seconds (1 realization, 1 core)")
+            ax.set_ylabel(r"|error| of $\sigma_{yy}$ at $y = 10$  [$\rho g D$]")
+            ax.legend(fontsize=7)
+    fig.suptitle(
+        "What accuracy costs: equilibrium solver, Coulomb wall, deterministic, "
+        f"dx = 1/{int(ds.nx[0])} ... 1/{int(ds.nx[-1])} (halving)"
+    )
+    fig.tight_layout()
+    return _save(fig, out)
+
+
+def noise_grid(ds: xr.Dataset, out) -> list[Path]:
+    """Fluctuation amplitude against dx with its Monte Carlo error bar
+    (benchmarks/noise_grid.py): one panel per wall reading, one line per sweep."""
+    walls = list(ds.wall.values)
+    fig, axes = plt.subplots(1, len(walls), figsize=(6 * len(walls), 4.5), squeeze=False)
+    for ax, wall in zip(axes[0], walls, strict=True):
+        for i, sweep in enumerate(ds.sweep.values):
+            d = ds.sel(wall=wall, sweep=sweep)
+            ax.errorbar(
+                d.dx,
+                d.fluctuation_std,
+                yerr=2 * d.fluctuation_se,
+                fmt="o-",
+                color=f"C{i}",
+                capsize=3,
+                label=str(sweep).replace("_", " ") + " (bars: 2 SE)",
+            )
+        ax.set_xscale("log")
+        ax.set_xticks(ds.dx.values, [f"1/{int(n)}" for n in ds.nx.values])
+        ax.minorticks_off()
+        ax.invert_xaxis()
+        ax.set_xlabel("dx  [D]")
+        ax.set_ylabel("std of normalized centerline $\\sigma_{yy}$, 20 < y < 50")
+        ax.set_title(f"wall: {wall}")
+        ax.legend(fontsize=8)
+    fig.suptitle(
+        f"The noise model depends on the grid: zeta 0.1, {int(ds.attrs['realizations'])} "
+        "realizations per point"
+    )
+    return _save(fig, out)
+
+
+def sde_accuracy(ds: xr.Dataset, out) -> list[Path]:
+    """Stochastic Janssen equation (benchmarks/sde_accuracy.py): strong and weak errors of
+    EM and Milstein against dy and against seconds, and the Monte Carlo standard error
+    against seconds as realizations grow."""
     import numpy as np
 
-    cases = list(ds.case.values)
-    fig, axes = plt.subplots(1, len(cases), figsize=(6 * len(cases), 4.5), squeeze=False)
-    for ax, case in zip(axes[0], cases, strict=True):
-        for i, scheme in enumerate(ds.scheme.values):
-            d = ds.sel(case=case, scheme=scheme)
-            order = np.polyfit(np.log(d.dx), np.log(d.error_l1), 1)[0]
-            ax.loglog(
-                d.seconds,
-                d.error_center,
-                "o-",
-                color=f"C{i}",
-                label=f"{scheme} centerline (L1 order {order:.2f})",
-            )
-            ax.loglog(
-                d.seconds,
-                d.error_l1,
-                "s--",
-                color=f"C{i}",
-                ms=3,
-                lw=0.8,
-                label=f"{scheme} L1 profile",
-            )
-        ax.axhline(
-            float(ds.reference_error_center.sel(case=case)),
-            color="k",
-            ls=":",
-            label="reference error (Richardson)",
-        )
-        ax.set_title(str(case).replace("_", ", "))
-        ax.set_xlabel("wall-clock seconds (1 realization, 1 core)")
-        ax.set_ylabel(r"|error| of $\sigma_{yy}$ at $y = 10$  [$\rho g D$]")
-        ax.legend(fontsize=7)
-    fig.suptitle("What accuracy costs: equilibrium solver, Coulomb wall, deterministic")
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
+    styles = {"euler": "o-", "milstein": "s--"}
+    for i, noise in enumerate(ds.noise.values):
+        for scheme, st in styles.items():
+            d = ds.sel(noise=noise, scheme=scheme)
+            for ax, x in ((axes[0], d.dy), (axes[1], d.seconds)):
+                ax.loglog(
+                    x, d.strong, st, color=f"C{2 * i}", ms=4, label=f"{noise}, {scheme}: strong"
+                )
+                ax.loglog(
+                    x,
+                    np.abs(d.weak_mean),
+                    st,
+                    color=f"C{2 * i + 1}",
+                    ms=4,
+                    label=f"{noise}, {scheme}: weak (mean)",
+                )
+    for ax, xl in ((axes[0], "dy  [D]"), (axes[1], "seconds (1 core)")):
+        ax.set_xlabel(xl)
+        ax.set_ylabel(r"error at $y = Y$  [$\rho g D$]")
+        ax.legend(fontsize=6)
+    axes[0].set_title("error against step size")
+    axes[1].set_title(f"error against time ({int(ds.attrs['paths'])} paths)")
+    ax = axes[2]
+    ax.loglog(ds.mc_seconds, ds.mc_se_mean, "o-", label="SE of the mean")
+    ax.loglog(ds.mc_seconds, ds.mc_error_mean, "o:", label="|mean - exact|")
+    ax.loglog(ds.mc_seconds, ds.mc_se_std, "s-", label="SE of the std")
+    ax.loglog(ds.mc_seconds, ds.mc_error_std, "s:", label="|std - exact|")
+    for n, t, e in zip(
+        ds.realizations.values, ds.mc_seconds.values, ds.mc_se_mean.values, strict=True
+    ):
+        ax.annotate(f"N={n}", (t, e), fontsize=7)
+    ax.set_xlabel("seconds (1 core)")
+    ax.set_ylabel(r"$\rho g D$")
+    ax.set_title(f"Monte Carlo error: {ds.attrs['mc_seconds_per_digit']:.0f}x time per digit")
+    ax.legend(fontsize=7)
+    fig.suptitle("What accuracy costs: the stochastic Janssen equation")
+    fig.tight_layout()
     return _save(fig, out)

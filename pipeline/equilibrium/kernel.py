@@ -195,15 +195,20 @@ def _flux_cap_row(fa, c, b, s, q, tc, br):
 
 
 @_row
-def _sfa_row(out, ac, ab, sc, sb):
-    for r in range(out.shape[0]):
-        out[r] = ac[r] * sc[r] + ab[r] * sb[r]
-
-
-@_row
 def _bh_row(bh, b, sc, w, lam, dy):
     for r in range(bh.shape[0]):
         bh[r] = b[r] - 0.5 * lam * sc[r] + 0.5 * dy * w[r]
+
+
+@_row
+def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, lam, dy):
+    """Predictor of the quasi-linear form, f' = A u' with A the node's Jacobian."""
+    for r in range(ch.shape[0]):
+        y = b[r] - 0.5 * lam * sc[r] + 0.5 * dy * w[r]
+        x = c[r] - 0.5 * lam * (ac[r] * sc[r] + ab[r] * sb[r])
+        lim = tc[r] * max(y, 0.0)
+        bh[r] = y
+        ch[r] = min(max(x, -lim), lim)
 
 
 @_row
@@ -231,22 +236,24 @@ def _corr_b_row(out, bl, sbl, brr, sbr, chl, chr_, w, lam, dy):
 
 
 @_row
-def _cap_row(c, b, tc, caps):
-    """Return map onto the capped cone, counting the cells it moved."""
+def _cap_row(c, b, tc, caps, nf):
+    """Return map onto the capped cone, counting the cells it moved; nf[r] stays 0 unless
+    a value of realization r is nan or inf."""
     for r in range(c.shape[0]):
         lim = tc[r] * max(b[r], 0.0)
         x = c[r]
         y = min(max(x, -lim), lim)
         caps[r] += 1.0 if y != x else 0.0
+        nf[r] += (x - x) + (b[r] - b[r])
         c[r] = y
 
 
 @_row
-def _count_nonfinite(c, b):
-    bad = 0
-    for r in range(c.shape[0]):
-        bad += (c[r] - c[r] != 0.0) | (b[r] - b[r] != 0.0)
-    return bad
+def _any_nonzero(v):
+    for r in range(v.shape[0]):
+        if v[r] != 0.0:
+            return True
+    return False
 
 
 BLOCK = 256  # realizations marched together: the working set stays in the L2 cache
@@ -378,6 +385,7 @@ def _march_block(
     fl_c = np.empty(n_real)
     fr_a = np.empty(n_real)
     fr_c = np.empty(n_real)
+    nf = np.zeros(n_real)
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
@@ -444,12 +452,14 @@ def _march_block(
                     _slope_row(sfa[k], fa[km], fa[k], fa[kp], theta)
                 else:
                     sfa[k, :] = 0.0
+            for k in range(m_src):
+                _bh_row(bh[k], b[k], sc[k], w[k], lam, dy)
+                _ch_row(ch[k], c[k], sfa[k], bh[k], tc[k], lam)
         else:
             for k in range(m_src):
-                _sfa_row(sfa[k], ta[k], tb[k], sc[k], sb[k])
-        for k in range(m_src):
-            _bh_row(bh[k], b[k], sc[k], w[k], lam, dy)
-            _ch_row(ch[k], c[k], sfa[k], bh[k], tc[k], lam)
+                _pred_coef_row(
+                    ch[k], bh[k], c[k], b[k], sc[k], sb[k], ta[k], tb[k], w[k], tc[k], lam, dy
+                )
         shared = conservative or zphi == 0.0
         if shared:
             # one flux per predicted cell, used by both dst cells it borders
@@ -555,10 +565,10 @@ def _march_block(
                             )
                     c2[j, r] = cn
                     b2[j, r] = bn
-            _cap_row(c2[j], b2[j], tc2[j], caps)
-        # stop at the first non-finite value, saying where
-        for j in range(m_dst):
-            if _count_nonfinite(c2[j], b2[j]) > 0:
+            _cap_row(c2[j], b2[j], tc2[j], caps, nf)
+        if _any_nonzero(nf):
+            # stop at the first non-finite value, saying where
+            for j in range(m_dst):
                 for r in range(n_real):
                     if not (np.isfinite(c2[j, r]) and np.isfinite(b2[j, r])):
                         return r0 + r, n + 1, j

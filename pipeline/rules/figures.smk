@@ -80,29 +80,45 @@ if "fig7" in config["figures"]:
             "--title '{params.title}' -o {output.png} > {log} 2>&1"
 
 
-if "accuracy" in config["figures"]:
+# The accuracy studies: benchmark scripts (they time the solver, so each has the machine to
+# itself) that write NetCDF, and a separate plotting step. figure name -> (script, plot).
+STUDIES = {
+    "accuracy": ("work_precision", "work-precision"),
+    "noise_grid": ("noise_grid", "noise-grid"),
+    "sde_accuracy": ("sde_accuracy", "sde-accuracy"),
+}
+STUDY_CODE = {"sde_accuracy": [f"{_PKG}/{m}.py" for m in ("sde", "streams", "janssen")]}
 
-    rule work_precision:
-        """The work-precision study (a benchmark script: it times the solver)."""
+for _fig, (_script, _plot) in STUDIES.items():
+    if _fig not in config["figures"]:
+        continue
+
+    rule:
+        name:
+            f"study_{_script}"
         input:
-            script=os.path.join(workflow.basedir, "benchmarks", "work_precision.py"),
-            code=CODE_RUN,
+            script=os.path.join(workflow.basedir, "benchmarks", f"{_script}.py"),
+            code=STUDY_CODE.get(_fig, CODE_RUN),
         output:
-            f"{PRODUCTS}/work_precision.nc",
+            f"{PRODUCTS}/{_script}.nc",
         log:
-            "data/logs/work_precision.log",
+            f"data/logs/{_script}.log",
         threads: workflow.cores
         shell:
             "python {input.script} -o {output} > {log} 2>&1"
 
-    rule figure_accuracy:
+    rule:
+        name:
+            f"figure_{_fig}"
         input:
-            products=f"{PRODUCTS}/work_precision.nc",
+            products=f"{PRODUCTS}/{_script}.nc",
             code=CODE_FIGURES,
         output:
-            png=f"{FIGURES}/accuracy.png",
-            pdf=f"{FIGURES}/accuracy.pdf",
+            png=f"{FIGURES}/{_fig}.png",
+            pdf=f"{FIGURES}/{_fig}.pdf",
         log:
-            "data/logs/figure_accuracy.log",
+            f"data/logs/figure_{_fig}.log",
+        params:
+            plot=_plot,
         shell:
-            "binstress plot work-precision {input.products} -o {output.png} > {log} 2>&1"
+            "binstress plot {params.plot} {input.products} -o {output.png} > {log} 2>&1"
