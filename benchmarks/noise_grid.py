@@ -30,6 +30,7 @@ import xarray as xr
 
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
+from pipeline.store import code_version, write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 WALLS = ("paper", "coulomb")
@@ -130,10 +131,7 @@ def main() -> None:
         },
     )
     out = Path(args.output)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    ds.to_netcdf(tmp)
-    tmp.replace(out)
+    write_atomic(ds.assign_attrs(code_version()), out)
     print(f"wrote {out}")
 
 

@@ -33,6 +33,7 @@ import xarray as xr
 
 from pipeline import janssen
 from pipeline.sde import SdeProblem, simulate
+from pipeline.store import code_version, write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 PHI, DELTA, Y, EPS = 30.0, 15.0, 2.0, 0.5
@@ -180,10 +181,7 @@ def main() -> None:
         },
     )
     dst = Path(args.output)
-    dst.parent.mkdir(parents=True, exist_ok=True)
-    tmp = dst.with_name(f".{dst.name}.tmp")
-    ds.to_netcdf(tmp)
-    tmp.replace(dst)
+    write_atomic(ds.assign_attrs(code_version()), dst)
     print(f"wrote {dst}")
 
 

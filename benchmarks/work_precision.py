@@ -30,6 +30,7 @@ import xarray as xr
 
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
+from pipeline.store import code_version, write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMES = {"lxf": ("lxf", "minmod"), "nt-minmod": ("nt", "minmod"), "nt-mc": ("nt", "mc")}
@@ -214,10 +215,7 @@ def main() -> None:
             )
             print(f"{case}: {t:.0e} on the centerline: {what}")
     out = Path(args.output)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    ds.to_netcdf(tmp)
-    tmp.replace(out)
+    write_atomic(ds.assign_attrs(code_version()), out)
     print(f"wrote {out}")
 
 

@@ -75,6 +75,11 @@ def library_versions() -> dict[str, str]:
     }
 
 
+def code_version() -> dict[str, str]:
+    """binstress version, git commit and library versions: what made a result."""
+    return {"binstress_version": __version__, "git_commit": git_commit(), **library_versions()}
+
+
 def provenance(scene: Scene, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Global attributes (CF-1.11 plus provenance) for a result of ``scene``."""
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
