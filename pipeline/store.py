@@ -40,7 +40,9 @@ class UnsafePathError(ValueError):
 
 
 def git_commit() -> str:
-    """The commit of the package's checkout, with '-dirty' if modified; '' outside git."""
+    """The commit of the package's checkout, with '-dirty' if a tracked file outside
+    ``data/`` is modified (results written under data/ do not change the code that made
+    them); '' outside git."""
     here = Path(__file__).resolve().parent
     try:
         rev = subprocess.run(
@@ -51,7 +53,17 @@ def git_commit() -> str:
             check=True,
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+            [
+                "git",
+                "-C",
+                str(here),
+                "status",
+                "--porcelain",
+                "--untracked-files=no",
+                "--",
+                ":(top)",
+                ":(top,exclude)data",
+            ],
             capture_output=True,
             text=True,
             timeout=5,
