@@ -2,8 +2,9 @@
 
     python benchmarks/accuracy_tables.py
 
-Reads work_precision.nc, noise_grid.nc, sde_accuracy.nc and ensemble_cost.json (whichever
-exist) and prints Markdown, so the numbers in the docs are the files' numbers.
+Reads work_precision.nc, noise_grid.nc (and noise_grid_fine.nc), sde_accuracy.nc and
+ensemble_cost.json (whichever exist) and prints Markdown, so the numbers in the docs are
+the files' numbers.
 """
 
 from __future__ import annotations
@@ -29,15 +30,18 @@ def work_precision(ds: xr.Dataset) -> None:
             )
             + ")\n"
         )
-        print("| scheme | nx | seconds | centerline | wall | L1 |")
-        print("|---|---|---|---|---|---|")
-        for s in ds.scheme.values:
-            for nx in ds.nx.values:
-                e = d.sel(scheme=s).swap_dims(dx="nx").sel(nx=nx)
-                print(
-                    f"| {s} | {nx} | {float(e.seconds):.3f} | {float(e.error_center):.1e} | "
-                    f"{float(e.error_wall):.1e} | {float(e.error_l1):.1e} |"
+        schemes = list(ds.scheme.values)
+        print("| nx | " + " | ".join(f"{k} s | center / wall / L1" for k in schemes) + " |")
+        print("|---" * (1 + 2 * len(schemes)) + "|")
+        for nx in ds.nx.values:
+            cells = []
+            for k in schemes:
+                e = d.sel(scheme=k).swap_dims(dx="nx").sel(nx=nx)
+                cells.append(
+                    f"{float(e.seconds):.3g} | {float(e.error_center):.1e} / "
+                    f"{float(e.error_wall):.1e} / {float(e.error_l1):.1e}"
                 )
+            print(f"| {nx} | " + " | ".join(cells) + " |")
         print("\n| scheme | order in dx: centerline / wall / L1 | order in seconds (L1) |")
         print("|---|---|---|")
         for s in ds.scheme.values:
@@ -59,18 +63,32 @@ def work_precision(ds: xr.Dataset) -> None:
         print()
 
 
-def noise_grid(ds: xr.Dataset) -> None:
+def noise_grid(ds: xr.Dataset, fine: xr.Dataset | None = None) -> None:
     print(f"### Fluctuation amplitude against dx ({ds.attrs['realizations']} realizations)\n")
-    print("| wall | sweep | nx | dy | std | SE | capped | seconds |")
-    print("|---|---|---|---|---|---|---|---|")
-    for w in ds.wall.values:
-        for s in ds.sweep.values:
-            for nx in ds.nx.values:
-                e = ds.sel(wall=w, sweep=s).swap_dims(dx="nx").sel(nx=nx)
+    cols = [(w, s) for w in ds.wall.values for s in ds.sweep.values]
+    head = [f"{w}, {s.replace('_', ' ')}" for w, s in cols]
+    print("| nx (dx) | " + " | ".join(head) + " |")
+    print("|---" * (1 + len(cols)) + "|")
+    nxs = list(ds.nx.values) + ([n for n in fine.nx.values if n not in ds.nx] if fine else [])
+    for nx in nxs:
+        cells = []
+        for w, s in cols:
+            src = ds if nx in ds.nx else fine
+            if s not in src.sweep or w not in src.wall:
+                cells.append("")
+                continue
+            e = src.sel(wall=w, sweep=s).swap_dims(dx="nx").sel(nx=nx)
+            cells.append(f"{float(e.fluctuation_std):.5f} ± {float(e.fluctuation_se):.5f}")
+        print(f"| {nx} ({1 / nx:.2g}) | " + " | ".join(cells) + " |")
+    print("\n| wall | sweep | nx | dy | capped | seconds |")
+    print("|---|---|---|---|---|---|")
+    for src in (ds, fine) if fine else (ds,):
+        for w in src.wall.values:
+            for s in src.sweep.values:
+                e = src.sel(wall=w, sweep=s).isel(dx=-1)
                 print(
-                    f"| {w} | {s} | {nx} | {float(e.dy):.2e} | {float(e.fluctuation_std):.5f} | "
-                    f"{float(e.fluctuation_se):.5f} | {float(e.capped_fraction):.2%} | "
-                    f"{float(e.seconds):.1f} |"
+                    f"| {w} | {s} | {int(e.nx)} | {float(e.dy):.2e} | "
+                    f"{float(e.capped_fraction):.2%} | {float(e.seconds):.1f} |"
                 )
     print()
 
@@ -118,14 +136,18 @@ def ensemble_cost(rec: dict) -> None:
 
 
 def main() -> None:
-    for name, fn in (
-        ("work_precision.nc", work_precision),
-        ("noise_grid.nc", noise_grid),
-        ("sde_accuracy.nc", sde),
-    ):
-        if (DATA / name).exists():
-            with xr.open_dataset(DATA / name) as ds:
-                fn(ds.load())
+    def load(name):
+        if not (DATA / name).exists():
+            return None
+        with xr.open_dataset(DATA / name) as ds:
+            return ds.load()
+
+    if (ds := load("work_precision.nc")) is not None:
+        work_precision(ds)
+    if (ds := load("noise_grid.nc")) is not None:
+        noise_grid(ds, load("noise_grid_fine.nc"))
+    if (ds := load("sde_accuracy.nc")) is not None:
+        sde(ds)
     if (DATA / "ensemble_cost.json").exists():
         ensemble_cost(json.loads((DATA / "ensemble_cost.json").read_text()))
 

@@ -135,9 +135,15 @@ def main() -> None:
             f"N = {n:6d}: SE(mean) {mc['se_mean'][i]:.1e} (error {mc['err_mean'][i]:.1e}), "
             f"SE(std) {mc['se_std'][i]:.1e} (error {mc['err_std'][i]:.1e}), {mc['s'][i]:.3f} s"
         )
-    slope = np.polyfit(np.log10(mc["s"][1:]), np.log10(mc["se_mean"][1:]), 1)[0]
-    per_digit = 10 ** (-1.0 / slope)
-    print(f"SE ~ seconds^{slope:.2f}: each extra digit costs {per_digit:.0f}x the time")
+    # one more digit = 100x the realizations (SE ~ N^-1/2); its cost from the time growth
+    # between the two largest N (small N are dominated by fixed costs and timer noise)
+    slope = np.polyfit(np.log10(ns), np.log10(mc["se_mean"]), 1)[0]
+    growth = np.log10(mc["s"][-1] / mc["s"][-2]) / np.log10(ns[-1] / ns[-2])
+    per_digit = 100.0**growth
+    print(
+        f"SE ~ N^{slope:.2f}; time ~ N^{growth:.2f} at the largest N: each extra digit costs "
+        f"{per_digit:.0f}x the time"
+    )
 
     dims = ("noise", "scheme", "dy")
     attrs_of = {
