@@ -19,8 +19,8 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-import dask
 import numpy as np
+from _threads import march_threads
 
 from pipeline.equilibrium import reference
 from pipeline.equilibrium.problem import build_problem
@@ -43,12 +43,8 @@ def problem(mode: str, depth: float):
 def kernel_rate(p, n_real: int, workers: int = 2) -> float:
     levels, nodes = np.array([p.n_half]), np.array([p.nx // 2])
     march(p, range(min(n_real, 4)), 1, levels, nodes, ("sigma_yy",))  # compile / warm cache
-    size = -(-n_real // workers)
-    blocks = [range(i, min(i + size, n_real)) for i in range(0, n_real, size)]
-    tasks = [dask.delayed(march)(p, b, 1, levels, nodes, ("sigma_yy",)) for b in blocks]
-    t = time.perf_counter()
-    dask.compute(*tasks, scheduler="threads", num_workers=workers)
-    return n_real * (p.nx + 1) * p.n_half / (time.perf_counter() - t)
+    _, seconds = march_threads(p, n_real, 1, levels, nodes, ("sigma_yy",), workers)
+    return n_real * (p.nx + 1) * p.n_half / seconds
 
 
 def numpy_rate(p, n_real: int) -> float:

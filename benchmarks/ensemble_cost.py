@@ -13,12 +13,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-import dask
 import numpy as np
+from _threads import march_threads
 
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
@@ -31,15 +30,8 @@ def seconds(n_real: int, depth: float, nx: int) -> tuple[float, int]:
     p = build_problem(30, 15, dx=1 / nx, depth=depth, cfl=0.45, zeta_phi=0.1, zeta_delta=0.1)
     keep, nodes = np.arange(0, p.n_half + 1, 2), np.array([nx // 2])
     march(p, range(2), 1, keep[:2], nodes, ("sigma_yy",))  # compile / warm
-    half = -(-n_real // 2)
-    blocks = [range(0, half), range(half, n_real)]
-    t = time.perf_counter()
-    dask.compute(
-        *[dask.delayed(march)(p, b, 1, keep, nodes, ("sigma_yy",)) for b in blocks],
-        scheduler="threads",
-        num_workers=2,
-    )
-    return time.perf_counter() - t, n_real * (nx + 1) * p.n_half
+    _, sec = march_threads(p, n_real, 1, keep, nodes, ("sigma_yy",))
+    return sec, n_real * (nx + 1) * p.n_half
 
 
 def main() -> None:

@@ -20,16 +20,14 @@ Seconds are wall-clock on both cores (two dask threads). Writes NetCDF.
 from __future__ import annotations
 
 import argparse
-import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-import dask
 import numpy as np
 import xarray as xr
+from _threads import march_threads
 
 from pipeline.equilibrium.problem import build_problem
-from pipeline.equilibrium.solver import march
 from pipeline.store import code_version, write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,18 +41,7 @@ def amplitude(p, n_real: int, seed: int) -> tuple[np.ndarray, float, float]:
     """Per-realization fluctuation std, the capped fraction, and the seconds it took."""
     lv = np.arange(0, p.n_half + 1, 2)
     keep = lv[lv * p.dy >= Y0]
-    half = -(-n_real // 2)
-    blocks = [range(0, half), range(half, n_real)]
-    t = time.perf_counter()
-    parts = dask.compute(
-        *[
-            dask.delayed(march)(p, b, seed, keep, np.array([p.nx // 2]), ("sigma_yy",))
-            for b in blocks
-        ],
-        scheduler="threads",
-        num_workers=2,
-    )
-    sec = time.perf_counter() - t
+    parts, sec = march_threads(p, n_real, seed, keep, np.array([p.nx // 2]), ("sigma_yy",))
     s = np.concatenate([d["sigma_yy"][:, 0, :] for d in parts], axis=1)  # (y, realization)
     caps = np.concatenate([d["caps"] for d in parts])
     mean = s.mean(axis=1, keepdims=True)

@@ -109,9 +109,7 @@ def provenance(scene: Scene, extra: Mapping[str, Any] | None = None) -> dict[str
         "scene_yaml": scene_yaml(scene),
         "seed": str(scene.ensemble.seed),
         "random_stream_scheme": STREAM_SCHEME,
-        "binstress_version": __version__,
-        "git_commit": git_commit(),
-        **library_versions(),
+        **code_version(),
     }
     if scene.bin is not None:
         attrs["stress_scale_Pa"] = scene.bin.stress_scale_pa

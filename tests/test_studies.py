@@ -38,7 +38,7 @@ def test_work_precision_study(tmp):
         assert np.isfinite(ds[f"error_{k}"]).all()
         # the reference resolves the errors it is used to measure (coarsest grids)
         assert (ds[f"error_{k}"].isel(dx=0) > ds[f"reference_error_{k}"]).all()
-    # first order: LxF's L1 error halves at most as fast as dx does, and NT beats it
+    # the second-order scheme beats first-order LxF on the finest grid
     lxf, mc = ds.error_l1.sel(scheme="lxf"), ds.error_l1.sel(scheme="nt-mc")
     assert (mc.isel(dx=-1) < lxf.isel(dx=-1)).all()
     # a reached target names its scheme and costs time; the settings obey the criterion
@@ -69,9 +69,10 @@ def test_sde_accuracy_study(tmp):
     np.testing.assert_allclose(a.strong.sel(scheme="milstein"), a.strong.sel(scheme="euler"))
     # the reference agrees with the exact moments within 4 standard errors
     assert (np.abs(ds.reference_bias_mean) < 4 * ds.reference_bias_mean_se).all()
-    # Monte Carlo: the standard error of the mean falls like N^-1/2
-    slope = np.polyfit(np.log(ds.realizations), np.log(ds.mc_se_mean), 1)[0]
-    assert abs(slope + 0.5) < 0.1
+    # Monte Carlo: the ensemble mean and std agree with the exact moments within 4 SE at
+    # every N (the step bias at dy = Y/256 is below the SE of these N)
+    assert (ds.mc_error_mean < 4 * ds.mc_se_mean).all()
+    assert (ds.mc_error_std < 4 * ds.mc_se_std).all()
     assert (
         cli(["plot", "sde-accuracy", str(tmp / "sde_accuracy.nc"), "-o", str(tmp / "s.png")]) == 0
     )

@@ -98,6 +98,7 @@ for _fig, (_script, _plot) in STUDIES.items():
             f"study_{_script}"
         input:
             script=os.path.join(workflow.basedir, "benchmarks", f"{_script}.py"),
+            helper=os.path.join(workflow.basedir, "benchmarks", "_threads.py"),
             code=STUDY_CODE.get(_fig, CODE_RUN),
         output:
             f"{PRODUCTS}/{_script}.nc",
