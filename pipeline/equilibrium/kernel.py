@@ -89,10 +89,7 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
         tc[:] = t0
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
-        fill_uniform(xi[:m], level, r0, STREAM_DENSITY, k0, k1)
-        for k in range(m):
-            for r in range(n_real):
-                w[k, r] = 1.0 + zrho * xi[k, r]
+        fill_uniform(w[:m], level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
     elif level == 0:
         w[:] = 1.0
 
@@ -146,6 +143,15 @@ def _friction_row(s, tc, q, xi, s0, c0, h_scale, cg, sg):
 
 
 @_row
+def _wall_flux_row(fa, fc, c, b, s, r_w, side, br):
+    """Flux (sigma_xx, sigma_xy) of the wall state of each realization (see _wall_state)."""
+    for r in range(fa.shape[0]):
+        cw, bw = _wall_state(c[r], b[r], s[r], r_w[r], side, br)
+        fa[r] = sigma_xx(cw, bw, s[r], br)
+        fc[r] = cw
+
+
+@_row
 def _slope_row(out, vm, v, vp, theta):
     """minmod(theta d-, (d- + d+)/2, theta d+), branch-free."""
     for r in range(out.shape[0]):
@@ -171,7 +177,9 @@ def _jac_row(ac, ab, c, b, s, q, br):
 def _cfl_row(cf, ac, ab, lam):
     for r in range(cf.shape[0]):
         a = ac[r]
-        cf[r] = max(cf[r], lam * 0.5 * (abs(a) + np.sqrt(a * a + 4.0 * ab[r])))
+        # "+ 0.0" makes the stored value a new one, so the store is unconditional: LLVM
+        # turns a store of max(old, x) into a masked store, microcoded and slow on Zen 1
+        cf[r] = max(cf[r], lam * 0.5 * (abs(a) + np.sqrt(a * a + 4.0 * ab[r]))) + 0.0
 
 
 @_row
@@ -483,18 +491,11 @@ def _march_block(
                 wall,
                 caps_w,
             )
-            for r in range(n_real):
-                cl, bl = _wall_state(ch[0, r], bh[0, r], s[0, r], rl[r], -1.0, br)
-                cr, brr = _wall_state(
-                    ch[m_src - 1, r], bh[m_src - 1, r], s[m_src - 1, r], rr[r], 1.0, br
-                )
-                fl_a[r] = sigma_xx(cl, bl, s[0, r], br)
-                fl_c[r] = cl
-                fr_a[r] = sigma_xx(cr, brr, s[m_src - 1, r], br)
-                fr_c[r] = cr
-                if diag:
-                    wall_shear[n, 0, r] = cl
-                    wall_shear[n, 1, r] = cr
+            _wall_flux_row(fl_a, fl_c, ch[0], bh[0], s[0], rl, -1.0, br)
+            _wall_flux_row(fr_a, fr_c, ch[m_src - 1], bh[m_src - 1], s[m_src - 1], rr, 1.0, br)
+            if diag:
+                wall_shear[n, 0, :] = fl_c
+                wall_shear[n, 1, :] = fr_c
 
         _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm)
 

@@ -20,35 +20,60 @@ from ..streams import centered_uniform, philox4x32
 
 
 @numba.njit(nogil=True, cache=True, inline="never")
-def _philox_rows(o0, o1, o2, o3, block, level, r0, stream, k0, k1):
+def _philox_rows(o0, o1, o2, o3, block, level, r0, stream, k0, k1, scale, offset):
     # four output rows, no reads: a loop LLVM vectorizes
     for r in range(o0.shape[0]):
         x0, x1, x2, x3 = philox4x32(block, level, r0 + r, stream, k0, k1)
-        o0[r] = centered_uniform(x0)
-        o1[r] = centered_uniform(x1)
-        o2[r] = centered_uniform(x2)
-        o3[r] = centered_uniform(x3)
+        o0[r] = offset + scale * centered_uniform(x0)
+        o1[r] = offset + scale * centered_uniform(x1)
+        o2[r] = offset + scale * centered_uniform(x2)
+        o3[r] = offset + scale * centered_uniform(x3)
 
 
 @numba.njit(nogil=True, cache=True)
-def fill_uniform(out, level, r0, stream, k0, k1):
-    """out[k, r] = xi of node k, level ``level``, realization r0 + r."""
+def fill_uniform(out, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
+    """out[k, r] = offset + scale xi of node k, level ``level``, realization r0 + r.
+
+    The affine map lets a caller that needs 1 + zeta xi (the density factor) write it in
+    the same pass. A last block of fewer than four nodes is generated whole into scratch
+    rows, so that it too runs in the vectorized loop (a scalar tail cost as much as the
+    whole level for the two wall nodes).
+    """
     n_nodes, n_real = out.shape
     full = n_nodes - n_nodes % 4
     for kb in range(0, full, 4):
         _philox_rows(
-            out[kb], out[kb + 1], out[kb + 2], out[kb + 3], kb // 4, level, r0, stream, k0, k1
+            out[kb],
+            out[kb + 1],
+            out[kb + 2],
+            out[kb + 3],
+            kb // 4,
+            level,
+            r0,
+            stream,
+            k0,
+            k1,
+            scale,
+            offset,
         )
     if full < n_nodes:
-        lanes = np.empty(4)
-        for r in range(n_real):
-            x0, x1, x2, x3 = philox4x32(full // 4, level, r0 + r, stream, k0, k1)
-            lanes[0] = centered_uniform(x0)
-            lanes[1] = centered_uniform(x1)
-            lanes[2] = centered_uniform(x2)
-            lanes[3] = centered_uniform(x3)
-            for k in range(full, n_nodes):
-                out[k, r] = lanes[k - full]
+        lanes = np.empty((4, n_real))
+        _philox_rows(
+            lanes[0],
+            lanes[1],
+            lanes[2],
+            lanes[3],
+            full // 4,
+            level,
+            r0,
+            stream,
+            k0,
+            k1,
+            scale,
+            offset,
+        )
+        for k in range(full, n_nodes):
+            out[k, :] = lanes[k - full]
 
 
 def sincos_offset(sin0, cos0, h):
@@ -63,7 +88,10 @@ def sincos_offset(sin0, cos0, h):
             * (
                 1.0 / 120
                 + h2
-                * (-1.0 / 5040 + h2 * (1.0 / 362880 + h2 * (-1.0 / 39916800 + h2 / 6227020800.0)))
+                * (
+                    -1.0 / 5040
+                    + h2 * (1.0 / 362880 + h2 * (-1.0 / 39916800 + h2 * (1.0 / 6227020800.0)))
+                )
             )
         )
     )
@@ -72,7 +100,8 @@ def sincos_offset(sin0, cos0, h):
         + h2
         * (
             1.0 / 24
-            + h2 * (-1.0 / 720 + h2 * (1.0 / 40320 + h2 * (-1.0 / 3628800 + h2 / 479001600.0)))
+            + h2
+            * (-1.0 / 720 + h2 * (1.0 / 40320 + h2 * (-1.0 / 3628800 + h2 * (1.0 / 479001600.0))))
         )
     )
     return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
@@ -86,7 +115,7 @@ def sincos_offset_short(sin0, cos0, h):
     """:func:`sincos_offset` for |h| <= 0.1 (zeta phi <= 0.2): truncation below 3e-15."""
     h2 = h * h
     sin_h = h * (1.0 + h2 * (-1.0 / 6 + h2 * (1.0 / 120 + h2 * (-1.0 / 5040))))
-    cos_h = 1.0 + h2 * (-0.5 + h2 * (1.0 / 24 + h2 * (-1.0 / 720 + h2 / 40320.0)))
+    cos_h = 1.0 + h2 * (-0.5 + h2 * (1.0 / 24 + h2 * (-1.0 / 720 + h2 * (1.0 / 40320.0))))
     return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
 
 
