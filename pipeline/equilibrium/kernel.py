@@ -77,7 +77,6 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
     phi, zphi, zrho, g2 = prm[0], prm[1], prm[2], prm[3]
     s0, c0 = np.sin(phi), np.cos(phi)
     cg, sg = np.cos(g2), np.sin(g2)
-    n_real = s.shape[1]
     if zphi > 0.0:
         fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
         for k in range(m):
@@ -200,6 +199,67 @@ def _flux_cap_row(fa, c, b, s, q, tc, br):
         s2 = s[r] * s[r]
         disc = max(s2 * b[r] * b[r] - (1.0 - s2) * cc * cc, 0.0)
         fa[r] = ((1.0 + s2) * b[r] + br * 2.0 * np.sqrt(disc)) * q[r]
+
+
+@_row
+def _corr_c_coef_row(out, cl, scl, cr, scr, chl, bhl, chr_, bhr, s, q, tc, br, lam):
+    """_corr_c_row with both fluxes those of the destination node's law and capped cone
+    (coefficient coupling): one pass, the node's coefficients loaded once."""
+    for r in range(out.shape[0]):
+        s2 = s[r] * s[r]
+        a = 1.0 + s2
+        om = 1.0 - s2
+        limr = tc[r] * max(bhr[r], 0.0)
+        limr_c = min(max(chr_[r], -limr), limr)
+        liml = tc[r] * max(bhl[r], 0.0)
+        liml_c = min(max(chl[r], -liml), liml)
+        dr = max(s2 * bhr[r] * bhr[r] - om * limr_c * limr_c, 0.0)
+        dl = max(s2 * bhl[r] * bhl[r] - om * liml_c * liml_c, 0.0)
+        diff = (a * (bhr[r] - bhl[r]) + br * 2.0 * (np.sqrt(dr) - np.sqrt(dl))) * q[r]
+        out[r] = 0.5 * ((cl[r] + 0.25 * scl[r]) + (cr[r] - 0.25 * scr[r])) - lam * diff
+
+
+@_row
+def _edge_row(
+    c2,
+    b2,
+    cw,
+    bw,
+    ck,
+    sck,
+    bk,
+    sbk,
+    chk,
+    bhk,
+    fak,
+    fw_a,
+    fw_c,
+    s,
+    tc,
+    w,
+    side,
+    half,
+    lam_e,
+    dy,
+    shared,
+    br,
+):
+    """Corrector of the cell beside a wall (side -1 left, +1 right): the interior half from
+    node k's reconstruction, the wall half from the wall flux (fw_a, fw_c); ``half``: the
+    wall node's own half cell (cw, bw) enters too (destination on the nodes)."""
+    for r in range(c2.shape[0]):
+        rc = ck[r] + side * 0.25 * sck[r]
+        rb = bk[r] + side * 0.25 * sbk[r]
+        if half:
+            rc = 0.5 * (cw[r] + rc)
+            rb = 0.5 * (bw[r] + rb)
+        if shared:
+            fin = fak[r]
+        else:
+            cc_, _ = _cap(chk[r], bhk[r], tc[r])
+            fin = sigma_xx(cc_, bhk[r], s[r], br)
+        c2[r] = rc + side * lam_e * (fin - fw_a[r])
+        b2[r] = rb + side * lam_e * (chk[r] - fw_c[r]) + dy * w[r]
 
 
 @_row
@@ -383,8 +443,6 @@ def _march_block(
     tb = np.empty((mmax, n_real))
     q = np.empty((mmax, n_real))
     q2 = np.empty((mmax, n_real))
-    fl_row = np.empty(n_real)
-    fr_row = np.empty(n_real)
     xi = np.empty((mmax, n_real))
     xiw = np.zeros((2, n_real))
     rl = np.empty(n_real)
@@ -513,59 +571,54 @@ def _march_block(
                 kind = 3 if j == 0 else (4 if j == m_dst - 1 else 0)
             if kind == 0:
                 if shared:
-                    fal_row, far_row = fa[il], fa[ir]
+                    _corr_c_row(c2[j], c[il], sc[il], c[ir], sc[ir], fa[il], fa[ir], lam)
                 else:
-                    _flux_cap_row(fl_row, ch[il], bh[il], s2[j], q2[j], tc2[j], br)
-                    _flux_cap_row(fr_row, ch[ir], bh[ir], s2[j], q2[j], tc2[j], br)
-                    fal_row, far_row = fl_row, fr_row
-                _corr_c_row(c2[j], c[il], sc[il], c[ir], sc[ir], fal_row, far_row, lam)
+                    _corr_c_coef_row(
+                        c2[j],
+                        c[il],
+                        sc[il],
+                        c[ir],
+                        sc[ir],
+                        ch[il],
+                        bh[il],
+                        ch[ir],
+                        bh[ir],
+                        s2[j],
+                        q2[j],
+                        tc2[j],
+                        br,
+                        lam,
+                    )
                 _corr_b_row(b2[j], b[il], sb[il], b[ir], sb[ir], ch[il], ch[ir], w2[j], lam, dy)
             else:
-                for r in range(n_real):
-                    if kind == 1 or kind == 2:
-                        if kind == 1:
-                            # cell next to the left wall: the half cell il=0 enters whole
-                            k = ir
-                            rc = 0.5 * (c[il, r] + (c[k, r] - 0.25 * sc[k, r]))
-                            rb = 0.5 * (b[il, r] + (b[k, r] - 0.25 * sb[k, r]))
-                        else:
-                            k = il
-                            rc = 0.5 * ((c[k, r] + 0.25 * sc[k, r]) + c[ir, r])
-                            rb = 0.5 * ((b[k, r] + 0.25 * sb[k, r]) + b[ir, r])
-                        if shared:
-                            fin = fa[k, r]
-                        else:
-                            cc_, _ = _cap(ch[k, r], bh[k, r], tc2[j, r])
-                            fin = sigma_xx(cc_, bh[k, r], s2[j, r], br)
-                        if kind == 1:
-                            cn = rc - lam * (fin - fl_a[r])
-                            bn = rb - lam * (ch[k, r] - fl_c[r]) + dy * w2[j, r]
-                        else:
-                            cn = rc - lam * (fr_a[r] - fin)
-                            bn = rb - lam * (fr_c[r] - ch[k, r]) + dy * w2[j, r]
-                    else:
-                        k = ir if kind == 3 else il
-                        if shared:
-                            fin = fa[k, r]
-                        else:
-                            cc_, _ = _cap(ch[k, r], bh[k, r], tc2[j, r])
-                            fin = sigma_xx(cc_, bh[k, r], s2[j, r], br)
-                        if kind == 3:
-                            cn = (c[k, r] - 0.25 * sc[k, r]) - 2.0 * lam * (fin - fl_a[r])
-                            bn = (
-                                (b[k, r] - 0.25 * sb[k, r])
-                                - 2.0 * lam * (ch[k, r] - fl_c[r])
-                                + dy * w2[j, r]
-                            )
-                        else:
-                            cn = (c[k, r] + 0.25 * sc[k, r]) - 2.0 * lam * (fr_a[r] - fin)
-                            bn = (
-                                (b[k, r] + 0.25 * sb[k, r])
-                                - 2.0 * lam * (fr_c[r] - ch[k, r])
-                                + dy * w2[j, r]
-                            )
-                    c2[j, r] = cn
-                    b2[j, r] = bn
+                # the cell next to a wall: on nodes the wall's half cell enters whole
+                left = kind == 1 or kind == 3
+                k = ir if left else il
+                kw = il if left else ir
+                _edge_row(
+                    c2[j],
+                    b2[j],
+                    c[kw],
+                    b[kw],
+                    c[k],
+                    sc[k],
+                    b[k],
+                    sb[k],
+                    ch[k],
+                    bh[k],
+                    fa[k],
+                    fl_a if left else fr_a,
+                    fl_c if left else fr_c,
+                    s2[j],
+                    tc2[j],
+                    w2[j],
+                    -1.0 if left else 1.0,
+                    on_nodes,
+                    lam if on_nodes else 2.0 * lam,
+                    dy,
+                    shared,
+                    br,
+                )
             _cap_row(c2[j], b2[j], tc2[j], caps, nf)
         if _any_nonzero(nf):
             # stop at the first non-finite value, saying where
