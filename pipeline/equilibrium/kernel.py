@@ -80,7 +80,7 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
     if zphi > 0.0:
         fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
         for k in range(m):
-            _friction_row(s[k], tc[k], q[k], xi[k], s0, c0, phi * zphi, cg, sg)
+            _friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, cg, sg)
     elif level == 0:
         # constant in depth: filled once, both buffers (they alternate)
         t0 = s0 * (c0 * cg - s0 * sg) / (1.0 - s0 * (s0 * cg + c0 * sg))
@@ -125,69 +125,71 @@ _row = numba.njit(
 
 
 @_row
-def _friction_row(s, tc, q, xi, s0, c0, h_scale, cg, sg):
-    """sin(phi), cap ratio and 1/(1 - sin^2 phi) of phi (1 + zeta xi), for one row."""
+def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, cg, sg):
+    """sin(phi), cap ratio and 1/(1 - sin^2 phi) of phi (1 + zeta xi), for row k."""
     short = 0.5 * abs(h_scale) <= 0.1
-    for r in range(s.shape[0]):
+    for r in range(s.shape[1]):
         if short:
-            sk, ck = sincos_offset_short(s0, c0, h_scale * xi[r])
+            sk, ck = sincos_offset_short(s0, c0, h_scale * xi[k, r])
         else:
-            sk, ck = sincos_offset_jit(s0, c0, h_scale * xi[r])
-        s[r] = sk
+            sk, ck = sincos_offset_jit(s0, c0, h_scale * xi[k, r])
+        s[k, r] = sk
         one_m = 1.0 - sk * sk
         den = 1.0 - sk * (sk * cg + ck * sg)
         inv = 1.0 / (one_m * den)  # one division for both quotients
-        tc[r] = sk * (ck * cg - sk * sg) * one_m * inv
-        q[r] = den * inv
+        tc[k, r] = sk * (ck * cg - sk * sg) * one_m * inv
+        q[k, r] = den * inv
 
 
 @_row
-def _wall_flux_row(fa, fc, c, b, s, r_w, side, br):
-    """Flux (sigma_xx, sigma_xy) of the wall state of each realization (see _wall_state)."""
+def _wall_flux_row(fa, fc, c, b, s, k, r_w, side, br):
+    """Flux (sigma_xx, sigma_xy) of the wall state made from row k (see _wall_state)."""
     for r in range(fa.shape[0]):
-        cw, bw = _wall_state(c[r], b[r], s[r], r_w[r], side, br)
-        fa[r] = sigma_xx(cw, bw, s[r], br)
+        cw, bw = _wall_state(c[k, r], b[k, r], s[k, r], r_w[r], side, br)
+        fa[r] = sigma_xx(cw, bw, s[k, r], br)
         fc[r] = cw
 
 
 @_row
-def _slope_row(out, vm, v, vp, theta):
-    """minmod(theta d-, (d- + d+)/2, theta d+), branch-free."""
-    for r in range(out.shape[0]):
-        dm = v[r] - vm[r]
-        dp = vp[r] - v[r]
+def _slope_row(out, v, k, km, kp, theta):
+    """Row k of minmod(theta d-, (d- + d+)/2, theta d+), branch-free."""
+    for r in range(out.shape[1]):
+        dm = v[k, r] - v[km, r]
+        dp = v[kp, r] - v[k, r]
         a, b, c = theta * dm, 0.5 * (dm + dp), theta * dp
-        out[r] = max(min(a, b, c), 0.0) + min(max(a, b, c), 0.0)
+        out[k, r] = max(min(a, b, c), 0.0) + min(max(a, b, c), 0.0)
 
 
 @_row
-def _jac_row(ac, ab, c, b, s, q, br):
+def _jac_row(ac, ab, c, b, s, q, k, br):
     """Flux Jacobian entries from D = sqrt(s^2 b^2 - (1 - s^2) c^2) (one division, no
     c / b). At a stress-free node (b = c = 0) a_b is not the limit K; that state only
     occurs at y = 0, where all slopes vanish and the realized CFL is not taken."""
-    for r in range(ac.shape[0]):
-        s2 = s[r] * s[r]
-        inv_d = 1.0 / np.sqrt(max(s2 * b[r] * b[r] - (1.0 - s2) * c[r] * c[r], 1e-300))
-        ac[r] = -br * 2.0 * c[r] * inv_d
-        ab[r] = ((1.0 + s2) + br * 2.0 * s2 * b[r] * inv_d) * q[r]
+    for r in range(ac.shape[1]):
+        s2 = s[k, r] * s[k, r]
+        bk, ck = b[k, r], c[k, r]
+        inv_d = 1.0 / np.sqrt(max(s2 * bk * bk - (1.0 - s2) * ck * ck, 1e-300))
+        ac[k, r] = -br * 2.0 * ck * inv_d
+        ab[k, r] = ((1.0 + s2) + br * 2.0 * s2 * bk * inv_d) * q[k, r]
 
 
 @_row
-def _cfl_row(cf, ac, ab, lam):
+def _cfl_row(cf, ac, ab, k, lam):
     for r in range(cf.shape[0]):
-        a = ac[r]
+        a = ac[k, r]
         # "+ 0.0" makes the stored value a new one, so the store is unconditional: LLVM
         # turns a store of max(old, x) into a masked store, microcoded and slow on Zen 1
-        cf[r] = max(cf[r], lam * 0.5 * (abs(a) + np.sqrt(a * a + 4.0 * ab[r]))) + 0.0
+        cf[r] = max(cf[r], lam * 0.5 * (abs(a) + np.sqrt(a * a + 4.0 * ab[k, r]))) + 0.0
 
 
 @_row
-def _flux_row(fa, c, b, s, q, br):
-    """sigma_xx on the cone (passive br = +1, active -1)."""
-    for r in range(fa.shape[0]):
-        s2 = s[r] * s[r]
-        disc = max(s2 * b[r] * b[r] - (1.0 - s2) * c[r] * c[r], 0.0)
-        fa[r] = ((1.0 + s2) * b[r] + br * 2.0 * np.sqrt(disc)) * q[r]
+def _flux_row(fa, c, b, s, q, k, br):
+    """Row k of sigma_xx on the cone (passive br = +1, active -1)."""
+    for r in range(fa.shape[1]):
+        s2 = s[k, r] * s[k, r]
+        bk, ck = b[k, r], c[k, r]
+        disc = max(s2 * bk * bk - (1.0 - s2) * ck * ck, 0.0)
+        fa[k, r] = ((1.0 + s2) * bk + br * 2.0 * np.sqrt(disc)) * q[k, r]
 
 
 @_row
@@ -202,41 +204,45 @@ def _flux_cap_row(fa, c, b, s, q, tc, br):
 
 
 @_row
-def _corr_c_coef_row(out, cl, scl, cr, scr, chl, bhl, chr_, bhr, s, q, tc, br, lam):
+def _corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, j, il, ir, br, lam):
     """_corr_c_row with both fluxes those of the destination node's law and capped cone
     (coefficient coupling): one pass, the node's coefficients loaded once."""
-    for r in range(out.shape[0]):
-        s2 = s[r] * s[r]
+    for r in range(out.shape[1]):
+        s2 = s[j, r] * s[j, r]
         a = 1.0 + s2
         om = 1.0 - s2
-        limr = tc[r] * max(bhr[r], 0.0)
-        limr_c = min(max(chr_[r], -limr), limr)
-        liml = tc[r] * max(bhl[r], 0.0)
-        liml_c = min(max(chl[r], -liml), liml)
-        dr = max(s2 * bhr[r] * bhr[r] - om * limr_c * limr_c, 0.0)
-        dl = max(s2 * bhl[r] * bhl[r] - om * liml_c * liml_c, 0.0)
-        diff = (a * (bhr[r] - bhl[r]) + br * 2.0 * (np.sqrt(dr) - np.sqrt(dl))) * q[r]
-        out[r] = 0.5 * ((cl[r] + 0.25 * scl[r]) + (cr[r] - 0.25 * scr[r])) - lam * diff
+        bhr, bhl = bh[ir, r], bh[il, r]
+        limr = tc[j, r] * max(bhr, 0.0)
+        limr_c = min(max(ch[ir, r], -limr), limr)
+        liml = tc[j, r] * max(bhl, 0.0)
+        liml_c = min(max(ch[il, r], -liml), liml)
+        dr = max(s2 * bhr * bhr - om * limr_c * limr_c, 0.0)
+        dl = max(s2 * bhl * bhl - om * liml_c * liml_c, 0.0)
+        diff = (a * (bhr - bhl) + br * 2.0 * (np.sqrt(dr) - np.sqrt(dl))) * q[j, r]
+        out[j, r] = (
+            0.5 * ((c[il, r] + 0.25 * sc[il, r]) + (c[ir, r] - 0.25 * sc[ir, r])) - lam * diff
+        )
 
 
 @_row
 def _edge_row(
     c2,
     b2,
-    cw,
-    bw,
-    ck,
-    sck,
-    bk,
-    sbk,
-    chk,
-    bhk,
-    fak,
+    c,
+    b,
+    sc,
+    sb,
+    ch,
+    bh,
+    fa,
     fw_a,
     fw_c,
     s,
     tc,
     w,
+    j,
+    k,
+    kw,
     side,
     half,
     lam_e,
@@ -244,76 +250,78 @@ def _edge_row(
     shared,
     br,
 ):
-    """Corrector of the cell beside a wall (side -1 left, +1 right): the interior half from
-    node k's reconstruction, the wall half from the wall flux (fw_a, fw_c); ``half``: the
-    wall node's own half cell (cw, bw) enters too (destination on the nodes)."""
-    for r in range(c2.shape[0]):
-        rc = ck[r] + side * 0.25 * sck[r]
-        rb = bk[r] + side * 0.25 * sbk[r]
+    """Corrector of the cell j beside a wall (side -1 left, +1 right): the interior half
+    from node k's reconstruction, the wall half from the wall flux (fw_a, fw_c); ``half``:
+    the wall node kw's own half cell enters too (destination on the nodes)."""
+    for r in range(c2.shape[1]):
+        rc = c[k, r] + side * 0.25 * sc[k, r]
+        rb = b[k, r] + side * 0.25 * sb[k, r]
         if half:
-            rc = 0.5 * (cw[r] + rc)
-            rb = 0.5 * (bw[r] + rb)
+            rc = 0.5 * (c[kw, r] + rc)
+            rb = 0.5 * (b[kw, r] + rb)
         if shared:
-            fin = fak[r]
+            fin = fa[k, r]
         else:
-            cc_, _ = _cap(chk[r], bhk[r], tc[r])
-            fin = sigma_xx(cc_, bhk[r], s[r], br)
-        c2[r] = rc + side * lam_e * (fin - fw_a[r])
-        b2[r] = rb + side * lam_e * (chk[r] - fw_c[r]) + dy * w[r]
+            cc_, _ = _cap(ch[k, r], bh[k, r], tc[j, r])
+            fin = sigma_xx(cc_, bh[k, r], s[j, r], br)
+        c2[j, r] = rc + side * lam_e * (fin - fw_a[r])
+        b2[j, r] = rb + side * lam_e * (ch[k, r] - fw_c[r]) + dy * w[j, r]
 
 
 @_row
-def _bh_row(bh, b, sc, w, lam, dy):
-    for r in range(bh.shape[0]):
-        bh[r] = b[r] - 0.5 * lam * sc[r] + 0.5 * dy * w[r]
+def _bh_row(bh, b, sc, w, k, lam, dy):
+    for r in range(bh.shape[1]):
+        bh[k, r] = b[k, r] - 0.5 * lam * sc[k, r] + 0.5 * dy * w[k, r]
 
 
 @_row
-def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, lam, dy):
+def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, k, lam, dy):
     """Predictor of the quasi-linear form, f' = A u' with A the node's Jacobian."""
-    for r in range(ch.shape[0]):
-        y = b[r] - 0.5 * lam * sc[r] + 0.5 * dy * w[r]
-        x = c[r] - 0.5 * lam * (ac[r] * sc[r] + ab[r] * sb[r])
-        lim = tc[r] * max(y, 0.0)
-        bh[r] = y
-        ch[r] = min(max(x, -lim), lim)
+    for r in range(ch.shape[1]):
+        y = b[k, r] - 0.5 * lam * sc[k, r] + 0.5 * dy * w[k, r]
+        x = c[k, r] - 0.5 * lam * (ac[k, r] * sc[k, r] + ab[k, r] * sb[k, r])
+        lim = tc[k, r] * max(y, 0.0)
+        bh[k, r] = y
+        ch[k, r] = min(max(x, -lim), lim)
 
 
 @_row
-def _ch_row(ch, c, sfa, bh, tc, lam):
-    for r in range(ch.shape[0]):
-        x = c[r] - 0.5 * lam * sfa[r]
-        lim = tc[r] * max(bh[r], 0.0)
-        ch[r] = min(max(x, -lim), lim)
+def _ch_row(ch, c, sfa, bh, tc, k, lam):
+    for r in range(ch.shape[1]):
+        x = c[k, r] - 0.5 * lam * sfa[k, r]
+        lim = tc[k, r] * max(bh[k, r], 0.0)
+        ch[k, r] = min(max(x, -lim), lim)
 
 
 @_row
-def _corr_c_row(out, cl, scl, cr, scr, fal, far, lam):
-    for r in range(out.shape[0]):
-        out[r] = 0.5 * ((cl[r] + 0.25 * scl[r]) + (cr[r] - 0.25 * scr[r])) - lam * (far[r] - fal[r])
-
-
-@_row
-def _corr_b_row(out, bl, sbl, brr, sbr, chl, chr_, w, lam, dy):
-    for r in range(out.shape[0]):
-        out[r] = (
-            0.5 * ((bl[r] + 0.25 * sbl[r]) + (brr[r] - 0.25 * sbr[r]))
-            - lam * (chr_[r] - chl[r])
-            + dy * w[r]
+def _corr_c_row(out, c, sc, fa, j, il, ir, lam):
+    for r in range(out.shape[1]):
+        out[j, r] = 0.5 * ((c[il, r] + 0.25 * sc[il, r]) + (c[ir, r] - 0.25 * sc[ir, r])) - lam * (
+            fa[ir, r] - fa[il, r]
         )
 
 
 @_row
-def _cap_row(c, b, tc, caps, nf):
-    """Return map onto the capped cone, counting the cells it moved; nf[r] stays 0 unless
-    a value of realization r is nan or inf."""
-    for r in range(c.shape[0]):
-        lim = tc[r] * max(b[r], 0.0)
-        x = c[r]
+def _corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy):
+    for r in range(out.shape[1]):
+        out[j, r] = (
+            0.5 * ((b[il, r] + 0.25 * sb[il, r]) + (b[ir, r] - 0.25 * sb[ir, r]))
+            - lam * (ch[ir, r] - ch[il, r])
+            + dy * w[j, r]
+        )
+
+
+@_row
+def _cap_row(c, b, tc, j, caps, nf):
+    """Return map of row j onto the capped cone, counting the cells it moved; nf[r] stays
+    0 unless a value of realization r is nan or inf."""
+    for r in range(c.shape[1]):
+        lim = tc[j, r] * max(b[j, r], 0.0)
+        x = c[j, r]
         y = min(max(x, -lim), lim)
         caps[r] += 1.0 if y != x else 0.0
-        nf[r] += (x - x) + (b[r] - b[r])
-        c[r] = y
+        nf[r] += (x - x) + (b[j, r] - b[j, r])
+        c[j, r] = y
 
 
 @_row
@@ -500,37 +508,35 @@ def _march_block(
             km = k - 1 if k > 0 else (m_src - 1 if per else k)
             kp = k + 1 if k < m_src - 1 else (0 if per else k)
             if theta > 0.0 and (per or 0 < k < m_src - 1):
-                _slope_row(sc[k], c[km], c[k], c[kp], theta)
-                _slope_row(sb[k], b[km], b[k], b[kp], theta)
+                _slope_row(sc, c, k, km, kp, theta)
+                _slope_row(sb, b, k, km, kp, theta)
             else:
                 sc[k, :] = 0.0
                 sb[k, :] = 0.0
-            _jac_row(ta[k], tb[k], c[k], b[k], s[k], q[k], br)
+            _jac_row(ta, tb, c, b, s, q, k, br)
             if n > 0:
-                _cfl_row(cfl_max, ta[k], tb[k], lam)
+                _cfl_row(cfl_max, ta, tb, k, lam)
         if conservative:
             for k in range(m_src):
-                _flux_row(fa[k], c[k], b[k], s[k], q[k], br)
+                _flux_row(fa, c, b, s, q, k, br)
             for k in range(m_src):
                 km = k - 1 if k > 0 else (m_src - 1 if per else k)
                 kp = k + 1 if k < m_src - 1 else (0 if per else k)
                 if theta > 0.0 and (per or 0 < k < m_src - 1):
-                    _slope_row(sfa[k], fa[km], fa[k], fa[kp], theta)
+                    _slope_row(sfa, fa, k, km, kp, theta)
                 else:
                     sfa[k, :] = 0.0
             for k in range(m_src):
-                _bh_row(bh[k], b[k], sc[k], w[k], lam, dy)
-                _ch_row(ch[k], c[k], sfa[k], bh[k], tc[k], lam)
+                _bh_row(bh, b, sc, w, k, lam, dy)
+                _ch_row(ch, c, sfa, bh, tc, k, lam)
         else:
             for k in range(m_src):
-                _pred_coef_row(
-                    ch[k], bh[k], c[k], b[k], sc[k], sb[k], ta[k], tb[k], w[k], tc[k], lam, dy
-                )
+                _pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, lam, dy)
         shared = conservative or zphi == 0.0
         if shared:
             # one flux per predicted cell, used by both dst cells it borders
             for k in range(m_src):
-                _flux_row(fa[k], ch[k], bh[k], s[k], q[k], br)
+                _flux_row(fa, ch, bh, s, q, k, br)
 
         if not per:
             _wall_ratios(
@@ -549,8 +555,8 @@ def _march_block(
                 wall,
                 caps_w,
             )
-            _wall_flux_row(fl_a, fl_c, ch[0], bh[0], s[0], rl, -1.0, br)
-            _wall_flux_row(fr_a, fr_c, ch[m_src - 1], bh[m_src - 1], s[m_src - 1], rr, 1.0, br)
+            _wall_flux_row(fl_a, fl_c, ch, bh, s, 0, rl, -1.0, br)
+            _wall_flux_row(fr_a, fr_c, ch, bh, s, m_src - 1, rr, 1.0, br)
             if diag:
                 wall_shear[n, 0, :] = fl_c
                 wall_shear[n, 1, :] = fr_c
@@ -571,47 +577,33 @@ def _march_block(
                 kind = 3 if j == 0 else (4 if j == m_dst - 1 else 0)
             if kind == 0:
                 if shared:
-                    _corr_c_row(c2[j], c[il], sc[il], c[ir], sc[ir], fa[il], fa[ir], lam)
+                    _corr_c_row(c2, c, sc, fa, j, il, ir, lam)
                 else:
-                    _corr_c_coef_row(
-                        c2[j],
-                        c[il],
-                        sc[il],
-                        c[ir],
-                        sc[ir],
-                        ch[il],
-                        bh[il],
-                        ch[ir],
-                        bh[ir],
-                        s2[j],
-                        q2[j],
-                        tc2[j],
-                        br,
-                        lam,
-                    )
-                _corr_b_row(b2[j], b[il], sb[il], b[ir], sb[ir], ch[il], ch[ir], w2[j], lam, dy)
+                    _corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, j, il, ir, br, lam)
+                _corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy)
             else:
                 # the cell next to a wall: on nodes the wall's half cell enters whole
                 left = kind == 1 or kind == 3
                 k = ir if left else il
                 kw = il if left else ir
                 _edge_row(
-                    c2[j],
-                    b2[j],
-                    c[kw],
-                    b[kw],
-                    c[k],
-                    sc[k],
-                    b[k],
-                    sb[k],
-                    ch[k],
-                    bh[k],
-                    fa[k],
+                    c2,
+                    b2,
+                    c,
+                    b,
+                    sc,
+                    sb,
+                    ch,
+                    bh,
+                    fa,
                     fl_a if left else fr_a,
                     fl_c if left else fr_c,
-                    s2[j],
-                    tc2[j],
-                    w2[j],
+                    s2,
+                    tc2,
+                    w2,
+                    j,
+                    k,
+                    kw,
                     -1.0 if left else 1.0,
                     on_nodes,
                     lam if on_nodes else 2.0 * lam,
@@ -619,7 +611,7 @@ def _march_block(
                     shared,
                     br,
                 )
-            _cap_row(c2[j], b2[j], tc2[j], caps, nf)
+            _cap_row(c2, b2, tc2, j, caps, nf)
         if _any_nonzero(nf):
             # stop at the first non-finite value, saying where
             for j in range(m_dst):
