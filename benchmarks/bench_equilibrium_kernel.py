@@ -40,17 +40,25 @@ def problem(mode: str, depth: float):
     )
 
 
+REPEAT = 3  # each timing is the best of this many runs (as timeit does): the least disturbed
+
+
 def kernel_rate(p, n_real: int, workers: int = 2) -> float:
     levels, nodes = np.array([p.n_half]), np.array([p.nx // 2])
     march(p, range(min(n_real, 4)), 1, levels, nodes, ("sigma_yy",))  # compile / warm cache
-    _, seconds = march_threads(p, n_real, 1, levels, nodes, ("sigma_yy",), workers)
+    seconds = min(
+        march_threads(p, n_real, 1, levels, nodes, ("sigma_yy",), workers)[1] for _ in range(REPEAT)
+    )
     return n_real * (p.nx + 1) * p.n_half / seconds
 
 
 def numpy_rate(p, n_real: int) -> float:
-    t = time.perf_counter()
-    reference.march(p, n_real, seed=1, keep=[p.n_half])
-    return n_real * (p.nx + 1) * p.n_half / (time.perf_counter() - t)
+    best = np.inf
+    for _ in range(REPEAT):
+        t = time.perf_counter()
+        reference.march(p, n_real, seed=1, keep=[p.n_half])
+        best = min(best, time.perf_counter() - t)
+    return n_real * (p.nx + 1) * p.n_half / best
 
 
 def main() -> None:
@@ -89,6 +97,7 @@ def main() -> None:
         "benchmark": "equilibrium kernel cell updates per second",
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
+        "timing": f"best of {REPEAT} runs, kernel and numpy alike",
         "problem": "phi 30, delta 15, coulomb wall, dx 0.02, NT minmod, coefficient coupling; "
         "friction: zeta 0.1 on internal and wall friction; all: and on the density",
         "rows": rows,

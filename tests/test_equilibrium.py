@@ -312,3 +312,22 @@ def test_a_non_finite_state_is_reported_with_realization_depth_and_node():
         r"step 1\), cell \d",
     ):
         march(p, range(2), 0, np.array([p.n_half]), np.arange(p.nx + 1), ALL, initial=(c0, b0))
+
+
+@pytest.mark.parametrize("n_nodes", [1, 2, 3, 4, 5, 7, 8, 51])
+def test_the_field_of_a_level_is_lane_k_mod_4_of_philox_block_k_div_4(n_nodes):
+    """Every node, the last partial block of four included, gets the documented numbers:
+    xi = (x + 1/2) 2^-32 - 1/2 of lane k % 4 of the block with counter (k // 4, level, r,
+    stream); the affine form offset + scale xi is the same numbers mapped."""
+    from pipeline.equilibrium.noise import fill_uniform, uniform_field
+    from pipeline.streams import STREAM_INTERNAL_FRICTION, philox_block
+
+    key, level, r0, n_real = (12345, 6789), 17, 40, 5
+    got = uniform_field(key, level, n_nodes, r0, n_real, STREAM_INTERNAL_FRICTION)
+    for k in range(n_nodes):
+        for r in range(n_real):
+            x = philox_block((k // 4, level, r0 + r, STREAM_INTERNAL_FRICTION), key)[k % 4]
+            assert got[k, r] == (x + 0.5) * 2.0**-32 - 0.5
+    mapped = np.empty((n_nodes, n_real))
+    fill_uniform(mapped, level, r0, STREAM_INTERNAL_FRICTION, *key, 0.3, 1.0)
+    np.testing.assert_array_equal(mapped, 1.0 + 0.3 * got)

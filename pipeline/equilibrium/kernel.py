@@ -118,7 +118,11 @@ def _wall_ratios(rl, rr, xiw, level, s_l, s_r, tc_l, tc_r, r0, k0, k1, prm, wall
         rr[r] = b
 
 
-# contract: fused multiply-adds (rounding differs from the reference at the 1e-16 level only)
+# contract: fused multiply-adds (rounding differs from the reference at the 1e-16 level only).
+# Row functions take the 2-D arrays and row indices, not views: a view made inside
+# _march_block costs an atomic incref/decref pair that LLVM does not prune there (5% of the
+# run, docs/equilibrium.md). Their loops are short on purpose: on Zen 1 a loop that mixes a
+# square root or division with much other work ran slower than two loops.
 _row = numba.njit(
     cache=True, nogil=True, error_model="numpy", inline="never", fastmath={"contract"}
 )
