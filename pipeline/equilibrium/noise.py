@@ -20,14 +20,14 @@ from ..streams import centered_uniform, philox4x32
 
 
 @numba.njit(nogil=True, cache=True, inline="never")
-def _philox_rows(o0, o1, o2, o3, block, level, r0, stream, k0, k1, scale, offset):
-    # four output rows, no reads: a loop LLVM vectorizes
-    for r in range(o0.shape[0]):
+def _philox_rows(out, k, block, level, r0, stream, k0, k1, scale, offset):
+    # rows k .. k+3 from one block each, no reads: a loop LLVM vectorizes
+    for r in range(out.shape[1]):
         x0, x1, x2, x3 = philox4x32(block, level, r0 + r, stream, k0, k1)
-        o0[r] = offset + scale * centered_uniform(x0)
-        o1[r] = offset + scale * centered_uniform(x1)
-        o2[r] = offset + scale * centered_uniform(x2)
-        o3[r] = offset + scale * centered_uniform(x3)
+        out[k, r] = offset + scale * centered_uniform(x0)
+        out[k + 1, r] = offset + scale * centered_uniform(x1)
+        out[k + 2, r] = offset + scale * centered_uniform(x2)
+        out[k + 3, r] = offset + scale * centered_uniform(x3)
 
 
 @numba.njit(nogil=True, cache=True)
@@ -42,38 +42,11 @@ def fill_uniform(out, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
     n_nodes, n_real = out.shape
     full = n_nodes - n_nodes % 4
     for kb in range(0, full, 4):
-        _philox_rows(
-            out[kb],
-            out[kb + 1],
-            out[kb + 2],
-            out[kb + 3],
-            kb // 4,
-            level,
-            r0,
-            stream,
-            k0,
-            k1,
-            scale,
-            offset,
-        )
+        _philox_rows(out, kb, kb // 4, level, r0, stream, k0, k1, scale, offset)
     if full < n_nodes:
         lanes = np.empty((4, n_real))
-        _philox_rows(
-            lanes[0],
-            lanes[1],
-            lanes[2],
-            lanes[3],
-            full // 4,
-            level,
-            r0,
-            stream,
-            k0,
-            k1,
-            scale,
-            offset,
-        )
-        for k in range(full, n_nodes):
-            out[k, :] = lanes[k - full]
+        _philox_rows(lanes, 0, full // 4, level, r0, stream, k0, k1, scale, offset)
+        out[full:] = lanes[: n_nodes - full]
 
 
 def sincos_offset(sin0, cos0, h):
