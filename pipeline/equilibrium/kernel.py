@@ -196,15 +196,13 @@ def _flux_row(fa, c, b, s, q, k, br):
         fa[k, r] = ((1.0 + s2) * bk + br * 2.0 * np.sqrt(disc)) * q[k, r]
 
 
-@_row
-def _flux_cap_row(fa, c, b, s, q, tc, br):
-    """sigma_xx of (c, b) returned onto another node's capped cone first."""
-    for r in range(fa.shape[0]):
-        lim = tc[r] * max(b[r], 0.0)
-        cc = min(max(c[r], -lim), lim)
-        s2 = s[r] * s[r]
-        disc = max(s2 * b[r] * b[r] - (1.0 - s2) * cc * cc, 0.0)
-        fa[r] = ((1.0 + s2) * b[r] + br * 2.0 * np.sqrt(disc)) * q[r]
+@_jit
+def _capped_root(c, b, s2, om, tc):
+    """sqrt(s^2 b^2 - (1 - s^2) c^2) of (c, b) returned onto a node's capped cone first
+    (s2 = s^2, om = 1 - s^2, tc its cap ratio): the root term of that node's sigma_xx."""
+    lim = tc * max(b, 0.0)
+    cc = min(max(c, -lim), lim)
+    return np.sqrt(max(s2 * b * b - om * cc * cc, 0.0))
 
 
 @_row
@@ -216,13 +214,9 @@ def _corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, j, il, ir, br, lam):
         a = 1.0 + s2
         om = 1.0 - s2
         bhr, bhl = bh[ir, r], bh[il, r]
-        limr = tc[j, r] * max(bhr, 0.0)
-        limr_c = min(max(ch[ir, r], -limr), limr)
-        liml = tc[j, r] * max(bhl, 0.0)
-        liml_c = min(max(ch[il, r], -liml), liml)
-        dr = max(s2 * bhr * bhr - om * limr_c * limr_c, 0.0)
-        dl = max(s2 * bhl * bhl - om * liml_c * liml_c, 0.0)
-        diff = (a * (bhr - bhl) + br * 2.0 * (np.sqrt(dr) - np.sqrt(dl))) * q[j, r]
+        root_r = _capped_root(ch[ir, r], bhr, s2, om, tc[j, r])
+        root_l = _capped_root(ch[il, r], bhl, s2, om, tc[j, r])
+        diff = (a * (bhr - bhl) + br * 2.0 * (root_r - root_l)) * q[j, r]
         out[j, r] = (
             0.5 * ((c[il, r] + 0.25 * sc[il, r]) + (c[ir, r] - 0.25 * sc[ir, r])) - lam * diff
         )
