@@ -46,6 +46,8 @@ def test_kernel_agrees_with_the_numpy_reference_to_rounding(wall, coupling, sche
     np.testing.assert_array_equal(k["caps"], r.caps)
     np.testing.assert_array_equal(k["wall_caps"], r.wall_caps)
     np.testing.assert_allclose(k["load"], r.load, atol=1e-12)
+    # the kernel takes square roots only for a row that sets a new maximum: same maxima
+    np.testing.assert_allclose(k["cfl_max"], r.cfl_max, rtol=1e-12)
 
 
 # --- conservation, exact solutions, symmetry ---------------------------------------------------

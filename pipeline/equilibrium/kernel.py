@@ -156,7 +156,15 @@ def _wall_flux_row(fa, fc, c, b, s, k, r_w, side, br):
 
 @_row
 def _slope_row(out, v, k, km, kp, theta):
-    """Row k of minmod(theta d-, (d- + d+)/2, theta d+), branch-free."""
+    """Row k of minmod(theta d-, (d- + d+)/2, theta d+), branch-free. For theta = 1 (the
+    minmod limiter) the mean lies between d- and d+ (rounding is monotone), so the
+    two-argument form gives the same numbers with a third of the work."""
+    if theta == 1.0:
+        for r in range(out.shape[1]):
+            dm = v[k, r] - v[km, r]
+            dp = v[kp, r] - v[k, r]
+            out[k, r] = max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
+        return
     for r in range(out.shape[1]):
         dm = v[k, r] - v[km, r]
         dp = v[kp, r] - v[k, r]
@@ -179,6 +187,19 @@ def _jac_row(ac, ab, c, b, s, q, k, br):
 
 @_row
 def _cfl_row(cf, ac, ab, k, lam):
+    """cf[r] = max(cf[r], lam rho) with rho = (|a_c| + sqrt(a_c^2 + 4 a_b)) / 2 the
+    row's largest characteristic speed. rho is the positive root of rho^2 - |a_c| rho - a_b,
+    so M = cf[r] already bounds lam rho exactly when M (M - lam |a_c|) - lam^2 a_b >= 0: the
+    square roots are taken only for a row where some realization sets a new maximum, which
+    after the first levels is rare (a record of a stationary sequence)."""
+    lam2 = lam * lam
+    new = 0  # an integer count: a float sum would not vectorize (no reassociation)
+    for r in range(cf.shape[0]):
+        m = cf[r]
+        g = m * (m - lam * abs(ac[k, r])) - lam2 * ab[k, r]
+        new += 1 if g < 0.0 else 0
+    if new == 0:
+        return
     for r in range(cf.shape[0]):
         a = ac[k, r]
         # "+ 0.0" makes the stored value a new one, so the store is unconditional: LLVM
