@@ -351,7 +351,7 @@ def _any_nonzero(v):
     return False
 
 
-BLOCK = 256  # realizations marched together; 64 and 128 measured slower (docs/equilibrium.md)
+BLOCK = 512  # realizations marched together; 64 and 128 measured slower (docs/equilibrium.md)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
