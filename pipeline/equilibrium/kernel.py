@@ -174,19 +174,19 @@ def _slope_row(out, v, k, km, kp, theta):
 
 @_row
 def _jac_row(ac, ab, c, b, s, q, k, br):
-    """Flux Jacobian entries from D = sqrt(s^2 b^2 - (1 - s^2) c^2) (one division, no
+    """Flux Jacobian entries (1-D rows, used at once) of row k from D = sqrt(s^2 b^2 - (1 - s^2) c^2) (one division, no
     c / b). At a stress-free node (b = c = 0) a_b is not the limit K; that state only
     occurs at y = 0, where all slopes vanish and the realized CFL is not taken."""
-    for r in range(ac.shape[1]):
+    for r in range(ac.shape[0]):
         s2 = s[k, r] * s[k, r]
         bk, ck = b[k, r], c[k, r]
         inv_d = 1.0 / np.sqrt(max(s2 * bk * bk - (1.0 - s2) * ck * ck, 1e-300))
-        ac[k, r] = -br * 2.0 * ck * inv_d
-        ab[k, r] = ((1.0 + s2) + br * 2.0 * s2 * bk * inv_d) * q[k, r]
+        ac[r] = -br * 2.0 * ck * inv_d
+        ab[r] = ((1.0 + s2) + br * 2.0 * s2 * bk * inv_d) * q[k, r]
 
 
 @_row
-def _cfl_row(cf, ac, ab, k, lam):
+def _cfl_row(cf, ac, ab, lam):
     """cf[r] = max(cf[r], lam rho) with rho = (|a_c| + sqrt(a_c^2 + 4 a_b)) / 2 the
     row's largest characteristic speed. rho is the positive root of rho^2 - |a_c| rho - a_b,
     so M = cf[r] already bounds lam rho exactly when M (M - lam |a_c|) - lam^2 a_b >= 0: the
@@ -196,15 +196,15 @@ def _cfl_row(cf, ac, ab, k, lam):
     new = 0  # an integer count: a float sum would not vectorize (no reassociation)
     for r in range(cf.shape[0]):
         m = cf[r]
-        g = m * (m - lam * abs(ac[k, r])) - lam2 * ab[k, r]
+        g = m * (m - lam * abs(ac[r])) - lam2 * ab[r]
         new += 1 if g < 0.0 else 0
     if new == 0:
         return
     for r in range(cf.shape[0]):
-        a = ac[k, r]
+        a = ac[r]
         # "+ 0.0" makes the stored value a new one, so the store is unconditional: LLVM
         # turns a store of max(old, x) into a masked store, microcoded and slow on Zen 1
-        cf[r] = max(cf[r], lam * 0.5 * (abs(a) + np.sqrt(a * a + 4.0 * ab[k, r]))) + 0.0
+        cf[r] = max(cf[r], lam * 0.5 * (abs(a) + np.sqrt(a * a + 4.0 * ab[r]))) + 0.0
 
 
 @_row
@@ -298,7 +298,7 @@ def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, k, lam, dy):
     """Predictor of the quasi-linear form, f' = A u' with A the node's Jacobian."""
     for r in range(ch.shape[1]):
         y = b[k, r] - 0.5 * lam * sc[k, r] + 0.5 * dy * w[k, r]
-        x = c[k, r] - 0.5 * lam * (ac[k, r] * sc[k, r] + ab[k, r] * sb[k, r])
+        x = c[k, r] - 0.5 * lam * (ac[r] * sc[k, r] + ab[r] * sb[k, r])
         lim = tc[k, r] * max(y, 0.0)
         bh[k, r] = y
         ch[k, r] = min(max(x, -lim), lim)
@@ -466,8 +466,8 @@ def _march_block(
     bh = np.empty((mmax, n_real))
     fa = np.empty((mmax, n_real))
     sfa = np.empty((mmax, n_real))
-    ta = np.empty((mmax, n_real))
-    tb = np.empty((mmax, n_real))
+    ta = np.empty(n_real)
+    tb = np.empty(n_real)
     q = np.empty((mmax, n_real))
     q2 = np.empty((mmax, n_real))
     xi = np.empty((mmax, n_real))
@@ -534,7 +534,9 @@ def _march_block(
                 sb[k, :] = 0.0
             _jac_row(ta, tb, c, b, s, q, k, br)
             if n > 0:
-                _cfl_row(cfl_max, ta, tb, k, lam)
+                _cfl_row(cfl_max, ta, tb, lam)
+            if not conservative:
+                _pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, lam, dy)
         if conservative:
             for k in range(m_src):
                 _flux_row(fa, c, b, s, q, k, br)
@@ -548,9 +550,6 @@ def _march_block(
             for k in range(m_src):
                 _bh_row(bh, b, sc, w, k, lam, dy)
                 _ch_row(ch, c, sfa, bh, tc, k, lam)
-        else:
-            for k in range(m_src):
-                _pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, lam, dy)
         shared = conservative or zphi == 0.0
         if shared:
             # one flux per predicted cell, used by both dst cells it borders
