@@ -173,6 +173,22 @@ def _slope_row(out, v, k, km, kp, theta):
 
 
 @_row
+def _slope2_row(oc, ob, c, b, k, km, kp, theta):
+    """_slope_row of both stresses in one pass."""
+    if theta == 1.0:
+        for r in range(oc.shape[1]):
+            dm = c[k, r] - c[km, r]
+            dp = c[kp, r] - c[k, r]
+            oc[k, r] = max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
+            dm = b[k, r] - b[km, r]
+            dp = b[kp, r] - b[k, r]
+            ob[k, r] = max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
+        return
+    _slope_row(oc, c, k, km, kp, theta)
+    _slope_row(ob, b, k, km, kp, theta)
+
+
+@_row
 def _jac_row(ac, ab, c, b, s, q, k, br):
     """Flux Jacobian entries (1-D rows, used at once) of row k from D = sqrt(s^2 b^2 - (1 - s^2) c^2) (one division, no
     c / b). At a stress-free node (b = c = 0) a_b is not the limit K; that state only
@@ -333,7 +349,19 @@ def _corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy):
 @_row
 def _cap_row(c, b, tc, j, caps, nf):
     """Return map of row j onto the capped cone, counting the cells it moved; nf[r] stays
-    0 unless a value of realization r is nan or inf."""
+    0 unless a value of realization r is nan or inf. A first pass only reads: in most
+    rows no cell moves and none is bad, and then nothing is written (stores are the
+    scarce resource here, one per cycle)."""
+    moved = 0  # integer counts: a float sum would not vectorize
+    bad = 0
+    for r in range(c.shape[1]):
+        lim = tc[j, r] * max(b[j, r], 0.0)
+        x = c[j, r]
+        moved += 1 if abs(x) > lim else 0
+        d = (x - x) + (b[j, r] - b[j, r])
+        bad += 1 if d != 0.0 else 0
+    if moved == 0 and bad == 0:
+        return
     for r in range(c.shape[1]):
         lim = tc[j, r] * max(b[j, r], 0.0)
         x = c[j, r]
@@ -527,8 +555,7 @@ def _march_block(
             km = k - 1 if k > 0 else (m_src - 1 if per else k)
             kp = k + 1 if k < m_src - 1 else (0 if per else k)
             if theta > 0.0 and (per or 0 < k < m_src - 1):
-                _slope_row(sc, c, k, km, kp, theta)
-                _slope_row(sb, b, k, km, kp, theta)
+                _slope2_row(sc, sb, c, b, k, km, kp, theta)
             else:
                 sc[k, :] = 0.0
                 sb[k, :] = 0.0
