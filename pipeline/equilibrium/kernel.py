@@ -14,7 +14,7 @@ import numpy as np
 
 from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRICTION
 from . import constitutive as _mc
-from .noise import fill_uniform, sincos_offset_jit, sincos_offset_short
+from .noise import fill_uniform, sin_sincos_offset, sincos_offset_jit
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 sigma_xx = _jit(_mc.sigma_xx)
@@ -79,8 +79,9 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
     cg, sg = np.cos(g2), np.sin(g2)
     if zphi > 0.0:
         fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
+        sp0, cp0 = np.sin(phi + g2), np.cos(phi + g2)
         for k in range(m):
-            _friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, cg, sg)
+            _friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, sp0, cp0)
     elif level == 0:
         # constant in depth: filled once, both buffers (they alternate)
         t0 = s0 * (c0 * cg - s0 * sg) / (1.0 - s0 * (s0 * cg + c0 * sg))
@@ -94,7 +95,8 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _wall_ratios(rl, rr, xiw, level, s_l, s_r, tc_l, tc_r, r0, k0, k1, prm, wall, caps_w):
+def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_w):
+    """Wall shear ratios of the wall nodes kl, kr (rows of s, tc), capped, counting caps."""
     delta, zdel, br = prm[5], prm[6], prm[4]
     n_real = rl.shape[0]
     sd0, cd0 = np.sin(delta), np.cos(delta)
@@ -106,13 +108,13 @@ def _wall_ratios(rl, rr, xiw, level, s_l, s_r, tc_l, tc_r, r0, k0, k1, prm, wall
             sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r])
         else:
             sdl, cdl, sdr, cdr = sd0, cd0, sd0, cd0
-        a = _wall_ratio(s_l[r], sdl, cdl, wall, br)
-        b = _wall_ratio(s_r[r], sdr, cdr, wall, br)
-        if a > tc_l[r]:
-            a = tc_l[r]
+        a = _wall_ratio(s[kl, r], sdl, cdl, wall, br)
+        b = _wall_ratio(s[kr, r], sdr, cdr, wall, br)
+        if a > tc[kl, r]:
+            a = tc[kl, r]
             caps_w[r] += 1.0
-        if b > tc_r[r]:
-            b = tc_r[r]
+        if b > tc[kr, r]:
+            b = tc[kr, r]
             caps_w[r] += 1.0
         rl[r] = a
         rr[r] = b
@@ -129,29 +131,32 @@ _row = numba.njit(
 
 
 @_row
-def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, cg, sg):
-    """sin(phi), cap ratio and 1/(1 - sin^2 phi) of phi (1 + zeta xi), for row k."""
+def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, sp0, cp0):
+    """sin(phi), cap ratio and 1/(1 - sin^2 phi) of phi (1 + zeta xi), for row k.
+
+    The cap ratio sin(phi) cos(phi + g) / (1 - sin(phi) sin(phi + g)) (g = branch 2 gamma)
+    takes sin and cos of phi + g by the same offset from (sp0, cp0) = sin, cos (phi_0 + g)
+    as sin(phi) from (s0, c0): cos(phi) itself is never needed (fewer multiplies than
+    forming phi + g from sin, cos phi)."""
     short = 0.5 * abs(h_scale) <= 0.1
     for r in range(s.shape[1]):
-        if short:
-            sk, ck = sincos_offset_short(s0, c0, h_scale * xi[k, r])
-        else:
-            sk, ck = sincos_offset_jit(s0, c0, h_scale * xi[k, r])
+        sk, spk, cpk = sin_sincos_offset(s0, c0, sp0, cp0, h_scale * xi[k, r], short)
         s[k, r] = sk
         one_m = 1.0 - sk * sk
-        den = 1.0 - sk * (sk * cg + ck * sg)
+        den = 1.0 - sk * spk
         inv = 1.0 / (one_m * den)  # one division for both quotients
-        tc[k, r] = sk * (ck * cg - sk * sg) * one_m * inv
+        tc[k, r] = sk * cpk * one_m * inv
         q[k, r] = den * inv
 
 
 @_row
-def _wall_flux_row(fa, fc, c, b, s, k, r_w, side, br):
-    """Flux (sigma_xx, sigma_xy) of the wall state made from row k (see _wall_state)."""
-    for r in range(fa.shape[0]):
+def _wall_flux_row(fa, fc, iw, c, b, s, k, r_w, side, br):
+    """Flux (sigma_xx, sigma_xy), into row iw of (fa, fc), of the wall state made from row k
+    (see _wall_state)."""
+    for r in range(fa.shape[1]):
         cw, bw = _wall_state(c[k, r], b[k, r], s[k, r], r_w[r], side, br)
-        fa[r] = sigma_xx(cw, bw, s[k, r], br)
-        fc[r] = cw
+        fa[iw, r] = sigma_xx(cw, bw, s[k, r], br)
+        fc[iw, r] = cw
 
 
 @_row
@@ -272,6 +277,7 @@ def _edge_row(
     fa,
     fw_a,
     fw_c,
+    iw,
     s,
     tc,
     w,
@@ -286,7 +292,7 @@ def _edge_row(
     br,
 ):
     """Corrector of the cell j beside a wall (side -1 left, +1 right): the interior half
-    from node k's reconstruction, the wall half from the wall flux (fw_a, fw_c); ``half``:
+    from node k's reconstruction, the wall half from the wall flux (fw_a, fw_c)[iw]; ``half``:
     the wall node kw's own half cell enters too (destination on the nodes)."""
     for r in range(c2.shape[1]):
         rc = c[k, r] + side * 0.25 * sc[k, r]
@@ -299,8 +305,8 @@ def _edge_row(
         else:
             cc_, _ = _cap(ch[k, r], bh[k, r], tc[j, r])
             fin = sigma_xx(cc_, bh[k, r], s[j, r], br)
-        c2[j, r] = rc + side * lam_e * (fin - fw_a[r])
-        b2[j, r] = rb + side * lam_e * (ch[k, r] - fw_c[r]) + dy * w[j, r]
+        c2[j, r] = rc + side * lam_e * (fin - fw_a[iw, r])
+        b2[j, r] = rb + side * lam_e * (ch[k, r] - fw_c[iw, r]) + dy * w[j, r]
 
 
 @_row
@@ -502,10 +508,10 @@ def _march_block(
     xiw = np.zeros((2, n_real))
     rl = np.empty(n_real)
     rr = np.empty(n_real)
-    fl_a = np.empty(n_real)
-    fl_c = np.empty(n_real)
-    fr_a = np.empty(n_real)
-    fr_c = np.empty(n_real)
+    # wall fluxes, row 0 the left wall, 1 the right: one array each, indexed, since an array
+    # chosen by a condition is a new reference (an atomic incref/decref pair per call)
+    fw_a = np.empty((2, n_real))
+    fw_c = np.empty((2, n_real))
     nf = np.zeros(n_real)
 
     for k in range(m_nodes):
@@ -589,10 +595,10 @@ def _march_block(
                 rr,
                 xiw,
                 n,
-                s[0],
-                s[m_src - 1],
-                tc[0],
-                tc[m_src - 1],
+                s,
+                tc,
+                0,
+                m_src - 1,
                 r0,
                 k0,
                 k1,
@@ -600,63 +606,47 @@ def _march_block(
                 wall,
                 caps_w,
             )
-            _wall_flux_row(fl_a, fl_c, ch, bh, s, 0, rl, -1.0, br)
-            _wall_flux_row(fr_a, fr_c, ch, bh, s, m_src - 1, rr, 1.0, br)
+            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, 0, rl, -1.0, br)
+            _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, m_src - 1, rr, 1.0, br)
             if diag:
-                wall_shear[n, 0, :] = fl_c
-                wall_shear[n, 1, :] = fr_c
+                wall_shear[n, :, :] = fw_c
 
         _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm)
 
-        # corrector
+        # corrector: the interior rows, then the two beside the walls
         for j in range(m_dst):
             if per:
                 il = (j - (0 if on_nodes else 1)) % m_src
                 ir = (il + 1) % m_src
-                kind = 0
+            elif j == 0 or j == m_dst - 1:
+                continue
             elif on_nodes:
                 il, ir = j, j + 1
-                kind = 1 if j == 0 else (2 if j == m_dst - 1 else 0)
             else:
                 il, ir = j - 1, j
-                kind = 3 if j == 0 else (4 if j == m_dst - 1 else 0)
-            if kind == 0:
-                if shared:
-                    _corr_c_row(c2, c, sc, fa, j, il, ir, lam)
-                else:
-                    _corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, j, il, ir, br, lam)
-                _corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy)
+            if shared:
+                _corr_c_row(c2, c, sc, fa, j, il, ir, lam)
             else:
-                # the cell next to a wall: on nodes the wall's half cell enters whole
-                left = kind == 1 or kind == 3
-                k = ir if left else il
-                kw = il if left else ir
-                _edge_row(
-                    c2,
-                    b2,
-                    c,
-                    b,
-                    sc,
-                    sb,
-                    ch,
-                    bh,
-                    fa,
-                    fl_a if left else fr_a,
-                    fl_c if left else fr_c,
-                    s2,
-                    tc2,
-                    w2,
-                    j,
-                    k,
-                    kw,
-                    -1.0 if left else 1.0,
-                    on_nodes,
-                    lam if on_nodes else 2.0 * lam,
-                    dy,
-                    shared,
-                    br,
-                )
+                _corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, j, il, ir, br, lam)
+            _corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy)
             _cap_row(c2, b2, tc2, j, caps, nf)
+        if not per:
+            # on nodes the wall node's own half cell enters whole (kw); the calls are
+            # straight-line code, so that no array reference is held across a branch
+            jr = m_dst - 1
+            kl, kwl = (1, 0) if on_nodes else (0, 0)
+            kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
+            lam_e = lam if on_nodes else 2.0 * lam
+            _edge_row(
+                c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 0, s2, tc2, w2,
+                0, kl, kwl, -1.0, on_nodes, lam_e, dy, shared, br,
+            )  # fmt: skip
+            _cap_row(c2, b2, tc2, 0, caps, nf)
+            _edge_row(
+                c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 1, s2, tc2, w2,
+                jr, kr, kwr, 1.0, on_nodes, lam_e, dy, shared, br,
+            )  # fmt: skip
+            _cap_row(c2, b2, tc2, jr, caps, nf)
         if _any_nonzero(nf):
             # stop at the first non-finite value, saying where
             for j in range(m_dst):
@@ -746,10 +736,10 @@ def _store(
             rr,
             xiw,
             lev,
-            s[0],
-            s[m_nodes - 1],
-            tc[0],
-            tc[m_nodes - 1],
+            s,
+            tc,
+            0,
+            m_nodes - 1,
             r0,
             k0,
             k1,

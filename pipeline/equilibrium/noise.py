@@ -49,8 +49,8 @@ def fill_uniform(out, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
         out[full:] = lanes[: n_nodes - full]
 
 
-def sincos_offset(sin0, cos0, h):
-    """(sin(a + h), cos(a + h)) from sin a, cos a and a small offset h, by polynomials."""
+def offset_polys(h):
+    """(sin h, cos h) by Taylor polynomials, for |h| <= 0.8 (truncation below 1e-11)."""
     h2 = h * h
     sin_h = h * (
         1.0
@@ -77,19 +77,42 @@ def sincos_offset(sin0, cos0, h):
             * (-1.0 / 720 + h2 * (1.0 / 40320 + h2 * (-1.0 / 3628800 + h2 * (1.0 / 479001600.0))))
         )
     )
-    return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
+    return sin_h, cos_h
 
 
-sincos_offset_jit = numba.njit(inline="always", cache=True)(sincos_offset)
+_offset_polys = numba.njit(inline="always", cache=True)(offset_polys)
 
 
 @numba.njit(inline="always", cache=True)
-def sincos_offset_short(sin0, cos0, h):
-    """:func:`sincos_offset` for |h| <= 0.1 (zeta phi <= 0.2): truncation below 3e-15."""
+def _offset_polys_short(h):
+    """:func:`offset_polys` for |h| <= 0.1 (zeta phi <= 0.2): truncation below 3e-15."""
     h2 = h * h
     sin_h = h * (1.0 + h2 * (-1.0 / 6 + h2 * (1.0 / 120 + h2 * (-1.0 / 5040))))
     cos_h = 1.0 + h2 * (-0.5 + h2 * (1.0 / 24 + h2 * (-1.0 / 720 + h2 * (1.0 / 40320.0))))
+    return sin_h, cos_h
+
+
+def sincos_offset(sin0, cos0, h):
+    """(sin(a + h), cos(a + h)) from sin a, cos a and a small offset h, by polynomials."""
+    sin_h, cos_h = offset_polys(h)
     return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
+
+
+@numba.njit(inline="always", cache=True)
+def sincos_offset_jit(sin0, cos0, h):
+    sin_h, cos_h = _offset_polys(h)
+    return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
+
+
+@numba.njit(inline="always", cache=True)
+def sin_sincos_offset(sin0, cos0, sin1, cos1, h, short):
+    """(sin(a + h), sin(b + h), cos(b + h)) from sin, cos of a and of b, one offset h;
+    ``short``: |h| <= 0.1, the shorter polynomials suffice."""
+    if short:
+        sin_h, cos_h = _offset_polys_short(h)
+    else:
+        sin_h, cos_h = _offset_polys(h)
+    return sin0 * cos_h + cos0 * sin_h, sin1 * cos_h + cos1 * sin_h, cos1 * cos_h - sin1 * sin_h
 
 
 def uniform_field(
