@@ -195,9 +195,10 @@ def _slope2_row(oc, ob, c, b, k, km, kp, theta):
 
 @_row
 def _jac_row(ac, ab, c, b, s, q, k, br):
-    """Flux Jacobian entries (1-D rows, used at once) of row k from D = sqrt(s^2 b^2 - (1 - s^2) c^2) (one division, no
-    c / b). At a stress-free node (b = c = 0) a_b is not the limit K; that state only
-    occurs at y = 0, where all slopes vanish and the realized CFL is not taken."""
+    """Flux Jacobian entries of row k into 1-D rows (the predictor uses them at once), from
+    D = sqrt(s^2 b^2 - (1 - s^2) c^2) (one division, no c / b). At a stress-free node
+    (b = c = 0) a_b is not the limit K; that state only occurs at y = 0, where all slopes
+    vanish and the realized CFL is not taken."""
     for r in range(ac.shape[0]):
         s2 = s[k, r] * s[k, r]
         bk, ck = b[k, r], c[k, r]
