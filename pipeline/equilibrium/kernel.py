@@ -23,18 +23,6 @@ WALL_CODES = {"coulomb": 0, "paper": 1, "periodic": 2}
 
 
 @_jit
-def _jac(t, s, br):
-    s2 = s * s
-    root = np.sqrt(max(s2 - (1.0 - s2) * t * t, 1e-300))
-    return -br * 2.0 * t / root, ((1.0 + s2) + br * 2.0 * s2 / root) / (1.0 - s2)
-
-
-@_jit
-def _ratio(c, b):
-    return c / b if b > 0.0 else 0.0
-
-
-@_jit
 def _cap(c, b, tc):
     lim = tc * max(b, 0.0)
     if c > lim:
@@ -61,14 +49,27 @@ def _wall_ratio(s, sd, cd, wall, br):
 
 
 @_jit
-def _wall_state(c, b, s, r_w, side, br):
-    t = _ratio(c, b)
-    a_c, a_b = _jac(t, s, br)
+def _wall_state(c, b, s, q, r_w, side, br):
+    """reference.wall_state (read its docstring for the construction), with the Jacobian
+    from D = sqrt(s^2 b^2 - (1 - s^2) c^2) and q = 1/(1 - s^2): one division for it instead
+    of four. At b = c = 0 (the top) the speed differs from the limit, but beta = 0 there."""
+    s2 = s * s
+    inv_d = 1.0 / np.sqrt(max(s2 * b * b - (1.0 - s2) * c * c, 1e-300))
+    a_c = -br * 2.0 * c * inv_d
+    a_b = ((1.0 + s2) + br * 2.0 * s2 * b * inv_d) * q
     disc = np.sqrt(a_c * a_c + 4.0 * a_b)
     lam_in = 0.5 * (a_c + disc) if side < 0 else 0.5 * (a_c - disc)
     beta = -(c - side * r_w * b) / (lam_in - side * r_w)
     b_w = max(b + beta, 0.0)
     return side * r_w * b_w, b_w
+
+
+@_jit
+def _sigma_xx_q(c, b, s, q, br):
+    """sigma_xx on the cone with q = 1/(1 - s^2) given (constitutive.sigma_xx)."""
+    s2 = s * s
+    disc = max(s2 * b * b - (1.0 - s2) * c * c, 0.0)
+    return ((1.0 + s2) * b + br * 2.0 * np.sqrt(disc)) * q
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -102,10 +103,11 @@ def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_
     sd0, cd0 = np.sin(delta), np.cos(delta)
     if zdel > 0.0:
         fill_uniform(xiw, level, r0, STREAM_WALL_FRICTION, k0, k1)
+    short = 0.5 * abs(delta * zdel) <= 0.1
     for r in range(n_real):
         if zdel > 0.0:
-            sdl, cdl = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[0, r])
-            sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r])
+            sdl, cdl = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[0, r], short)
+            sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r], short)
         else:
             sdl, cdl, sdr, cdr = sd0, cd0, sd0, cd0
         a = _wall_ratio(s[kl, r], sdl, cdl, wall, br)
@@ -150,12 +152,12 @@ def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, sp0, cp0):
 
 
 @_row
-def _wall_flux_row(fa, fc, iw, c, b, s, k, r_w, side, br):
+def _wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br):
     """Flux (sigma_xx, sigma_xy), into row iw of (fa, fc), of the wall state made from row k
     (see _wall_state)."""
     for r in range(fa.shape[1]):
-        cw, bw = _wall_state(c[k, r], b[k, r], s[k, r], r_w[r], side, br)
-        fa[iw, r] = sigma_xx(cw, bw, s[k, r], br)
+        cw, bw = _wall_state(c[k, r], b[k, r], s[k, r], q[k, r], r_w[r], side, br)
+        fa[iw, r] = _sigma_xx_q(cw, bw, s[k, r], q[k, r], br)
         fc[iw, r] = cw
 
 
@@ -530,6 +532,7 @@ def _march_block(
             b,
             s,
             tc,
+            q,
             m_nodes,
             per,
             x_idx,
@@ -607,8 +610,8 @@ def _march_block(
                 wall,
                 caps_w,
             )
-            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, 0, rl, -1.0, br)
-            _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, m_src - 1, rr, 1.0, br)
+            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -1.0, br)
+            _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, 1.0, br)
             if diag:
                 wall_shear[n, :, :] = fw_c
 
@@ -671,6 +674,7 @@ def _march_block(
                 b,
                 s,
                 tc,
+                q,
                 m_nodes,
                 per,
                 x_idx,
@@ -712,6 +716,7 @@ def _store(
     b,
     s,
     tc,
+    q,
     m_nodes,
     per,
     x_idx,
@@ -748,19 +753,19 @@ def _store(
             wall,
             dummy,
         )
-    for q in range(x_idx.shape[0]):
-        k = x_idx[q]
+    for iq in range(x_idx.shape[0]):
+        k = x_idx[iq]
         if per and k == m_nodes:
             k = 0
         for r in range(n_real):
             cc, bb = c[k, r], b[k, r]
             if not per and k == 0:
-                cc, bb = _wall_state(cc, bb, s[k, r], rl[r], -1.0, br)
+                cc, bb = _wall_state(cc, bb, s[k, r], q[k, r], rl[r], -1.0, br)
             elif not per and k == m_nodes - 1:
-                cc, bb = _wall_state(cc, bb, s[k, r], rr[r], 1.0, br)
+                cc, bb = _wall_state(cc, bb, s[k, r], q[k, r], rr[r], 1.0, br)
             if out_xy.shape[0] > 0:
-                out_xy[j, q, r] = cc
+                out_xy[j, iq, r] = cc
             if out_yy.shape[0] > 0:
-                out_yy[j, q, r] = bb
+                out_yy[j, iq, r] = bb
             if out_xx.shape[0] > 0:
-                out_xx[j, q, r] = sigma_xx(cc, bb, s[k, r], br)
+                out_xx[j, iq, r] = sigma_xx(cc, bb, s[k, r], br)

@@ -99,8 +99,12 @@ def sincos_offset(sin0, cos0, h):
 
 
 @numba.njit(inline="always", cache=True)
-def sincos_offset_jit(sin0, cos0, h):
-    sin_h, cos_h = _offset_polys(h)
+def sincos_offset_jit(sin0, cos0, h, short):
+    """:func:`sincos_offset` in the kernel; ``short``: |h| <= 0.1 (shorter polynomials)."""
+    if short:
+        sin_h, cos_h = _offset_polys_short(h)
+    else:
+        sin_h, cos_h = _offset_polys(h)
     return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
 
 
