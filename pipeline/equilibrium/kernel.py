@@ -346,13 +346,22 @@ def _corr_c_row(out, c, sc, fa, j, il, ir, lam):
 
 
 @_row
-def _corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy):
+def _corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy, c2, tc):
+    """The b corrector of row j; returns the number of cells of row j that the return map
+    must move or that are not finite (the test of _cap_row, on c2 already corrected)."""
+    flag = 0
     for r in range(out.shape[1]):
-        out[j, r] = (
+        y = (
             0.5 * ((b[il, r] + 0.25 * sb[il, r]) + (b[ir, r] - 0.25 * sb[ir, r]))
             - lam * (ch[ir, r] - ch[il, r])
             + dy * w[j, r]
         )
+        out[j, r] = y
+        x = c2[j, r]
+        lim = tc[j, r] * max(y, 0.0)
+        d = (x - x) + (y - y)
+        flag += (1 if abs(x) > lim else 0) + (1 if d != 0.0 else 0)
+    return flag
 
 
 @_row
@@ -369,8 +378,12 @@ def _cap_row(c, b, tc, j, caps, nf):
         moved += 1 if abs(x) > lim else 0
         d = (x - x) + (b[j, r] - b[j, r])
         bad += 1 if d != 0.0 else 0
-    if moved == 0 and bad == 0:
-        return
+    if moved > 0 or bad > 0:
+        _cap_apply(c, b, tc, j, caps, nf)
+
+
+@_row
+def _cap_apply(c, b, tc, j, caps, nf):
     for r in range(c.shape[1]):
         lim = tc[j, r] * max(b[j, r], 0.0)
         x = c[j, r]
@@ -632,8 +645,8 @@ def _march_block(
                 _corr_c_row(c2, c, sc, fa, j, il, ir, lam)
             else:
                 _corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, j, il, ir, br, lam)
-            _corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy)
-            _cap_row(c2, b2, tc2, j, caps, nf)
+            if _corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2) > 0:
+                _cap_apply(c2, b2, tc2, j, caps, nf)
         if not per:
             # on nodes the wall node's own half cell enters whole (kw); the calls are
             # straight-line code, so that no array reference is held across a branch
