@@ -401,7 +401,21 @@ def _any_nonzero(v):
     return False
 
 
-BLOCK = 512  # realizations marched together; 64 and 128 measured slower (docs/equilibrium.md)
+# Realizations marched together: as many as keep a block's rows near 2^16 cells, at most
+# 512. Measured (docs/equilibrium.md): at 51 nodes 512 beats 256 and 1024; at 201 nodes 512
+# loses a fifth to 256 or 128 (the working set leaves the cache).
+BLOCK_CELLS = 1 << 16
+BLOCK_MAX = 512
+BLOCK_MIN = 32
+
+
+@numba.njit(cache=True)
+def block_size(n_rows):
+    """Realizations per block for rows of n_rows nodes: a power of two."""
+    b = BLOCK_MAX
+    while b > BLOCK_MIN and b * n_rows > BLOCK_CELLS:
+        b //= 2
+    return b
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -429,15 +443,16 @@ def march_kernel(
     k0,
     k1,
 ):
-    """Advance realizations r0 .. r0+R-1 through n_half half steps, BLOCK at a time.
+    """Advance realizations r0 .. r0+R-1 through n_half half steps, block_size at a time.
 
     prm = (phi, zeta_phi, zeta_rho, branch*2*gamma, branch, delta, zeta_delta); init_c,
     init_b the stresses of the nodes at y = 0 (the same for every realization). Returns
     (realization, half step, node) of the first non-finite value, or (-1, -1, -1).
     """
     n_real = caps.shape[0]
-    for a in range(0, n_real, BLOCK):
-        e = min(a + BLOCK, n_real)
+    block = block_size(nx + 1)
+    for a in range(0, n_real, block):
+        e = min(a + block, n_real)
         res = _march_block(
             prm,
             nx,
