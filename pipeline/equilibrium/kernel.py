@@ -191,8 +191,17 @@ def _slope2_row(oc, ob, c, b, k, km, kp, theta):
             dp = b[kp, r] - b[k, r]
             ob[k, r] = max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
         return
-    _slope_row(oc, c, k, km, kp, theta)
-    _slope_row(ob, b, k, km, kp, theta)
+    # written out rather than two _slope_row calls: arrays passed on to another function
+    # cost an atomic incref/decref pair each, on every call (a quarter of an R = 1 run)
+    for r in range(oc.shape[1]):
+        dm = c[k, r] - c[km, r]
+        dp = c[kp, r] - c[k, r]
+        x, y, z = theta * dm, 0.5 * (dm + dp), theta * dp
+        oc[k, r] = max(min(x, y, z), 0.0) + min(max(x, y, z), 0.0)
+        dm = b[k, r] - b[km, r]
+        dp = b[kp, r] - b[k, r]
+        x, y, z = theta * dm, 0.5 * (dm + dp), theta * dp
+        ob[k, r] = max(min(x, y, z), 0.0) + min(max(x, y, z), 0.0)
 
 
 @_row
