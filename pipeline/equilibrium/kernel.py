@@ -161,6 +161,17 @@ def _wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br):
         fc[iw, r] = cw
 
 
+@_jit
+def _minmod(dm, dp):
+    return max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
+
+
+@_jit
+def _gminmod(dm, dp, theta):
+    a, b, c = theta * dm, 0.5 * (dm + dp), theta * dp
+    return max(min(a, b, c), 0.0) + min(max(a, b, c), 0.0)
+
+
 @_row
 def _slope_row(out, v, k, km, kp, theta):
     """Row k of minmod(theta d-, (d- + d+)/2, theta d+), branch-free. For theta = 1 (the
@@ -168,40 +179,25 @@ def _slope_row(out, v, k, km, kp, theta):
     two-argument form gives the same numbers with a third of the work."""
     if theta == 1.0:
         for r in range(out.shape[1]):
-            dm = v[k, r] - v[km, r]
-            dp = v[kp, r] - v[k, r]
-            out[k, r] = max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
+            out[k, r] = _minmod(v[k, r] - v[km, r], v[kp, r] - v[k, r])
         return
     for r in range(out.shape[1]):
-        dm = v[k, r] - v[km, r]
-        dp = v[kp, r] - v[k, r]
-        a, b, c = theta * dm, 0.5 * (dm + dp), theta * dp
-        out[k, r] = max(min(a, b, c), 0.0) + min(max(a, b, c), 0.0)
+        out[k, r] = _gminmod(v[k, r] - v[km, r], v[kp, r] - v[k, r], theta)
 
 
 @_row
 def _slope2_row(oc, ob, c, b, k, km, kp, theta):
-    """_slope_row of both stresses in one pass."""
+    """_slope_row of both stresses in one pass. Its loops are written here rather than as
+    two _slope_row calls: arrays passed on to another function get an atomic incref/decref
+    pair each on every call (R = 1 runs were 20% slower, docs/equilibrium.md)."""
     if theta == 1.0:
         for r in range(oc.shape[1]):
-            dm = c[k, r] - c[km, r]
-            dp = c[kp, r] - c[k, r]
-            oc[k, r] = max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
-            dm = b[k, r] - b[km, r]
-            dp = b[kp, r] - b[k, r]
-            ob[k, r] = max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
+            oc[k, r] = _minmod(c[k, r] - c[km, r], c[kp, r] - c[k, r])
+            ob[k, r] = _minmod(b[k, r] - b[km, r], b[kp, r] - b[k, r])
         return
-    # written out rather than two _slope_row calls: arrays passed on to another function
-    # cost an atomic incref/decref pair each, on every call (a quarter of an R = 1 run)
     for r in range(oc.shape[1]):
-        dm = c[k, r] - c[km, r]
-        dp = c[kp, r] - c[k, r]
-        x, y, z = theta * dm, 0.5 * (dm + dp), theta * dp
-        oc[k, r] = max(min(x, y, z), 0.0) + min(max(x, y, z), 0.0)
-        dm = b[k, r] - b[km, r]
-        dp = b[kp, r] - b[k, r]
-        x, y, z = theta * dm, 0.5 * (dm + dp), theta * dp
-        ob[k, r] = max(min(x, y, z), 0.0) + min(max(x, y, z), 0.0)
+        oc[k, r] = _gminmod(c[k, r] - c[km, r], c[kp, r] - c[k, r], theta)
+        ob[k, r] = _gminmod(b[k, r] - b[km, r], b[kp, r] - b[k, r], theta)
 
 
 @_row
