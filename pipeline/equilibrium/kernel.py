@@ -14,7 +14,7 @@ import numpy as np
 
 from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRICTION
 from . import constitutive as _mc
-from .noise import fill_uniform, sin_sincos_offset, sincos_offset_jit
+from .noise import fill_uniform, short_offsets, sin_sincos_offset, sincos_offset_jit
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 sigma_xx = _jit(_mc.sigma_xx)
@@ -49,14 +49,21 @@ def _wall_ratio(s, sd, cd, wall, br):
 
 
 @_jit
-def _wall_state(c, b, s, q, r_w, side, br):
-    """reference.wall_state (read its docstring for the construction), with the Jacobian
-    from D = sqrt(s^2 b^2 - (1 - s^2) c^2) and q = 1/(1 - s^2): one division for it instead
-    of four. At b = c = 0 (the top) the speed differs from the limit, but beta = 0 there."""
+def _jac_d(c, b, s, q, br):
+    """Flux Jacobian entries (a_c, a_b) from D = sqrt(s^2 b^2 - (1 - s^2) c^2) and
+    q = 1/(1 - s^2): one division, no c / b. At a stress-free state (b = c = 0) a_b is not
+    the limit K; the callers say why that does not matter to them."""
     s2 = s * s
     inv_d = 1.0 / np.sqrt(max(s2 * b * b - (1.0 - s2) * c * c, 1e-300))
-    a_c = -br * 2.0 * c * inv_d
-    a_b = ((1.0 + s2) + br * 2.0 * s2 * b * inv_d) * q
+    return -br * 2.0 * c * inv_d, ((1.0 + s2) + br * 2.0 * s2 * b * inv_d) * q
+
+
+@_jit
+def _wall_state(c, b, s, q, r_w, side, br):
+    """reference.wall_state (read its docstring for the construction), with the Jacobian
+    of _jac_d: one division for it instead of four. At b = c = 0 (the top) the speed
+    differs from the limit, but beta = 0 there."""
+    a_c, a_b = _jac_d(c, b, s, q, br)
     disc = np.sqrt(a_c * a_c + 4.0 * a_b)
     lam_in = 0.5 * (a_c + disc) if side < 0 else 0.5 * (a_c - disc)
     beta = -(c - side * r_w * b) / (lam_in - side * r_w)
@@ -103,7 +110,7 @@ def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_
     sd0, cd0 = np.sin(delta), np.cos(delta)
     if zdel > 0.0:
         fill_uniform(xiw, level, r0, STREAM_WALL_FRICTION, k0, k1)
-    short = 0.5 * abs(delta * zdel) <= 0.1
+    short = short_offsets(delta * zdel)
     for r in range(n_real):
         if zdel > 0.0:
             sdl, cdl = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[0, r], short)
@@ -140,7 +147,7 @@ def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, sp0, cp0):
     takes sin and cos of phi + g by the same offset from (sp0, cp0) = sin, cos (phi_0 + g)
     as sin(phi) from (s0, c0): cos(phi) itself is never needed (fewer multiplies than
     forming phi + g from sin, cos phi)."""
-    short = 0.5 * abs(h_scale) <= 0.1
+    short = short_offsets(h_scale)
     for r in range(s.shape[1]):
         sk, spk, cpk = sin_sincos_offset(s0, c0, sp0, cp0, h_scale * xi[k, r], short)
         s[k, r] = sk
@@ -202,16 +209,10 @@ def _slope2_row(oc, ob, c, b, k, km, kp, theta):
 
 @_row
 def _jac_row(ac, ab, c, b, s, q, k, br):
-    """Flux Jacobian entries of row k into 1-D rows (the predictor uses them at once), from
-    D = sqrt(s^2 b^2 - (1 - s^2) c^2) (one division, no c / b). At a stress-free node
-    (b = c = 0) a_b is not the limit K; that state only occurs at y = 0, where all slopes
-    vanish and the realized CFL is not taken."""
+    """_jac_d of row k into 1-D rows (the predictor uses them at once). A stress-free node
+    only occurs at y = 0, where all slopes vanish and the realized CFL is not taken."""
     for r in range(ac.shape[0]):
-        s2 = s[k, r] * s[k, r]
-        bk, ck = b[k, r], c[k, r]
-        inv_d = 1.0 / np.sqrt(max(s2 * bk * bk - (1.0 - s2) * ck * ck, 1e-300))
-        ac[r] = -br * 2.0 * ck * inv_d
-        ab[r] = ((1.0 + s2) + br * 2.0 * s2 * bk * inv_d) * q[k, r]
+        ac[r], ab[r] = _jac_d(c[k, r], b[k, r], s[k, r], q[k, r], br)
 
 
 @_row
@@ -240,10 +241,7 @@ def _cfl_row(cf, ac, ab, lam):
 def _flux_row(fa, c, b, s, q, k, br):
     """Row k of sigma_xx on the cone (passive br = +1, active -1)."""
     for r in range(fa.shape[1]):
-        s2 = s[k, r] * s[k, r]
-        bk, ck = b[k, r], c[k, r]
-        disc = max(s2 * bk * bk - (1.0 - s2) * ck * ck, 0.0)
-        fa[k, r] = ((1.0 + s2) * bk + br * 2.0 * np.sqrt(disc)) * q[k, r]
+        fa[k, r] = _sigma_xx_q(c[k, r], b[k, r], s[k, r], q[k, r], br)
 
 
 @_jit
@@ -350,6 +348,15 @@ def _corr_c_row(out, c, sc, fa, j, il, ir, lam):
         )
 
 
+@_jit
+def _map_flags(x, y, tc):
+    """1 if the return map must move c = x of a cell with b = y (cap ratio tc), plus 1 if
+    either is nan or inf (x - x is 0 for every finite x): integers, since a float count
+    would not vectorize (no reassociation)."""
+    lim = tc * max(y, 0.0)
+    return (1 if abs(x) > lim else 0) + (1 if (x - x) + (y - y) != 0.0 else 0)
+
+
 @_row
 def _corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy, c2, tc):
     """The b corrector of row j; returns the number of cells of row j that the return map
@@ -362,10 +369,7 @@ def _corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy, c2, tc):
             + dy * w[j, r]
         )
         out[j, r] = y
-        x = c2[j, r]
-        lim = tc[j, r] * max(y, 0.0)
-        d = (x - x) + (y - y)
-        flag += (1 if abs(x) > lim else 0) + (1 if d != 0.0 else 0)
+        flag += _map_flags(c2[j, r], y, tc[j, r])
     return flag
 
 
@@ -375,15 +379,10 @@ def _cap_row(c, b, tc, j, caps, nf):
     0 unless a value of realization r is nan or inf. A first pass only reads: in most
     rows no cell moves and none is bad, and then nothing is written (stores are the
     scarce resource here, one per cycle)."""
-    moved = 0  # integer counts: a float sum would not vectorize
-    bad = 0
+    flag = 0
     for r in range(c.shape[1]):
-        lim = tc[j, r] * max(b[j, r], 0.0)
-        x = c[j, r]
-        moved += 1 if abs(x) > lim else 0
-        d = (x - x) + (b[j, r] - b[j, r])
-        bad += 1 if d != 0.0 else 0
-    if moved > 0 or bad > 0:
+        flag += _map_flags(c[j, r], b[j, r], tc[j, r])
+    if flag > 0:
         _cap_apply(c, b, tc, j, caps, nf)
 
 

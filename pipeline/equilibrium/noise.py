@@ -99,23 +99,30 @@ def sincos_offset(sin0, cos0, h):
 
 
 @numba.njit(inline="always", cache=True)
-def sincos_offset_jit(sin0, cos0, h, short):
-    """:func:`sincos_offset` in the kernel; ``short``: |h| <= 0.1 (shorter polynomials)."""
+def short_offsets(h_scale):
+    """Whether offsets h = h_scale xi (|xi| <= 1/2) stay within the short polynomials' range."""
+    return 0.5 * abs(h_scale) <= 0.1
+
+
+@numba.njit(inline="always", cache=True)
+def _offset_polys_of(h, short):
     if short:
-        sin_h, cos_h = _offset_polys_short(h)
-    else:
-        sin_h, cos_h = _offset_polys(h)
+        return _offset_polys_short(h)
+    return _offset_polys(h)
+
+
+@numba.njit(inline="always", cache=True)
+def sincos_offset_jit(sin0, cos0, h, short):
+    """:func:`sincos_offset` in the kernel; ``short``: from :func:`short_offsets`."""
+    sin_h, cos_h = _offset_polys_of(h, short)
     return sin0 * cos_h + cos0 * sin_h, cos0 * cos_h - sin0 * sin_h
 
 
 @numba.njit(inline="always", cache=True)
 def sin_sincos_offset(sin0, cos0, sin1, cos1, h, short):
     """(sin(a + h), sin(b + h), cos(b + h)) from sin, cos of a and of b, one offset h;
-    ``short``: |h| <= 0.1, the shorter polynomials suffice."""
-    if short:
-        sin_h, cos_h = _offset_polys_short(h)
-    else:
-        sin_h, cos_h = _offset_polys(h)
+    ``short``: from :func:`short_offsets`."""
+    sin_h, cos_h = _offset_polys_of(h, short)
     return sin0 * cos_h + cos0 * sin_h, sin1 * cos_h + cos1 * sin_h, cos1 * cos_h - sin1 * sin_h
 
 
