@@ -28,7 +28,8 @@ import xarray as xr
 from _threads import march_threads
 
 from pipeline.equilibrium.problem import build_problem
-from pipeline.store import code_version, write_atomic
+from pipeline.provenance import code_version
+from pipeline.store import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 WALLS = ("paper", "coulomb")

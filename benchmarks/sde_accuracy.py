@@ -32,8 +32,9 @@ import numpy as np
 import xarray as xr
 
 from pipeline import janssen
+from pipeline.provenance import code_version
 from pipeline.sde import SdeProblem, simulate
-from pipeline.store import code_version, write_atomic
+from pipeline.store import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 PHI, DELTA, Y, EPS = 30.0, 15.0, 2.0, 0.5

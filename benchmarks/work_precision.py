@@ -30,7 +30,8 @@ import xarray as xr
 
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
-from pipeline.store import code_version, write_atomic
+from pipeline.provenance import code_version
+from pipeline.store import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMES = {"lxf": ("lxf", "minmod"), "nt-minmod": ("nt", "minmod"), "nt-mc": ("nt", "mc")}

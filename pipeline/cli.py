@@ -12,8 +12,9 @@ import warnings
 from pathlib import Path
 
 from . import __version__
-from .scene import SceneError, load_scene, sweep_points
-from .store import UnsafePathError, safe_output_path, write_atomic
+from .errors import NonFiniteError, SceneError, SchedulerError
+from .scene import load_scene, sweep_points
+from .store import safe_output_path, write_atomic
 
 DEFAULT_RUNS = Path("data") / "runs"
 # product name -> (module attribute path); resolved lazily so `binstress --help` stays fast
@@ -121,9 +122,7 @@ def _progress_bar(total: int):
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .equilibrium.solver import NonFiniteStressError
     from .runs import effective_realizations, run_all, total_realizations
-    from .sde import NonFiniteError
 
     scene = load_scene(args.scene, args.overrides)
     if args.output:
@@ -158,7 +157,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 print(str(result))
                 return 0
             ds = run_all(scene, progress=bar.update)
-        except (NonFiniteError, NonFiniteStressError) as exc:
+        except NonFiniteError as exc:
             return _fail(str(exc), status=1)
     write_atomic(ds, out, float32=args.float32)
     print(str(out))
@@ -268,14 +267,8 @@ def main(argv: list[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
             return handlers[args.command](args)
-    except (SceneError, UnsafePathError) as exc:
+    except (SceneError, SchedulerError) as exc:
         return _fail(str(exc))
-    except Exception as exc:
-        from .ensemble import SchedulerError
-
-        if isinstance(exc, SchedulerError):
-            return _fail(str(exc))
-        raise
 
 
 if __name__ == "__main__":  # pragma: no cover

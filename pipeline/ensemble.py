@@ -25,22 +25,22 @@ from pathlib import Path
 import dask
 import xarray as xr
 
-from .runs import chunks, effective_realizations, run
+from .errors import SchedulerError
+from .models.registry import model_of
+from .products import chunk_moments, combine_moments, finish_moments
+from .runs import blocks, concat_blocks, effective_realizations, run_block
 from .scene import Scene, scene_yaml
+from .sources import source_hash
 from .store import write_atomic
 
 SCHEDULER_TIMEOUT_S = 5
 
 
-class SchedulerError(RuntimeError):
-    """No Dask scheduler answered at the given address."""
-
-
-def scene_key(scene: Scene) -> str:
-    """Identity of a run for its shards: the canonical scene and the package version."""
-    from . import __version__
-
-    text = scene_yaml(scene) + __version__
+def scene_key(scene: Scene, float32: bool = False) -> str:
+    """Identity of a run for its shards: everything that changes their numbers. The
+    canonical scene (seed and chunk included), the stored precision, and the package's
+    source hash (an edited checkout is another code, whatever its version says)."""
+    text = "\n".join([scene_yaml(scene), f"float32={float32}", source_hash()])
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -76,10 +76,8 @@ def _reduced(scene: Scene) -> bool:
 
 
 def _compute_shard(scene: Scene, block: range, path: str, key: str, float32: bool) -> str:
-    ds = run(scene, realizations=block)
+    ds = run_block(scene, block)
     if _reduced(scene):
-        from .products import chunk_moments
-
         ds = chunk_moments(ds)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
     write_atomic(ds, Path(path), float32=float32, realization_chunk=len(block))
@@ -128,11 +126,10 @@ def run_ensemble(
     client = connect(workers, scheduler)  # first: a bad address fails before any work
     folder = shard_dir_for(out)
     folder.mkdir(parents=True, exist_ok=True)
-    key = scene_key(scene)
+    key = scene_key(scene, float32)
     n_real, _ = effective_realizations(scene)
-    blocks = chunks(n_real, scene.ensemble.chunk)
     todo = []
-    for block in blocks:
+    for block in blocks(range(n_real), scene.ensemble.chunk):
         path = shard_path(folder, block)
         if path.exists() and shard_is_valid(path, key, block):
             if progress is not None:
@@ -168,7 +165,8 @@ def run_ensemble(
                 cluster.close()
     if keep_shards:
         return folder
-    combined = combine_shards([shard_path(folder, b) for b in blocks], scene)
+    paths = [shard_path(folder, b) for b in blocks(range(n_real), scene.ensemble.chunk)]
+    combined = combine_shards(paths, scene)
     write_atomic(combined, out, float32=float32, realization_chunk=scene.ensemble.chunk)
     shutil.rmtree(folder)
     return out
@@ -198,35 +196,20 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
 
 
 def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
-    """Concatenate shards along realization; the provenance is the run's, not a shard's."""
+    """The finished result from a run's shards: realizations concatenated (or moments
+    combined), then finished by the model, so totals cover every chunk whatever the output
+    mode; the provenance is the run's, not a shard's."""
     parts = [xr.open_dataset(p, engine="netcdf4") for p in paths]
-    if _reduced(scene):
-        from .products import combine_moments, finish_moments
-
-        try:
-            ds = finish_moments(combine_moments([p.load() for p in parts]))
-        finally:
-            for p in parts:
-                p.close()
-        for k in ("shard_key", "shard_start", "shard_stop", "moment_count"):
-            ds.attrs.pop(k, None)
-        return ds
     try:
-        ds = xr.concat(
-            [p.load() for p in parts],
-            dim="realization",
-            data_vars="minimal",
-            coords="minimal",
-            compat="override",
-            combine_attrs="override",
-        )
+        loaded = [p.load() for p in parts]
     finally:
         for p in parts:
             p.close()
+    if _reduced(scene):
+        ds = finish_moments(combine_moments(loaded))
+        ds.attrs.pop("moment_count", None)
+    else:
+        ds = concat_blocks(loaded)
     for k in ("shard_key", "shard_start", "shard_stop"):
         ds.attrs.pop(k, None)
-    if "cap_events" in ds:
-        from .equilibrium.solver import summarize_caps
-
-        ds = summarize_caps(ds)
-    return ds
+    return model_of(scene).finish(scene, ds, True)

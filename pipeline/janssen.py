@@ -31,6 +31,8 @@ import scipy.linalg
 import scipy.special
 from numpy.typing import ArrayLike, NDArray
 
+from .errors import UnboundedMomentWarning
+
 State = Literal["passive", "active"]
 Noise = Literal["friction", "density"]
 
@@ -143,10 +145,6 @@ def _check_growth(a: float, eps_f: float) -> None:
             UnboundedMomentWarning,
             stacklevel=3,
         )
-
-
-class UnboundedMomentWarning(RuntimeWarning):
-    """The second moment has no saturated value (eps^2 >= 2 alpha)."""
 
 
 def stochastic_moments(

@@ -1,33 +1,20 @@
-"""From a validated scene to a labelled :class:`xarray.Dataset`.
+"""The controller: a validated scene point -> its labelled :class:`xarray.Dataset`.
 
-This is the controller layer: it reads the scene, chooses the depth levels to keep, runs the
-physics (closed forms or kernels) over chunks of realizations, and labels the result. It
+It asks the scene's model (:mod:`pipeline.models.registry`) for its problem, runs the
+realizations block by block (the one chunk loop of the package; :mod:`pipeline.ensemble`
+schedules the same blocks as tasks), and lets the model finish the combined result. It
 never reaches inside a kernel, and the physics modules never import it.
 """
 
 from __future__ import annotations
 
-import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
-import numpy as np
 import xarray as xr
 
-from . import janssen
-from .scene import (
-    EquilibriumScene,
-    JanssenScene,
-    Scene,
-    SceneError,
-    SdeScene,
-    random_effects,
-    scene_yaml,
-)
+from .models.registry import model_of
+from .scene import Scene, random_effects, scene_yaml
 from .scene import sweep_points as _sweep_points
-from .sde import SdeProblem, simulate
-from .store import provenance
-
-STRESS_UNITS = "rho g D"
 
 
 def effective_realizations(scene: Scene) -> tuple[int, str]:
@@ -41,168 +28,53 @@ def effective_realizations(scene: Scene) -> tuple[int, str]:
     return n, ""
 
 
-def depth_levels(scene: JanssenScene | SdeScene) -> tuple[int, np.ndarray]:
-    """Number of steps and the sorted, unique level indices the output keeps."""
-    g = scene.grid
-    nsteps = round(g.depth / g.dy)
-    out = getattr(scene, "output", None)
-    if out is not None and out.y is not None:
-        keep = np.unique(np.rint(np.asarray(out.y) / g.dy).astype(np.int64))
-    else:
-        every = out.y_every if out is not None else 1
-        keep = np.arange(0, nsteps + 1, every, dtype=np.int64)
-    return nsteps, keep
-
-
-def _y_coord(values: np.ndarray) -> xr.Variable:
-    return xr.Variable(
-        "y", values, {"units": "D", "long_name": "depth below the fill surface", "positive": "down"}
-    )
-
-
-def _parameter_coords(scene: JanssenScene | SdeScene, a: float) -> dict[str, xr.Variable]:
-    m, e = scene.material, scene.effects
-    eps_f = e.friction_noise.eps if e.friction_noise else 0.0
-    eps_d = e.density_noise.eps if e.density_noise else 0.0
-    return {
-        "phi": xr.Variable((), m.phi, {"units": "degree", "long_name": "internal friction angle"}),
-        "delta": xr.Variable((), m.delta, {"units": "degree", "long_name": "wall friction angle"}),
-        "eps_friction": xr.Variable(
-            (), eps_f, {"units": "1", "long_name": "friction noise intensity (eq. randomjansen)"}
-        ),
-        "eps_density": xr.Variable(
-            (), eps_d, {"units": "1", "long_name": "density noise intensity (eq. randomdensity)"}
-        ),
-        "alpha": xr.Variable((), a, {"units": "1/D", "long_name": "Janssen rate 2 tan(delta) K/D"}),
-    }
-
-
-def _alpha(scene: JanssenScene | SdeScene) -> float:
-    m = scene.material
-    return janssen.alpha(m.phi, m.delta, m.state)
-
-
-def janssen_dataset(scene: JanssenScene) -> xr.Dataset:
-    """Closed forms: the Janssen mean and, for listed noise, the exact std (no simulation)."""
-    _nsteps, keep = depth_levels(scene)
-    y = keep * scene.grid.dy
-    a = _alpha(scene)
-    e = scene.effects
-    eps_f = e.friction_noise.eps if e.friction_noise else 0.0
-    eps_d = e.density_noise.eps if e.density_noise else 0.0
-    mean, std = janssen.moments(y, a, eps_f, eps_d)
-    data = {
-        "sigma_bar_mean": (
-            "y",
-            mean,
-            {"units": STRESS_UNITS, "long_name": "Janssen mean of sigma_bar"},
-        )
-    }
-    if eps_f or eps_d:
-        data["sigma_bar_std"] = (
-            "y",
-            std,
-            {"units": STRESS_UNITS, "long_name": "exact standard deviation of sigma_bar"},
-        )
-    if eps_f and not eps_d:
-        m = scene.material
-        data["sigma_bar_std_saturation"] = (
-            "y",
-            janssen.saturation_approximation_std(y, m.phi, m.delta, eps_f, m.state),
-            {
-                "units": STRESS_UNITS,
-                "long_name": "paper's saturation approximation of the std (friction noise)",
-            },
-        )
-    ds = xr.Dataset(data, coords={"y": _y_coord(y), **_parameter_coords(scene, a)})
-    ds.attrs = provenance(scene, {"grid_dy": scene.grid.dy})
-    return ds
+def blocks(realizations: range, size: int) -> Iterator[range]:
+    """Contiguous blocks of at most ``size`` realizations covering ``realizations``, lazily
+    (a run of 1e12 realizations never holds its chunk list)."""
+    for a in range(realizations.start, realizations.stop, size):
+        yield range(a, min(a + size, realizations.stop))
 
 
 def chunks(n: int, size: int) -> list[range]:
-    """Contiguous realization blocks of at most ``size``."""
-    return [range(i, min(i + size, n)) for i in range(0, n, size)]
+    """``list(blocks(range(n), size))``."""
+    return list(blocks(range(n), size))
 
 
-def sde_dataset(
-    scene: SdeScene,
-    progress: Callable[[int], None] | None = None,
-    realizations: range | None = None,
-) -> xr.Dataset:
-    """Monte Carlo ensemble of the Janssen SDE: ``sigma_bar(realization, y)``.
-
-    ``realizations`` restricts the run to one block (an ensemble chunk).
-    """
-    if realizations is None:
-        realizations = range(effective_realizations(scene)[0])
-    nsteps, keep = depth_levels(scene)
-    a = _alpha(scene)
-    e = scene.effects
-    problem = SdeProblem(
-        alpha=a,
-        eps_friction=e.friction_noise.eps if e.friction_noise else 0.0,
-        eps_density=e.density_noise.eps if e.density_noise else 0.0,
+def run_block(scene: Scene, realizations: range, problem=None) -> xr.Dataset:
+    """One block of a scene's realizations, labelled (what an ensemble task computes)."""
+    model = model_of(scene)
+    return model.run_block(
+        scene, model.prepare(scene) if problem is None else problem, realizations
     )
-    if problem.eps_friction**2 >= 2 * a:
-        warnings.warn(
-            f"eps = {problem.eps_friction} with eps^2 >= 2 alpha = {2 * a:.4g}: the ensemble "
-            "variance grows without bound with depth",
-            janssen.UnboundedMomentWarning,
-            stacklevel=2,
-        )
-    blocks = []
-    for sub in chunks(len(realizations), scene.ensemble.chunk):
-        block = range(realizations.start + sub.start, realizations.start + sub.stop)
-        blocks.append(
-            simulate(
-                problem, scene.grid.dy, nsteps, block, scene.ensemble.seed, scene.grid.scheme, keep
-            )
-        )
+
+
+def concat_blocks(parts: list[xr.Dataset]) -> xr.Dataset:
+    """Blocks of one run, in realization order, as one dataset (attributes of the first)."""
+    if len(parts) == 1:
+        return parts[0]
+    return xr.concat(
+        parts,
+        dim="realization",
+        data_vars="minimal",
+        coords="minimal",
+        compat="override",
+        combine_attrs="override",
+    )
+
+
+def run(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:
+    """Run one scene point (no sweep) in this process and return its finished result."""
+    model = model_of(scene)
+    problem = model.prepare(scene)
+    if not model.simulates:
+        return model.finish(scene, model.run_block(scene, problem, range(1)), True)
+    n_real, _ = effective_realizations(scene)
+    parts = []
+    for block in blocks(range(n_real), scene.ensemble.chunk):
+        parts.append(model.run_block(scene, problem, block))
         if progress is not None:
             progress(len(block))
-    values = np.concatenate(blocks, axis=1).T
-    ds = xr.Dataset(
-        {
-            "sigma_bar": (
-                ("realization", "y"),
-                values,
-                {"units": STRESS_UNITS, "long_name": "width-averaged vertical stress sigma_bar"},
-            )
-        },
-        coords={
-            "realization": (
-                "realization",
-                np.arange(realizations.start, realizations.stop),
-                {"long_name": "realization index (random stream key)"},
-            ),
-            "y": _y_coord(keep * scene.grid.dy),
-            **_parameter_coords(scene, a),
-        },
-    )
-    ds.attrs = provenance(
-        scene, {"sde_scheme": scene.grid.scheme, "grid_dy": scene.grid.dy, "ito": "yes"}
-    )
-    return ds
-
-
-def run(
-    scene: Scene,
-    progress: Callable[[int], None] | None = None,
-    realizations: range | None = None,
-) -> xr.Dataset:
-    """Run one scene point (no sweep) and return its labelled result.
-
-    ``realizations`` runs one block of the ensemble only (what an ensemble chunk task does).
-    """
-    if isinstance(scene, JanssenScene):
-        return janssen_dataset(scene)
-    if isinstance(scene, SdeScene):
-        return sde_dataset(scene, progress, realizations)
-    if isinstance(scene, EquilibriumScene):
-        from .equilibrium.solver import solve
-
-        return solve(scene, progress, realizations)
-    raise SceneError(f"model = {scene.model!r}: cannot be run")  # pragma: no cover
+    return model.finish(scene, concat_blocks(parts), True)
 
 
 def run_all(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:

@@ -21,12 +21,10 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from .errors import InadmissibleSceneError, SceneError
+
 MODELS = ("janssen", "janssen-sde", "equilibrium")
 SWEEP_AXES = ("phi", "delta", "zeta", "eps")
-
-
-class SceneError(ValueError):
-    """A scene that cannot be run; the one-line message names key, value and what is allowed."""
 
 
 class _Strict(BaseModel):
@@ -80,6 +78,16 @@ class SdeEffects(_Strict):
     friction_noise: Eps | None = None
     density_noise: Eps | None = None
 
+    @property
+    def eps_friction(self) -> float:
+        """epsilon of the friction noise (0 when not listed)."""
+        return self.friction_noise.eps if self.friction_noise else 0.0
+
+    @property
+    def eps_density(self) -> float:
+        """epsilon of the density noise (0 when not listed)."""
+        return self.density_noise.eps if self.density_noise else 0.0
+
 
 class EquilibriumEffects(_Strict):
     """Random fields of the equilibrium problem, drawn per node per level."""
@@ -87,6 +95,21 @@ class EquilibriumEffects(_Strict):
     internal_friction: Zeta | None = None
     wall_friction: Zeta | None = None
     density: Zeta | None = None
+
+    @property
+    def zeta_phi(self) -> float:
+        """Relative spread of the internal friction angle (0 when not listed)."""
+        return self.internal_friction.zeta if self.internal_friction else 0.0
+
+    @property
+    def zeta_delta(self) -> float:
+        """Relative spread of the wall friction angle (0 when not listed)."""
+        return self.wall_friction.zeta if self.wall_friction else 0.0
+
+    @property
+    def zeta_rho(self) -> float:
+        """Relative spread of the density (0 when not listed)."""
+        return self.density.zeta if self.density else 0.0
 
 
 class SdeGrid(_Strict):
@@ -182,6 +205,29 @@ class EquilibriumScene(_SceneBase):
     surcharge: float = Field(default=0.0, ge=0, description="uniform sigma_yy at y = 0")
     output: EquilibriumOutput = EquilibriumOutput()
 
+    def problem_kwargs(self) -> dict[str, Any]:
+        """Arguments of :func:`pipeline.equilibrium.problem.build_problem` for this scene."""
+        g, m, e = self.grid, self.material, self.effects
+        return {
+            "phi_deg": m.phi,
+            "delta_deg": m.delta,
+            "wall": self.wall,
+            "state": m.state,
+            "dx": g.dx,
+            "depth": g.depth,
+            "cfl": g.cfl,
+            "dy": g.dy,
+            "scheme": g.scheme,
+            "limiter": g.limiter,
+            "theta": g.theta,
+            "coupling": self.coupling,
+            "zeta_phi": e.zeta_phi,
+            "zeta_delta": e.zeta_delta,
+            "zeta_rho": e.zeta_rho,
+            "surcharge": self.surcharge,
+            "cap_speed": g.cap_speed,
+        }
+
 
 Scene = JanssenScene | SdeScene | EquilibriumScene
 _BY_MODEL: dict[str, type[BaseModel]] = {
@@ -269,11 +315,11 @@ def _check_consistency(scene: Scene) -> None:
         if out_x := scene.output.x:
             if not isinstance(out_x, str) and any(not -0.5 <= v <= 0.5 for v in out_x):
                 raise SceneError(f"output.x = {list(out_x)!r}: positions must lie in [-0.5, 0.5]")
-        from .equilibrium.problem import InadmissibleSceneError
-        from .equilibrium.solver import problem_from_scene
+        # the admissibility bounds are plain numpy functions: no kernel is imported here
+        from .equilibrium.problem import build_problem
 
         try:
-            problem_from_scene(scene)
+            build_problem(**scene.problem_kwargs())
         except InadmissibleSceneError as exc:
             raise SceneError(str(exc)) from None
     else:
@@ -394,16 +440,11 @@ def scene_yaml(scene: Scene) -> str:
 
 def random_effects(scene: Scene) -> list[str]:
     """Names of the listed effects whose strength is non-zero: the only randomness drawn."""
-    out = []
-    for name, eff in scene.effects:
-        if eff is None:
-            continue
-        strength = getattr(eff, "zeta", None)
-        if strength is None:
-            strength = eff.eps
-        if strength > 0:
-            out.append(name)
-    return out
+    return [
+        name
+        for name, eff in scene.effects
+        if eff is not None and getattr(eff, "zeta", getattr(eff, "eps", 0.0)) > 0
+    ]
 
 
 def sweep_points(scene: Scene) -> list[Scene]:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from .errors import NonFiniteError
 from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair, split_seed
 
 
@@ -100,10 +101,6 @@ def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
             out[j, :] = s
             j += 1
     return -1, -1
-
-
-class NonFiniteError(FloatingPointError):
-    """A path produced NaN or inf; the message says which path and where."""
 
 
 def simulate(

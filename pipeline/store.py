@@ -1,122 +1,23 @@
-"""Result files: CF attributes, provenance, and writes that never leave a partial file.
+"""Result files: NetCDF writes that never leave a partial file, safe paths, SI units.
 
-Every result records what made it: the full scene YAML, the seed, the random-stream scheme,
-the package version, the git commit when there is one, and the versions of the numerical
-libraries. Files are written to a temporary name in the target folder and renamed, so a
-file that exists is complete.
+Files are written to a temporary name in the target folder and renamed, so a file that
+exists is complete. What a result records about its making is :mod:`pipeline.provenance`.
 """
 
 from __future__ import annotations
 
-import datetime as _dt
 import os
-import shlex
-import subprocess
-import sys
 import threading
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import xarray as xr
 
-from . import __version__
-from .scene import Scene, scene_yaml
-from .streams import STREAM_SCHEME
-
-REFERENCE = (
-    "E. B. Pitman, Forces on bins: the effect of random friction (1997); "
-    "H. A. Janssen, Z. Ver. Dtsch. Ing. 39 (1895) 1045"
-)
-
+from .errors import UnsafePathError
 
 # HDF5 (under netCDF4) is not thread-safe: shards written from dask threads take turns
 _HDF5_WRITE_LOCK = threading.Lock()
-
-
-class UnsafePathError(ValueError):
-    """A path that would escape the folder it must stay in."""
-
-
-def git_commit() -> str:
-    """The commit of the package's checkout, with '-dirty' if a tracked file outside
-    ``data/`` is modified (results written under data/ do not change the code that made
-    them); '' outside git."""
-    here = Path(__file__).resolve().parent
-    try:
-        rev = subprocess.run(
-            ["git", "-C", str(here), "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=True,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            [
-                "git",
-                "-C",
-                str(here),
-                "status",
-                "--porcelain",
-                "--untracked-files=no",
-                "--",
-                ":(top)",
-                ":(top,exclude)data",
-            ],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return ""
-    return rev + ("-dirty" if dirty else "")
-
-
-def library_versions() -> dict[str, str]:
-    import numba
-    import scipy
-
-    return {
-        "numpy_version": np.__version__,
-        "numba_version": numba.__version__,
-        "scipy_version": scipy.__version__,
-        "xarray_version": xr.__version__,
-        "python_version": sys.version.split()[0],
-    }
-
-
-def code_version() -> dict[str, str]:
-    """binstress version, git commit and library versions: what made a result."""
-    return {"binstress_version": __version__, "git_commit": git_commit(), **library_versions()}
-
-
-def provenance(scene: Scene, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """Global attributes (CF-1.11 plus provenance) for a result of ``scene``."""
-    now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-    command = shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else ""
-    attrs: dict[str, Any] = {
-        "Conventions": "CF-1.11",
-        "title": f"binstress {scene.model} run of scene {scene.name!r}",
-        "institution": "binstress",
-        "source": f"binstress {__version__}",
-        "history": f"{now}: {command}",
-        "references": REFERENCE,
-        "comment": scene.description or "",
-        "scene_name": scene.name,
-        "scene_model": scene.model,
-        "scene_yaml": scene_yaml(scene),
-        "seed": str(scene.ensemble.seed),
-        "random_stream_scheme": STREAM_SCHEME,
-        **code_version(),
-    }
-    if scene.bin is not None:
-        attrs["stress_scale_Pa"] = scene.bin.stress_scale_pa
-        attrs["length_scale_m"] = scene.bin.width_m
-    if extra:
-        attrs.update(extra)
-    return attrs
 
 
 def safe_output_path(path: str | Path, root: str | Path | None = None) -> Path:

@@ -5,7 +5,8 @@ import pytest
 
 from pipeline.equilibrium import constitutive as mc
 from pipeline.equilibrium import walls
-from pipeline.equilibrium.problem import InadmissibleSceneError, build_problem
+from pipeline.equilibrium.problem import build_problem
+from pipeline.errors import InadmissibleSceneError
 
 PHIS = [10.0, 15.0, 30.0, 45.0, 50.0]
 

@@ -11,8 +11,9 @@ import pytest
 import xarray as xr
 import yaml
 
-from pipeline.ensemble import SchedulerError, run_ensemble, scene_key, shard_dir_for
-from pipeline.runs import run
+from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for
+from pipeline.errors import SchedulerError
+from pipeline.runs import run, run_block
 from pipeline.scene import apply_overrides, validate
 
 SDE = {
@@ -85,7 +86,7 @@ def test_truncated_and_foreign_shards_are_recomputed_not_merged(tmp_path):
     (folder / "r000000000-000000005.nc").write_bytes(b"CDF\x01 truncated")
     # a complete, valid NetCDF made by another scene, under the next expected name
     other = validate(apply_overrides(EQ, ["ensemble.seed=99"]))
-    foreign = run(other, realizations=range(5, 10))
+    foreign = run_block(other, range(5, 10))
     foreign.attrs.update(shard_key=scene_key(other), shard_start=5, shard_stop=10)
     foreign.to_netcdf(folder / "r000000005-000000010.nc")
     result = data(run_ensemble(scene, out))

@@ -8,7 +8,9 @@ from scipy.integrate import quad
 from pipeline.equilibrium import constitutive as mc
 from pipeline.equilibrium import reference
 from pipeline.equilibrium.problem import build_problem
-from pipeline.equilibrium.solver import NonFiniteStressError, march, solve
+from pipeline.equilibrium.solver import march
+from pipeline.errors import NonFiniteStressError
+from pipeline.runs import run as solve
 from pipeline.scene import apply_overrides, validate
 
 ALL = ("sigma_xx", "sigma_xy", "sigma_yy")

@@ -6,8 +6,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pipeline.equilibrium import walls
-from pipeline.equilibrium.solver import march, problem_from_scene
-from pipeline.scene import SceneError, validate
+from pipeline.equilibrium.solver import march
+from pipeline.errors import SceneError
+from pipeline.models.equilibrium import problem_from_scene
+from pipeline.scene import validate
 
 ALL = ("sigma_xx", "sigma_xy", "sigma_yy")
 

@@ -86,7 +86,7 @@ def test_histogram_statistics_of_a_gaussian_sample_and_rejection_of_an_exponenti
 
 
 def test_profiles_of_a_hydrostatic_run():
-    from pipeline.equilibrium.solver import solve
+    from pipeline.runs import run as solve
     from pipeline.scene import validate
 
     ds = solve(

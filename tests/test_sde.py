@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from pipeline import janssen
-from pipeline.sde import NonFiniteError, SdeProblem, simulate
+from pipeline.errors import NonFiniteError
+from pipeline.sde import SdeProblem, simulate
 from pipeline.streams import STREAM_FRICTION_NOISE, normals, philox_block
 
 # --- the random streams ----------------------------------------------------------------------

@@ -9,9 +9,10 @@ import pytest
 import xarray as xr
 
 from pipeline.cli import main
+from pipeline.errors import UnsafePathError
 from pipeline.runs import run, run_all
 from pipeline.scene import apply_overrides, validate
-from pipeline.store import UnsafePathError, safe_output_path, to_physical, write_atomic
+from pipeline.store import safe_output_path, to_physical, write_atomic
 
 SDE = {
     "name": "store_test",

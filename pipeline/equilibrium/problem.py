@@ -21,13 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InadmissibleSceneError
 from . import walls
 
 LIMITER_THETA = {"minmod": 1.0, "mc": 2.0}
-
-
-class InadmissibleSceneError(ValueError):
-    """The scene's parameters admit no stable, time-like march."""
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,40 @@
+"""Every exception and warning binstress raises, in one place.
+
+A leaf module: it imports nothing from the package, so the physics modules can raise these
+without importing orchestration. The command line maps them to exit codes: the input
+errors (:class:`SceneError` and its kinds) to 2, the runtime failures to 1.
+"""
+
+from __future__ import annotations
+
+
+class SceneError(ValueError):
+    """A scene that cannot be run; the one-line message names key, value and what is allowed."""
+
+
+class InadmissibleSceneError(SceneError):
+    """A scene whose parameters leave the hyperbolic, admissible regime (a bound is named)."""
+
+
+class UnsafePathError(SceneError):
+    """A path that would escape the folder it must stay in."""
+
+
+class SchedulerError(RuntimeError):
+    """No Dask scheduler answered at the given address."""
+
+
+class NonFiniteError(FloatingPointError):
+    """A march produced NaN or inf; the message says where (realization, depth, node)."""
+
+
+class NonFiniteStressError(NonFiniteError):
+    """The equilibrium march produced NaN or inf; the message says where."""
+
+
+class CapWarning(UserWarning):
+    """Many states needed the return map onto the capped cone."""
+
+
+class UnboundedMomentWarning(RuntimeWarning):
+    """eps^2 >= 2 alpha: the second moment of the friction-noise SDE grows without bound."""

@@ -1,0 +1,181 @@
+"""Model ``equilibrium``: the Mohr-Coulomb stress field of the bin, labelled.
+
+The scene becomes a :class:`~pipeline.equilibrium.problem.BinProblem`; a block of
+realizations is marched by :func:`pipeline.equilibrium.solver.march` and labelled
+``sigma_*(realization, y, x)`` with the per-realization diagnostics beside the fields; the
+finished result carries the return-map totals and warns when the map did much of the work.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from ..equilibrium.problem import BinProblem, build_problem
+from ..equilibrium.solver import kept_levels, kept_nodes, march, node_positions
+from ..errors import CapWarning
+from ..provenance import provenance
+from .base import STRESS_UNITS, Model, realization_coord, y_coord
+
+# A run in which more than this fraction of cell updates needed the return map warns: the
+# statistics are then shaped by the treatment rather than by the physics.
+CAP_FRACTION_WARN = 1e-3
+
+_LONG = {
+    "sigma_xx": "horizontal normal stress sigma_xx",
+    "sigma_xy": "shear stress sigma_xy",
+    "sigma_yy": "vertical normal stress sigma_yy",
+}
+PHI, DELTA = "internal friction angle", "wall friction angle"
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """The discrete problem and the output selection of a scene."""
+
+    problem: BinProblem
+    levels: np.ndarray
+    nodes: np.ndarray
+
+
+def problem_from_scene(scene) -> BinProblem:
+    """The discrete problem a validated equilibrium scene asks for."""
+    return build_problem(**scene.problem_kwargs())
+
+
+def prepare(scene) -> Prepared:
+    p = problem_from_scene(scene)
+    out = scene.output
+    return Prepared(p, kept_levels(p, out.y_every, out.y), kept_nodes(p, out.x))
+
+
+def run_block(scene, prep: Prepared, realizations: range) -> xr.Dataset:
+    res = march(
+        prep.problem,
+        realizations,
+        scene.ensemble.seed,
+        prep.levels,
+        prep.nodes,
+        tuple(scene.output.fields),
+    )
+    return to_dataset(scene, prep.problem, res, prep.levels, prep.nodes, realizations.start)
+
+
+def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -> xr.Dataset:
+    """Label the kernel's arrays: dims (realization, y, x), parameters as scalar coords."""
+    x = node_positions(p)[nodes]
+    y = levels * p.dy
+    data = {
+        f: (
+            ("realization", "y", "x"),
+            np.ascontiguousarray(res[f].transpose(2, 0, 1)),
+            {"units": STRESS_UNITS, "long_name": _LONG[f]},
+        )
+        for f in scene.output.fields
+    }
+    n_real = len(res["caps"])
+    data["cap_events"] = (
+        "realization",
+        res["caps"].astype(np.int64),
+        {"long_name": "cell updates returned onto the capped yield cone", "units": "1"},
+    )
+    data["wall_cap_events"] = (
+        "realization",
+        res["wall_caps"].astype(np.int64),
+        {"long_name": "wall states whose random friction exceeded the cap", "units": "1"},
+    )
+    data["cfl_realized"] = (
+        "realization",
+        res["cfl_max"],
+        {"long_name": "largest realized |lambda| dy/dx over the run", "units": "1"},
+    )
+    e = scene.effects
+    zetas = {"zeta_internal": e.zeta_phi, "zeta_wall": e.zeta_delta, "zeta_density": e.zeta_rho}
+    listed = {
+        z
+        for z, eff in zip(
+            zetas.values(), (e.internal_friction, e.wall_friction, e.density), strict=True
+        )
+        if eff is not None
+    }
+    coords = {
+        "realization": realization_coord(start, n_real),
+        "y": y_coord(y),
+        "x": ("x", x, {"units": "D", "long_name": "position across the bin (walls at +-1/2)"}),
+        "phi": (
+            (),
+            scene.material.phi,
+            {"units": "degree", "long_name": "internal friction angle"},
+        ),
+        "delta": (
+            (),
+            scene.material.delta,
+            {"units": "degree", "long_name": "wall friction angle"},
+        ),
+        "zeta": (
+            (),
+            listed.pop() if len(listed) == 1 else 0.0 if not listed else np.nan,
+            {"units": "1", "long_name": "common relative spread of the random effects"},
+        ),
+        **{
+            k: ((), v, {"units": "1", "long_name": f"relative spread, {k[5:]}"})
+            for k, v in zetas.items()
+        },
+    }
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs = provenance(
+        scene,
+        {
+            "scheme": scene.grid.scheme,
+            "limiter": scene.grid.limiter,
+            "theta": p.theta,
+            "wall": p.wall,
+            "coupling": scene.coupling,
+            "state": scene.material.state,
+            "dx": p.dx,
+            "dy": p.dy,
+            "cfl": p.cfl,
+            "n_half_steps": p.n_half,
+            "lambda_bound": p.lambda_bound,
+            "cap_angle_deg": np.degrees(p.gamma),
+            "psi_wall_deg": np.degrees(p.psi_wall),
+            "surcharge": p.surcharge,
+            "cell_updates_per_realization": (p.nx + 1) * p.n_half,
+            "cap_fraction_warn_threshold": CAP_FRACTION_WARN,
+        },
+    )
+    return ds
+
+
+def summarize_caps(ds: xr.Dataset, warn: bool = True) -> xr.Dataset:
+    """Record the return-map totals in the attributes; warn above the threshold."""
+    n_cells = int(ds.attrs["cell_updates_per_realization"])
+    caps = ds.cap_events.values
+    frac = float(caps.sum()) / max(1, n_cells * len(caps))
+    ds.attrs.update(
+        {
+            "cap_events_total": int(caps.sum()),
+            "cap_fraction": frac,
+            "wall_cap_events_total": int(ds.wall_cap_events.values.sum()),
+            "cfl_realized_max": float(ds.cfl_realized.values.max()),
+        }
+    )
+    if warn and frac > CAP_FRACTION_WARN:
+        warnings.warn(
+            f"scene {ds.attrs.get('scene_name')!r}: {frac:.2%} of cell updates needed the "
+            f"return map onto the capped yield cone (threshold {CAP_FRACTION_WARN:.1%}); the "
+            "statistics depend on that treatment here",
+            CapWarning,
+            stacklevel=3,
+        )
+    return ds
+
+
+def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
+    return summarize_caps(ds, warn=whole)
+
+
+MODEL = Model("equilibrium", True, prepare, run_block, finish)

@@ -1,0 +1,97 @@
+"""Model ``janssen``: the Janssen mean and the exact moments of its stochastic forms.
+
+Closed forms only (:mod:`pipeline.janssen`); nothing is simulated and no random number is
+drawn. The depth grid and parameter labels are shared with :mod:`.sde`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .. import janssen
+from ..provenance import provenance
+from .base import STRESS_UNITS, Model, y_coord
+
+
+def depth_levels(scene) -> tuple[int, np.ndarray]:
+    """Number of steps and the sorted, unique level indices the output keeps."""
+    g = scene.grid
+    nsteps = round(g.depth / g.dy)
+    out = getattr(scene, "output", None)
+    if out is not None and out.y is not None:
+        keep = np.unique(np.rint(np.asarray(out.y) / g.dy).astype(np.int64))
+    else:
+        every = out.y_every if out is not None else 1
+        keep = np.arange(0, nsteps + 1, every, dtype=np.int64)
+    return nsteps, keep
+
+
+def alpha(scene) -> float:
+    """The Janssen rate 2 tan(delta) K / D of the scene's material."""
+    m = scene.material
+    return janssen.alpha(m.phi, m.delta, m.state)
+
+
+def parameter_coords(scene, a: float) -> dict[str, xr.Variable]:
+    m, e = scene.material, scene.effects
+    return {
+        "phi": xr.Variable((), m.phi, {"units": "degree", "long_name": "internal friction angle"}),
+        "delta": xr.Variable((), m.delta, {"units": "degree", "long_name": "wall friction angle"}),
+        "eps_friction": xr.Variable(
+            (),
+            e.eps_friction,
+            {"units": "1", "long_name": "friction noise intensity (eq. randomjansen)"},
+        ),
+        "eps_density": xr.Variable(
+            (),
+            e.eps_density,
+            {"units": "1", "long_name": "density noise intensity (eq. randomdensity)"},
+        ),
+        "alpha": xr.Variable((), a, {"units": "1/D", "long_name": "Janssen rate 2 tan(delta) K/D"}),
+    }
+
+
+def prepare(scene) -> float:
+    return alpha(scene)
+
+
+def closed_forms(scene, a: float, realizations: range | None = None) -> xr.Dataset:
+    """The Janssen mean and, for listed noise, the exact std (no simulation)."""
+    _nsteps, keep = depth_levels(scene)
+    y = keep * scene.grid.dy
+    eps_f, eps_d = scene.effects.eps_friction, scene.effects.eps_density
+    mean, std = janssen.moments(y, a, eps_f, eps_d)
+    data = {
+        "sigma_bar_mean": (
+            "y",
+            mean,
+            {"units": STRESS_UNITS, "long_name": "Janssen mean of sigma_bar"},
+        )
+    }
+    if eps_f or eps_d:
+        data["sigma_bar_std"] = (
+            "y",
+            std,
+            {"units": STRESS_UNITS, "long_name": "exact standard deviation of sigma_bar"},
+        )
+    if eps_f and not eps_d:
+        m = scene.material
+        data["sigma_bar_std_saturation"] = (
+            "y",
+            janssen.saturation_approximation_std(y, m.phi, m.delta, eps_f, m.state),
+            {
+                "units": STRESS_UNITS,
+                "long_name": "paper's saturation approximation of the std (friction noise)",
+            },
+        )
+    ds = xr.Dataset(data, coords={"y": y_coord(y), **parameter_coords(scene, a)})
+    ds.attrs = provenance(scene, {"grid_dy": scene.grid.dy})
+    return ds
+
+
+def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
+    return ds
+
+
+MODEL = Model("janssen", False, prepare, closed_forms, finish)

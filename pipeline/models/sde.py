@@ -1,0 +1,60 @@
+"""Model ``janssen-sde``: Monte Carlo ensembles of the stochastic Janssen equations.
+
+``sigma_bar(realization, y)`` from the kernel of :mod:`pipeline.sde` (Euler-Maruyama or
+Milstein, paper eqs. randomjansen and randomdensity).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from ..errors import UnboundedMomentWarning
+from ..provenance import provenance
+from ..sde import SdeProblem, simulate
+from .base import STRESS_UNITS, Model, realization_coord, y_coord
+from .janssen import alpha, depth_levels, parameter_coords
+
+
+def prepare(scene) -> SdeProblem:
+    e = scene.effects
+    return SdeProblem(alpha=alpha(scene), eps_friction=e.eps_friction, eps_density=e.eps_density)
+
+
+def run_block(scene, problem: SdeProblem, realizations: range) -> xr.Dataset:
+    nsteps, keep = depth_levels(scene)
+    g = scene.grid
+    values = simulate(problem, g.dy, nsteps, realizations, scene.ensemble.seed, g.scheme, keep).T
+    ds = xr.Dataset(
+        {
+            "sigma_bar": (
+                ("realization", "y"),
+                np.ascontiguousarray(values),
+                {"units": STRESS_UNITS, "long_name": "width-averaged vertical stress sigma_bar"},
+            )
+        },
+        coords={
+            "realization": realization_coord(realizations.start, len(realizations)),
+            "y": y_coord(keep * g.dy),
+            **parameter_coords(scene, problem.alpha),
+        },
+    )
+    ds.attrs = provenance(scene, {"sde_scheme": g.scheme, "grid_dy": g.dy, "ito": "yes"})
+    return ds
+
+
+def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
+    p = prepare(scene)
+    if whole and p.eps_friction**2 >= 2 * p.alpha:
+        warnings.warn(
+            f"eps = {p.eps_friction} with eps^2 >= 2 alpha = {2 * p.alpha:.4g}: the ensemble "
+            "variance grows without bound with depth",
+            UnboundedMomentWarning,
+            stacklevel=3,
+        )
+    return ds
+
+
+MODEL = Model("janssen-sde", True, prepare, run_block, finish)
