@@ -8,6 +8,9 @@ min_version("8.0")
 configfile: "params/config.yaml"
 
 
+report: "pipeline/rules/report/workflow.rst"
+
+
 validate(config, "params/config.schema.yaml")
 
 

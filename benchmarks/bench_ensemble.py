@@ -24,6 +24,7 @@ import psutil
 
 import pipeline.store as store
 from pipeline.ensemble import run_ensemble
+from pipeline.provenance import machine_line
 from pipeline.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -113,7 +114,7 @@ def main() -> None:
             {
                 "benchmark": "Figure 7 ensemble (params/scenes/fig7.yaml)",
                 "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-                "machine": "2 cores",
+                "machine": machine_line(),
                 "realizations": args.realizations,
                 "rows": rows,
             },

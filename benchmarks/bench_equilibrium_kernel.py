@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -25,6 +23,7 @@ from _threads import march_threads
 from pipeline.equilibrium import reference
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
+from pipeline.provenance import machine_line
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "equilibrium_kernel.json"
 
@@ -96,7 +95,7 @@ def main() -> None:
     record = {
         "benchmark": "equilibrium kernel cell updates per second",
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-        "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
+        "machine": machine_line(),
         "timing": f"best of {REPEAT} runs, kernel and numpy alike",
         "problem": "phi 30, delta 15, coulomb wall, dx 0.02, NT minmod, coefficient coupling; "
         "friction: zeta 0.1 on internal and wall friction; all: and on the density",

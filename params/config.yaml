@@ -26,7 +26,8 @@ figures:
   fig5_zeta: {scene: fluct, effects: both, walls: [paper], phi: [30], delta: [15], zeta: [0.05, 0.1, 0.2]}
   fig6: {scene: fluct, effects: [none, both, internal, wall], walls: [paper, coulomb], phi: [30], delta: [15]}
   fig7: {scene: fig7, walls: [paper]}   # the run is params/scenes/fig7.yaml as it stands
-  # what accuracy costs (docs/accuracy.md): benchmark scripts that time the solver
-  accuracy: {}       # benchmarks/work_precision.py: error vs seconds, deterministic solver
-  noise_grid: {}     # benchmarks/noise_grid.py: fluctuation amplitude vs dx
-  sde_accuracy: {}   # benchmarks/sde_accuracy.py: EM / Milstein errors, Monte Carlo error
+  # what accuracy costs (docs/accuracy.md), drawn from the committed study results under
+  # data/benchmarks/; `snakemake --cores 2 studies` reruns the studies (binstress study NAME)
+  accuracy: {}       # work-precision: error vs seconds, deterministic solver
+  noise_grid: {}     # noise-grid: fluctuation amplitude vs dx
+  sde_accuracy: {}   # sde-accuracy: EM / Milstein errors, Monte Carlo error

@@ -1,4 +1,4 @@
-"""The ``binstress`` command: run, validate and show.
+"""The ``binstress`` command: validate, run, show, reduce, plot, study.
 
 Exit status 0 on success, 2 for a scene or argument that is refused (one line on stderr
 naming the key, the value and what is allowed), 1 for a failure during the run.
@@ -95,6 +95,14 @@ def _parser() -> argparse.ArgumentParser:
     red.add_argument("product", choices=sorted(REDUCTIONS), help="which product")
     red.add_argument("file", help="result file")
     red.add_argument("-o", "--output", required=True, help="product file (.nc)")
+
+    study = sub.add_parser(
+        "study",
+        help="run a study (accuracy, cost, the paper's claims) or print the docs' tables",
+        description="Arguments after NAME go to the study: binstress study NAME --help.",
+    )
+    study.add_argument("name", help="work-precision, noise-grid, sde-accuracy, ensemble-cost, ...")
+    study.add_argument("args", nargs=argparse.REMAINDER, help="the study's own arguments")
 
     plot = sub.add_parser("plot", help="draw a figure from product files")
     plot.add_argument("figure", choices=sorted(FIGURES), help="which figure")
@@ -225,6 +233,15 @@ def _cmd_reduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_study(args: argparse.Namespace) -> int:
+    from .studies.registry import STUDIES
+
+    if args.name not in STUDIES:
+        return _fail(f"study = {args.name!r}: must be one of {', '.join(STUDIES)}")
+    STUDIES[args.name].main(args.args)
+    return 0
+
+
 def _cmd_plot(args: argparse.Namespace) -> int:
     from . import figures
 
@@ -262,6 +279,7 @@ def main(argv: list[str] | None = None) -> int:
         "show": _cmd_show,
         "reduce": _cmd_reduce,
         "plot": _cmd_plot,
+        "study": _cmd_study,
     }
     try:
         with warnings.catch_warnings():

@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
-from .scene import Scene, scene_yaml
 from .sources import source_hash
 from .streams import STREAM_SCHEME
 
@@ -125,8 +124,9 @@ def code_version() -> dict[str, str]:
     }
 
 
-def provenance(scene: Scene, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """Global attributes (CF-1.11 plus provenance) for a result of ``scene``."""
+def provenance(scene, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Global attributes (CF-1.11 plus provenance) for a result of ``scene`` (a validated
+    :data:`pipeline.scene.Scene`; taken as it is, so that provenance needs no scene code)."""
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     command = shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else ""
     attrs: dict[str, Any] = {
@@ -139,7 +139,7 @@ def provenance(scene: Scene, extra: Mapping[str, Any] | None = None) -> dict[str
         "comment": scene.description or "",
         "scene_name": scene.name,
         "scene_model": scene.model,
-        "scene_yaml": scene_yaml(scene),
+        "scene_yaml": scene.yaml(),
         "seed": str(scene.ensemble.seed),
         "random_stream_scheme": STREAM_SCHEME,
         **code_version(),

@@ -12,7 +12,6 @@ randomness a run draws.
 from __future__ import annotations
 
 import difflib
-import itertools
 import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from . import sweeps
 from .errors import InadmissibleSceneError, SceneError
 
 MODELS = ("janssen", "janssen-sde", "equilibrium")
@@ -175,6 +175,10 @@ class _SceneBase(_Strict):
     ensemble: Ensemble = Ensemble()
     sweep: Sweep | None = None
     description: str = ""
+
+    def yaml(self) -> str:
+        """The scene as canonical YAML text (what a result file records)."""
+        return yaml.safe_dump(self.model_dump(mode="json", exclude_none=True), sort_keys=False)
 
 
 class JanssenScene(_SceneBase):
@@ -435,7 +439,7 @@ def load_scene(path: str | Path, overrides: Iterable[str] = ()) -> Scene:
 
 def scene_yaml(scene: Scene) -> str:
     """The scene as canonical YAML text (what a result file records)."""
-    return yaml.safe_dump(scene.model_dump(mode="json", exclude_none=True), sort_keys=False)
+    return scene.yaml()
 
 
 def random_effects(scene: Scene) -> list[str]:
@@ -451,17 +455,18 @@ def sweep_points(scene: Scene) -> list[Scene]:
     """Expand ``sweep`` into one validated scene per combination (the scene itself if none).
 
     ``phi`` and ``delta`` set the material; ``eps`` sets every listed SDE noise term and
-    ``zeta`` every listed random effect of the equilibrium model.
+    ``zeta`` every listed random effect of the equilibrium model. Points and their names come
+    from :mod:`pipeline.sweeps`, as the workflow's do.
     """
     if scene.sweep is None:
         return [scene]
-    axes = [(a, getattr(scene.sweep, a)) for a in SWEEP_AXES if getattr(scene.sweep, a)]
+    axes = {a: getattr(scene.sweep, a) for a in SWEEP_AXES if getattr(scene.sweep, a)}
     base = scene.model_dump(mode="json", exclude_none=True)
     base.pop("sweep")
     points = []
-    for combo in itertools.product(*(v for _, v in axes)):
+    for point in sweeps.expand(axes):
         raw = _deep_copy(base)
-        for (axis, _), value in zip(axes, combo, strict=True):
+        for axis, value in point.items():
             if axis in ("phi", "delta"):
                 raw["material"][axis] = value
             else:
@@ -470,11 +475,6 @@ def sweep_points(scene: Scene) -> list[Scene]:
                     raise SceneError(f"sweep.{axis}: the scene lists no effect to apply it to")
                 for eff in effects.values():
                     eff[axis] = value
-        tag = "_".join(f"{a}{_fmt(v)}" for (a, _), v in zip(axes, combo, strict=True))
-        raw["name"] = f"{scene.name}_{tag}"
+        raw["name"] = f"{scene.name}_{sweeps.label(point)}"
         points.append(validate(raw))
     return points
-
-
-def _fmt(v: float) -> str:
-    return f"{v:g}".replace("-", "m")

@@ -74,7 +74,12 @@ def imports(module: str) -> frozenset[str]:
 
 def closure(module: str) -> list[str]:
     """``module`` and every package module it imports, directly or not, sorted."""
-    seen, todo = set(), [module]
+    parts = module.split(".")
+    known = set(modules())
+    # running pipeline.a.b runs pipeline/__init__ and pipeline/a/__init__ first
+    seen, todo = set(), [module] + [
+        p for i in range(1, len(parts)) if (p := ".".join(parts[:i])) in known
+    ]
     while todo:
         m = todo.pop()
         if m in seen:

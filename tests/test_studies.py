@@ -1,4 +1,4 @@
-"""The accuracy studies (benchmarks/*.py --quick) write labelled, self-describing NetCDF, and
+"""The accuracy studies (binstress study NAME --quick) write labelled, self-describing NetCDF, and
 the plotting step draws them; the physics they measure is asserted where it is cheap."""
 
 import subprocess
@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def study(tmp_path: Path, script: str) -> xr.Dataset:
     out = tmp_path / f"{script}.nc"
     subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / f"{script}.py"), "--quick", "-o", str(out)],
+        [sys.executable, "-m", "pipeline.cli", "study", script.replace("_", "-"), "--quick", "-o", str(out)],
         check=True,
         capture_output=True,
         timeout=300,

@@ -61,6 +61,30 @@ def test_products_open_with_xarray_and_hold_what_they_should(built):
         assert {"mean", "std", "exact_mean", "exact_std"} <= set(m.data_vars)
 
 
+def test_the_report_builds_and_holds_every_figure_with_its_caption(built):
+    res = snakemake(built, "--cores", "2", "--report", "report.html")
+    assert res.returncode == 0, res.stderr[-3000:]
+    html = (built / "report.html").read_text()
+    for name in ("janssen_moments", "fig2a", "fig5", "fig7"):
+        assert f"{name}.png" in html
+    # every figure's caption sets the paper's claim beside the measurement and the verdict
+    assert html.count("Verdict") >= 4 and "Gaussian" in html
+
+
+def test_the_default_target_runs_no_study_and_the_studies_target_runs_them(tmp_path):
+    # a fresh clone's state: the real configuration and the committed study results
+    shutil.copytree(ROOT / "params", tmp_path / "params")
+    shutil.copytree(ROOT / "data" / "benchmarks", tmp_path / "data" / "benchmarks")
+    default = snakemake(tmp_path, "-n", "--quiet", "rules")
+    assert default.returncode == 0, default.stderr[-3000:]
+    out = default.stdout + default.stderr
+    assert "run_point" in out and "figure_accuracy" in out and "figure_fig7" in out
+    assert "study_" not in out
+    studies = snakemake(tmp_path, "studies", "-n", "--quiet", "rules")
+    out = studies.stdout + studies.stderr
+    assert all(f"study_{s}" in out for s in ("work_precision", "noise_grid", "sde_accuracy"))
+
+
 def test_a_second_dry_run_has_nothing_to_do(built):
     res = snakemake(built, "-n")
     assert res.returncode == 0

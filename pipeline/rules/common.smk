@@ -1,5 +1,8 @@
 # Shared wildcards, paths and the generic run/product rules; everything goes through the CLI.
 import os
+import sys
+
+import yaml
 
 RUNS = "data/runs"
 PRODUCTS = "data/products"
@@ -19,15 +22,32 @@ wildcard_constraints:
     product=PRODUCT_NAMES,
 
 
-# The package modules each step runs: editing one reruns the steps that use it, and only those.
-# (Paths beside the Snakefile, so a workflow run in another --directory still tracks them.)
-_PKG = os.path.join(workflow.basedir, "pipeline")
-CODE_RUN = [
-    f"{_PKG}/{m}.py" for m in ("scene", "runs", "sde", "streams", "janssen", "store", "ensemble")
-] + [f"{_PKG}/equilibrium/{m}.py" for m in ("constitutive", "walls", "problem", "kernel",
-                                             "noise", "solver")]
-CODE_PRODUCTS = [f"{_PKG}/{m}.py" for m in ("products", "janssen", "store")]
-CODE_FIGURES = [f"{_PKG}/figures.py"]
+# The package files each step runs, read from the import graph of the module behind it
+# (pipeline.sources): editing one reruns the steps that really run it, and only those.
+sys.path.insert(0, workflow.basedir)
+from pipeline import sources, sweeps  # noqa: E402
+
+CODE_RUN = sources.files("pipeline.ensemble")
+CODE_PRODUCTS = sources.files("pipeline.products")
+CODE_FIGURES = sources.files("pipeline.figures")
+
+
+# Report captions (snakemake --report): claim, measured, verdict per figure
+REPORT = os.path.join(workflow.basedir, "pipeline", "rules", "report")
+with open(os.path.join(REPORT, "captions.yaml")) as _f:
+    CAPTIONS = yaml.safe_load(_f)
+
+
+def figure_output(name, category, subcategory=None):
+    """The PNG (in the report, with its caption) and PDF of a figure."""
+    png = report(f"{FIGURES}/{name}.png", caption=os.path.join(REPORT, "caption.rst"),
+                 category=category, subcategory=subcategory or name, labels={"figure": name})
+    return {"png": png, "pdf": f"{FIGURES}/{name}.pdf"}
+
+
+def caption(name, title):
+    c = CAPTIONS.get(name, {"claim": "", "measured": "", "verdict": ""})
+    return {"title": title, **c}
 
 
 def figure_files(name):
@@ -38,15 +58,21 @@ def as_list(v):
     return v if isinstance(v, list) else [v]
 
 
-def point_name(wall, effects, phi, delta, zeta):
-    return f"{wall}_{effects}_phi{phi}_delta{delta}_zeta{zeta}"
+POINT_AXES = ("wall", "effects", "phi", "delta", "zeta")
+
+
+def point_name(*values):
+    """The run name of a point (pipeline.sweeps.label, as scene sweeps name theirs)."""
+    return sweeps.label(dict(zip(POINT_AXES, values, strict=True)))
 
 
 def figure_points(fig):
-    """(wall, effects, phi, delta, zeta) of every run a figure needs, in config order."""
+    """(wall, effects, phi, delta, zeta) of every run a figure needs, in config order:
+    the figure's sweep expanded by pipeline.sweeps, the same expansion scene sweeps use."""
     f = config["figures"][fig]
-    return [(w, e, p, d, z) for w in f["walls"] for e in as_list(f["effects"])
-            for p in f["phi"] for d in f["delta"] for z in f.get("zeta", [ZETA])]
+    axes = {"wall": f["walls"], "effects": as_list(f["effects"]), "phi": f["phi"],
+            "delta": f["delta"], "zeta": f.get("zeta", [ZETA])}
+    return [tuple(p.values()) for p in sweeps.expand(axes)]
 
 
 def point_products(fig, product):

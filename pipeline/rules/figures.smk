@@ -49,12 +49,11 @@ for _fig in [f for f in KIND if f in config["figures"]]:
             products=point_products(_fig, KIND[_fig][0]),
             code=CODE_FIGURES,
         output:
-            png=f"{FIGURES}/{_fig}.png",
-            pdf=f"{FIGURES}/{_fig}.pdf",
+            **figure_output(_fig, "The paper's figures"),
         params:
             kind=KIND[_fig][1],
             labels=labels(_fig),
-            title=TITLES[_fig],
+            **caption(_fig, TITLES[_fig]),
         log:
             f"data/logs/figure_{_fig}.log",
         shell:
@@ -69,10 +68,9 @@ if "fig7" in config["figures"]:
             products=f"{PRODUCTS}/{config['figures']['fig7']['scene']}.histogram.nc",
             code=CODE_FIGURES,
         output:
-            png=f"{FIGURES}/fig7.png",
-            pdf=f"{FIGURES}/fig7.pdf",
+            **figure_output("fig7", "The paper's figures"),
         params:
-            title=TITLES["fig7"],
+            **caption("fig7", TITLES["fig7"]),
         log:
             "data/logs/figure_fig7.log",
         shell:
@@ -80,46 +78,62 @@ if "fig7" in config["figures"]:
             "--title '{params.title}' -o {output.png} > {log} 2>&1"
 
 
-# The accuracy studies: benchmark scripts (they time the solver, so each has the machine to
-# itself) that write NetCDF, and a separate plotting step. figure name -> (script, plot).
+# The accuracy studies. The default target draws their figures from the committed results
+# under data/benchmarks/ (no rule makes those files, so `snakemake --cores 2` runs no study);
+# `snakemake --cores 2 studies` reruns them through `binstress study` into data/studies/ and
+# draws data/figures/studies/. Each study times the solver, so it has the machine to itself.
+# figure name -> (study, result file)
 STUDIES = {
-    "accuracy": ("work_precision", "work-precision"),
-    "noise_grid": ("noise_grid", "noise-grid"),
-    "sde_accuracy": ("sde_accuracy", "sde-accuracy"),
+    "accuracy": ("work-precision", "work_precision.nc"),
+    "noise_grid": ("noise-grid", "noise_grid.nc"),
+    "sde_accuracy": ("sde-accuracy", "sde_accuracy.nc"),
 }
-STUDY_CODE = {"sde_accuracy": [f"{_PKG}/{m}.py" for m in ("sde", "streams", "janssen")]}
+STUDY_RESULTS = "data/studies"
 
-for _fig, (_script, _plot) in STUDIES.items():
-    if _fig not in config["figures"]:
-        continue
+
+def study_module(name):
+    return "pipeline.studies." + name.replace("-", "_")
+
+
+for _fig, (_study, _file) in STUDIES.items():
 
     rule:
         name:
-            f"study_{_script}"
+            f"study_{_study.replace('-', '_')}"
         input:
-            script=os.path.join(workflow.basedir, "benchmarks", f"{_script}.py"),
-            helper=os.path.join(workflow.basedir, "benchmarks", "_threads.py"),
-            code=STUDY_CODE.get(_fig, CODE_RUN),
+            code=sources.files(study_module(_study)),
         output:
-            f"{PRODUCTS}/{_script}.nc",
+            f"{STUDY_RESULTS}/{_file}",
         log:
-            f"data/logs/{_script}.log",
+            f"data/logs/study_{_study}.log",
         threads: workflow.cores
-        shell:
-            "python {input.script} -o {output} > {log} 2>&1"
-
-    rule:
-        name:
-            f"figure_{_fig}"
-        input:
-            products=f"{PRODUCTS}/{_script}.nc",
-            code=CODE_FIGURES,
-        output:
-            png=f"{FIGURES}/{_fig}.png",
-            pdf=f"{FIGURES}/{_fig}.pdf",
-        log:
-            f"data/logs/figure_{_fig}.log",
         params:
-            plot=_plot,
+            study=_study,
         shell:
-            "binstress plot {params.plot} {input.products} -o {output.png} > {log} 2>&1"
+            "binstress study {params.study} -o {output} > {log} 2>&1"
+
+    for _src, _dst in (("data/benchmarks", FIGURES), (STUDY_RESULTS, f"{FIGURES}/studies")):
+
+        rule:
+            name:
+                f"figure_{_fig}" if _src == "data/benchmarks" else f"figure_{_fig}_fresh"
+            input:
+                products=f"{_src}/{_file}",
+                code=CODE_FIGURES,
+            output:
+                **(figure_output(_fig, "What accuracy costs") if _src == "data/benchmarks"
+                   else {"png": f"{_dst}/{_fig}.png", "pdf": f"{_dst}/{_fig}.pdf"}),
+            log:
+                f"data/logs/figure_{_fig}{'' if _src == 'data/benchmarks' else '_fresh'}.log",
+            params:
+                plot=_study,
+                **caption(_fig, f"{_fig}: binstress study {_study}"),
+            shell:
+                "binstress plot {params.plot} {input.products} -o {output.png} > {log} 2>&1"
+
+
+rule studies:
+    """Rerun the accuracy studies (minutes; docs/accuracy.md says how long) and draw them."""
+    input:
+        [f"{STUDY_RESULTS}/{f}" for _, f in STUDIES.values()],
+        [f"{FIGURES}/studies/{fig}.{ext}" for fig in STUDIES for ext in ("png", "pdf")],

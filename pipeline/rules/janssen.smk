@@ -9,8 +9,9 @@ rule figure_janssen_moments:
         density=f"{PRODUCTS}/{JM['density']}.moments.nc",
         code=CODE_FIGURES,
     output:
-        png=f"{FIGURES}/janssen_moments.png",
-        pdf=f"{FIGURES}/janssen_moments.pdf",
+        **figure_output("janssen_moments", "The paper's figures"),
+    params:
+        **caption("janssen_moments", "Stochastic Janssen: exact moments against Monte Carlo"),
     log:
         "data/logs/figure_janssen_moments.log",
     shell:

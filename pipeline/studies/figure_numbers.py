@@ -1,6 +1,6 @@
 """The numbers docs/figures.md sets beside the paper's claims, read from the products.
 
-    snakemake --cores 2 && python benchmarks/figure_numbers.py
+    snakemake --cores 2 && binstress study figure-numbers
 
 Writes data/benchmarks/figure_numbers.json.
 """
@@ -14,9 +14,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-ROOT = Path(__file__).resolve().parents[1]
-P = ROOT / "data" / "products"
-OUT = ROOT / "data" / "benchmarks" / "figure_numbers.json"
+NAME = "figure-numbers"
+
+DATA = Path("data")
+P = DATA / "products"
+OUT = DATA / "benchmarks" / "figure_numbers.json"
 
 
 def load(rel):
@@ -24,7 +26,7 @@ def load(rel):
         return ds.load()
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     rec: dict = {"date": datetime.now(UTC).strftime("%Y-%m-%d")}
     for wall in ("paper", "coulomb"):
         for eff in ("none", "both"):
@@ -69,6 +71,3 @@ def main() -> None:
     OUT.write_text(text)
     print(text)
 
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
 """Print the tables of docs/accuracy.md from the study files under data/benchmarks/.
 
-    python benchmarks/accuracy_tables.py
+    binstress study tables
 
 Reads work_precision.nc, noise_grid.nc (and noise_grid_fine.nc), sde_accuracy.nc and
 ensemble_cost.json (whichever exist) and prints Markdown, so the numbers in the docs are
@@ -15,7 +15,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-DATA = Path(__file__).resolve().parents[1] / "data" / "benchmarks"
+NAME = "tables"
+
+DATA = Path("data") / "benchmarks"
 
 
 def work_precision(ds: xr.Dataset) -> None:
@@ -135,7 +137,7 @@ def ensemble_cost(rec: dict) -> None:
     print()
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     def load(name):
         if not (DATA / name).exists():
             return None
@@ -151,6 +153,3 @@ def main() -> None:
     if (DATA / "ensemble_cost.json").exists():
         ensemble_cost(json.loads((DATA / "ensemble_cost.json").read_text()))
 
-
-if __name__ == "__main__":
-    main()

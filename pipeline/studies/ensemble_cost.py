@@ -1,6 +1,6 @@
 """How the cost of an equilibrium ensemble grows with realizations, depth and 1/dx.
 
-    python benchmarks/ensemble_cost.py [--quick]
+    binstress study ensemble-cost [--quick]
 
 Coulomb wall, phi 30 / delta 15, zeta 0.1 on internal and wall friction, cfl 0.45, the
 centerline kept at every level. Each sweep varies one of realizations R, depth Y and 1/dx
@@ -17,12 +17,15 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
-from _threads import march_threads
 
-from pipeline.equilibrium.problem import build_problem
-from pipeline.equilibrium.solver import march
+from ..equilibrium.problem import build_problem
+from ..equilibrium.solver import march
+from ..provenance import machine_line
+from .timing import march_threads
 
-OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "ensemble_cost.json"
+NAME = "ensemble-cost"
+
+OUT = Path("data") / "benchmarks" / "ensemble_cost.json"
 BASE = {"realizations": 512, "depth": 10.0, "nx": 50}
 
 
@@ -34,10 +37,10 @@ def seconds(n_real: int, depth: float, nx: int) -> tuple[float, int]:
     return sec, n_real * (nx + 1) * p.n_half
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
     ap.add_argument("--quick", action="store_true", help="small sweeps (a smoke run)")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     f = 0.1 if args.quick else 1.0
     sweeps = {
         "realizations": [64, 256, 1024, 4096],
@@ -47,7 +50,7 @@ def main() -> None:
     record = {
         "benchmark": "equilibrium ensemble cost against realizations, depth and 1/dx",
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-        "machine": "2 cores (AMD EPYC Zen 1, AVX2), two dask threads",
+        "machine": machine_line() + ", two dask threads",
         "base": BASE,
         "sweeps": {},
     }
@@ -78,6 +81,3 @@ def main() -> None:
     OUT.write_text(json.dumps(record, indent=2))
     print(f"wrote {OUT}")
 
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
 """How the fluctuation amplitude depends on the grid, with its Monte Carlo error bar.
 
-    python benchmarks/noise_grid.py [-o data/benchmarks/noise_grid.nc] [--realizations N]
+    binstress study noise-grid [-o data/benchmarks/noise_grid.nc] [--realizations N]
 
 The friction noise is drawn per node per level, so the noise model itself changes with dx
 and, through cfl, with dy = cfl dx / lambda_bound. phi 30 / delta 15, zeta 0.1 on internal
@@ -25,13 +25,15 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from _threads import march_threads
 
-from pipeline.equilibrium.problem import build_problem
-from pipeline.provenance import code_version
-from pipeline.store import write_atomic
+from ..equilibrium.problem import build_problem
+from ..provenance import code_version, machine_line
+from ..store import write_atomic
+from .timing import march_threads
 
-ROOT = Path(__file__).resolve().parents[1]
+NAME = "noise-grid"
+
+DATA = Path("data")
 WALLS = ("paper", "coulomb")
 SWEEPS = ("fixed_cfl", "fixed_dy")
 Y0, Y1 = 20.0, 50.0
@@ -51,15 +53,15 @@ def amplitude(p, n_real: int, seed: int) -> tuple[np.ndarray, float, float]:
     return std, float(caps.sum() / (cells * n_real)), sec
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("-o", "--output", default=str(ROOT / "data/benchmarks/noise_grid.nc"))
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/noise_grid.nc"))
     ap.add_argument("--realizations", type=int, default=64)
     ap.add_argument("--max-nx", type=int, default=192, help="finest grid (12 * 2^k)")
     ap.add_argument("--walls", nargs="+", default=list(WALLS), choices=WALLS)
     ap.add_argument("--sweeps", nargs="+", default=list(SWEEPS), choices=SWEEPS)
     ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     walls, sweeps = tuple(args.walls), tuple(args.sweeps)
     nxs = (
         [12, 24, 48]
@@ -111,7 +113,7 @@ def main() -> None:
         attrs={
             "title": "binstress: grid dependence of the fluctuation amplitude",
             "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-            "machine": "2 cores (AMD EPYC Zen 1, AVX2)",
+            "machine": machine_line(),
             "scene": "phi 30, delta 15, zeta 0.1 internal + wall friction, coefficient coupling",
             "realizations": args.realizations,
             "seed": 5,
@@ -122,6 +124,3 @@ def main() -> None:
     write_atomic(ds.assign_attrs(code_version()), out)
     print(f"wrote {out}")
 
-
-if __name__ == "__main__":
-    main()

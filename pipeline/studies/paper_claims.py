@@ -1,6 +1,6 @@
 """Measure the equilibrium solver against the paper's claims, for each reading it admits.
 
-    python benchmarks/study_equilibrium.py [--realizations N]
+    binstress study paper-claims [--realizations N]
 
 For wall in {coulomb, paper} x coupling in {coefficient, conservative}:
   * deterministic, phi 30 / delta 15, y = 10: centerline and wall sigma_yy, their ratio, the
@@ -25,11 +25,13 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline import janssen
-from pipeline.equilibrium.problem import build_problem
-from pipeline.equilibrium.solver import march
+from .. import janssen
+from ..equilibrium.problem import build_problem
+from ..equilibrium.solver import march
 
-OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "equilibrium_study.json"
+NAME = "paper-claims"
+
+OUT = Path("data") / "benchmarks" / "equilibrium_study.json"
 
 
 def deterministic(wall: str) -> dict:
@@ -88,10 +90,10 @@ def fluctuations(wall, coupling, delta, n_real, cfl=0.45, cap_speed=None, seed=7
     }
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
     ap.add_argument("--realizations", type=int, default=32)
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     rec = {
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
         "deterministic": [],
@@ -138,7 +140,7 @@ def carry_study(n_real: int = 8) -> list[dict]:
     Numpy reference (the kernel carries stresses only), paper wall, phi 30 / delta 15,
     zeta 0.1 on internal friction, dx 0.05, to y = 20.
     """
-    from pipeline.equilibrium import reference
+    from ..equilibrium import reference
 
     rows = []
     for carry in ("stress", "angle"):
@@ -162,6 +164,3 @@ def carry_study(n_real: int = 8) -> list[dict]:
         print(rows[-1])
     return rows
 
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
 """Work-precision of the equilibrium solver: error at y = 10 against wall-clock seconds.
 
-    python benchmarks/work_precision.py [-o data/benchmarks/work_precision.nc] [--quick]
+    binstress study work-precision [-o data/benchmarks/work_precision.nc] [--quick]
 
 Deterministic bin problems, Coulomb wall, cfl 0.45: phi 30 / delta 15, and phi 15 / delta 12
 near the Coulomb bound (13.19 deg at phi 15). For each scheme (staggered LxF; NT minmod;
@@ -28,12 +28,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from pipeline.equilibrium.problem import build_problem
-from pipeline.equilibrium.solver import march
-from pipeline.provenance import code_version
-from pipeline.store import write_atomic
+from ..equilibrium.problem import build_problem
+from ..equilibrium.solver import march
+from ..provenance import code_version, machine_line
+from ..store import write_atomic
 
-ROOT = Path(__file__).resolve().parents[1]
+NAME = "work-precision"
+
+DATA = Path("data")
 SCHEMES = {"lxf": ("lxf", "minmod"), "nt-minmod": ("nt", "minmod"), "nt-mc": ("nt", "mc")}
 CASES = {"phi30_delta15": (30.0, 15.0), "phi15_delta12": (15.0, 12.0)}
 NORMS = ("center", "wall", "l1")
@@ -107,11 +109,11 @@ def with_cheapest(ds: xr.Dataset) -> xr.Dataset:
     )
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("-o", "--output", default=str(ROOT / "data/benchmarks/work_precision.nc"))
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/work_precision.nc"))
     ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     nxs = [12, 24, 48] if args.quick else [12, 24, 48, 96, 192, 384, 768]
     n_ref = 2 * nxs[-1]
     shape = (len(CASES), len(SCHEMES), len(nxs))
@@ -197,7 +199,7 @@ def main() -> None:
         attrs={
             "title": "binstress work-precision study, equilibrium solver",
             "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-            "machine": "2 cores (AMD EPYC Zen 1, AVX2)",
+            "machine": machine_line(),
             "reference": f"NT-MC at dx = 1/{n_ref}",
             "depth": DEPTH,
             "wall": "coulomb",
@@ -219,6 +221,3 @@ def main() -> None:
     write_atomic(ds.assign_attrs(code_version()), out)
     print(f"wrote {out}")
 
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
 """What accuracy costs for the stochastic Janssen equation (Pitman 1997, Section 2).
 
-    python benchmarks/sde_accuracy.py [-o data/benchmarks/sde_accuracy.nc] [--quick]
+    binstress study sde-accuracy [-o data/benchmarks/sde_accuracy.nc] [--quick]
 
 phi 30 / delta 15, s(0) = 0, depth Y = 2 D. Two noises: random wall friction (multiplicative,
 eps_f = 0.5) and random packing density (additive, eps_d = 0.5).
@@ -31,12 +31,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from pipeline import janssen
-from pipeline.provenance import code_version
-from pipeline.sde import SdeProblem, simulate
-from pipeline.store import write_atomic
+from .. import janssen
+from ..provenance import code_version, machine_line
+from ..sde import SdeProblem, simulate
+from ..store import write_atomic
 
-ROOT = Path(__file__).resolve().parents[1]
+NAME = "sde-accuracy"
+
+DATA = Path("data")
 PHI, DELTA, Y, EPS = 30.0, 15.0, 2.0, 0.5
 N_FINE = 4096
 SCHEMES = ("euler", "milstein")
@@ -61,11 +63,11 @@ def timed(problem, dy, nsteps, n_real, scheme, repeats=3):
     return x, best
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("-o", "--output", default=str(ROOT / "data/benchmarks/sde_accuracy.nc"))
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/sde_accuracy.nc"))
     ap.add_argument("--quick", action="store_true", help="fewer paths and steps (a smoke run)")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     n_paths = 2000 if args.quick else 20000
     steps = np.array([16, 32, 64] if args.quick else [16, 32, 64, 128, 256, 512, 1024])
     ns = np.array([100, 1000, 10000] if args.quick else [100, 1000, 10000, 100000])
@@ -176,7 +178,7 @@ def main() -> None:
         attrs={
             "title": "binstress: SDE work-precision (stochastic Janssen equation)",
             "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-            "machine": "2 cores (AMD EPYC Zen 1, AVX2); timings on 1 core",
+            "machine": machine_line() + "; timings on 1 core",
             "phi": PHI,
             "delta": DELTA,
             "depth": Y,
@@ -191,6 +193,3 @@ def main() -> None:
     write_atomic(ds.assign_attrs(code_version()), dst)
     print(f"wrote {dst}")
 
-
-if __name__ == "__main__":
-    main()

@@ -11,8 +11,8 @@ import time
 import dask
 import numpy as np
 
-from pipeline.equilibrium.solver import march
-from pipeline.runs import chunks
+from ..equilibrium.solver import march
+from ..runs import chunks
 
 
 def march_threads(

@@ -1,0 +1,58 @@
+# Figure captions of the snakemake report: the paper's claim, the number measured here and
+# the verdict, as in docs/figures.md (keep the two together when a number moves).
+janssen_moments:
+  claim: "Exact moments of the stochastic Janssen equations; printed P = 2 m rho g / (2 alpha - eps^2) [1 - exp(-(2 alpha - eps^2) y)]."
+  measured: "Exact std from the moment ODE; the printed form overstates it 17x at y = 0.1 and 6x at 0.5, exact once saturated; 20,000-path Monte Carlo lies on the exact curves."
+  verdict: "The printed formula is a saturation approximation (docs/janssen.md)."
+fig2a:
+  claim: "Regular oscillations from the corner mismatch, period set by the characteristic speeds."
+  measured: "Period predicted from the saturated state 0.596 (paper wall), 0.623 (Coulomb); measured at dx = 0.01: 0.583, 0.621."
+  verdict: "Agrees."
+fig2b:
+  claim: "Wall stress some 15% larger than centerline; oscillations dissipated by the randomness."
+  measured: "wall/center over 5 < y < 10: 1.187 (paper wall), 1.436 (Coulomb)."
+  verdict: "Paper wall agrees (19%); Coulomb does not."
+fig3:
+  claim: "Janssen a good estimate of the centerline; centerline 15-20% below the wall maximum."
+  measured: "center/Janssen over 5 < y < 10: 1.53 (paper wall), 1.00-1.01 (Coulomb)."
+  verdict: "Only the Coulomb wall gives the Janssen claim, only the paper wall the 15-20%: no single reading gives both."
+fig4a:
+  claim: "Lower phi: larger fluctuations; at phi = 15 the oscillations reappear."
+  measured: "Paper wall, phi 15-30, delta 15, zeta 0.1."
+  verdict: "Shown; not quantified."
+fig4a_coulomb:
+  claim: "As Fig. 4a."
+  measured: "phi = 15 with delta = 15 is inadmissible on a Coulomb wall (delta < 13.19 deg there): phi 20-30."
+  verdict: "Shown; not quantified."
+fig4b:
+  claim: "Larger delta: saturation shallower; fluctuations only after saturation."
+  measured: "delta 5, 10, 15 on both walls."
+  verdict: "Agrees qualitatively."
+fig5:
+  claim: "Fluctuations about +-4% (delta 15) and +-2.5% (delta 5)."
+  measured: "Half range of the normalized centerline deviation over 20 < y < 50 at dy = 0.0007: paper wall 1.25% (delta 15), 0.40% (delta 5); Coulomb 1.68%, 0.45%."
+  verdict: "Ordering agrees; amplitudes 3-6x smaller. The node-wise noise has no grid limit (docs/accuracy.md): these numbers describe the grid."
+fig5_zeta:
+  claim: "A 15-20% variation in the friction coefficient is not unreasonable to reach the ~20% fluctuations of experiments."
+  measured: "Paper wall, delta 15: half range 0.61%, 1.25%, 2.52% at zeta = 0.05, 0.1, 0.2 (linear in zeta)."
+  verdict: "At this dy, 20% fluctuations would need zeta ~ 1.6, far beyond the paper's estimate."
+fig6:
+  claim: "The wall-only spectrum lies on the both-random one: the fluctuations are due to the wall friction."
+  measured: "rms distance in log10 power from the both-random spectrum, k <= 10 cycles/D: internal-only 0.08 (paper wall), 0.035 (Coulomb); wall-only 0.84, 0.70."
+  verdict: "Disagrees: here the internal friction carries the fluctuations; the wall-only spectrum lies a decade lower."
+fig7:
+  claim: "Histogram of the centerline deviation at y = 50 over 10,000 realizations is Gaussian, not exponential."
+  measured: "std 1.08%, skewness -0.012, excess kurtosis -0.032, D'Agostino-Pearson p = 0.73."
+  verdict: "Agrees: Gaussian."
+accuracy:
+  claim: "(Beyond the paper) what accuracy costs in time for the deterministic solver."
+  measured: "1% centerline error: NT-MC nx 24 in 0.02 s; 0.1%: nx 48 in 0.075 s; L1 orders LxF 0.21, NT 1.36 on the bin problem."
+  verdict: "NT is 7-100x LxF in error at equal time (docs/accuracy.md). Drawn from the committed study result."
+noise_grid:
+  claim: "(Paper) on coarse grids fluctuations are larger; after refinement their size appears to stabilize."
+  measured: "Amplitude moves 35-100% over dx = 1/12 ... 1/384, grows like dy at fixed dx and like 1/dx at fixed dy."
+  verdict: "Disagrees: the node-wise noise has no grid limit (docs/accuracy.md). Drawn from the committed study result."
+sde_accuracy:
+  claim: "(Beyond the paper) Euler-Maruyama and Milstein errors and the Monte Carlo error of the stochastic Janssen equation."
+  measured: "Strong orders EM 0.58, Milstein 1.05 (multiplicative noise); weak orders 1.04-1.10; MC error ~ N^-0.49."
+  verdict: "As theory says (docs/accuracy.md). Drawn from the committed study result."

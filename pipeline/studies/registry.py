@@ -1,0 +1,26 @@
+"""The one table of studies: ``binstress study NAME`` -> module."""
+
+from __future__ import annotations
+
+from . import (
+    ensemble_cost,
+    figure_numbers,
+    noise_grid,
+    paper_claims,
+    sde_accuracy,
+    tables,
+    work_precision,
+)
+
+STUDIES = {
+    m.NAME: m
+    for m in (
+        work_precision,
+        noise_grid,
+        sde_accuracy,
+        ensemble_cost,
+        paper_claims,
+        figure_numbers,
+        tables,
+    )
+}

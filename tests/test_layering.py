@@ -1,0 +1,85 @@
+"""The package's architecture, as a specification: imports run one way, scenes load without
+the kernels, and there are no import cycles."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+from pipeline import sources
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PHYSICS = [
+    m
+    for m in sources.modules()
+    if m in ("pipeline.janssen", "pipeline.sde", "pipeline.streams")
+    or m.startswith("pipeline.equilibrium.")
+]
+ORCHESTRATION = ("runs", "ensemble", "store", "cli", "models", "provenance", "products")
+ORCHESTRATION += ("figures", "studies", "scene")
+
+
+def test_the_physics_modules_import_nothing_from_orchestration():
+    assert len(PHYSICS) >= 8
+    for m in PHYSICS:
+        bad = [n for n in sources.imports(m) if n.split(".")[1:2] in [[o] for o in ORCHESTRATION]]
+        assert not bad, f"{m} imports {bad}"
+
+
+def test_the_package_has_no_import_cycles():
+    assert sources.cycles() == []
+
+
+def test_the_cycle_walker_finds_a_cycle_when_there_is_one(monkeypatch):
+    fake = {"pipeline.a": {"pipeline.b"}, "pipeline.b": {"pipeline.c"}, "pipeline.c": {"pipeline.a"}}
+    monkeypatch.setattr(sources, "modules", lambda: sorted(fake))
+    monkeypatch.setattr(sources, "imports", lambda m: frozenset(fake[m]))
+    assert sources.cycles() == [["pipeline.a", "pipeline.b", "pipeline.c", "pipeline.a"]]
+
+
+def test_validating_an_equilibrium_scene_does_not_import_numba():
+    code = (
+        "import sys\n"
+        "from pipeline.scene import load_scene\n"
+        "s = load_scene('params/scenes/fig7.yaml')\n"
+        "assert s.model == 'equilibrium'\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('numba', 'xarray', 'dask')))\n"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
+    )
+    assert res.stdout.strip() == "[]"
+
+
+def test_an_inadmissible_scene_is_still_refused_without_the_kernel():
+    code = (
+        "import sys\n"
+        "from pipeline.scene import load_scene\n"
+        "from pipeline.errors import SceneError\n"
+        "try:\n"
+        "    load_scene('params/scenes/fig7.yaml', ['wall=coulomb', 'material.delta=25'])\n"
+        "except SceneError as e:\n"
+        "    print('refused:', e)\n"
+        "assert 'numba' not in sys.modules\n"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
+    )
+    assert res.stdout.startswith("refused:") and "delta" in res.stdout
+
+
+def test_a_rule_depends_on_the_modules_it_runs_and_not_on_others():
+    study = sources.files("pipeline.studies.sde_accuracy")
+    names = {Path(f).relative_to(ROOT / "pipeline").as_posix() for f in study}
+    assert {"sde.py", "streams.py", "janssen.py", "studies/sde_accuracy.py"} <= names
+    assert "scene.py" not in names and "equilibrium/kernel.py" not in names
+
+
+def test_every_model_offers_the_same_interface():
+    from pipeline.models.base import Model
+    from pipeline.models.registry import MODELS
+    from pipeline.scene import MODELS as SCENE_MODELS
+
+    assert set(MODELS) == set(SCENE_MODELS)
+    for name, model in MODELS.items():
+        assert isinstance(model, Model) and model.name == name
