@@ -77,9 +77,10 @@ def closure(module: str) -> list[str]:
     parts = module.split(".")
     known = set(modules())
     # running pipeline.a.b runs pipeline/__init__ and pipeline/a/__init__ first
-    seen, todo = set(), [module] + [
-        p for i in range(1, len(parts)) if (p := ".".join(parts[:i])) in known
-    ]
+    seen, todo = (
+        set(),
+        [module] + [p for i in range(1, len(parts)) if (p := ".".join(parts[:i])) in known],
+    )
     while todo:
         m = todo.pop()
         if m in seen:

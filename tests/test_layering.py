@@ -31,7 +31,11 @@ def test_the_package_has_no_import_cycles():
 
 
 def test_the_cycle_walker_finds_a_cycle_when_there_is_one(monkeypatch):
-    fake = {"pipeline.a": {"pipeline.b"}, "pipeline.b": {"pipeline.c"}, "pipeline.c": {"pipeline.a"}}
+    fake = {
+        "pipeline.a": {"pipeline.b"},
+        "pipeline.b": {"pipeline.c"},
+        "pipeline.c": {"pipeline.a"},
+    }
     monkeypatch.setattr(sources, "modules", lambda: sorted(fake))
     monkeypatch.setattr(sources, "imports", lambda m: frozenset(fake[m]))
     assert sources.cycles() == [["pipeline.a", "pipeline.b", "pipeline.c", "pipeline.a"]]

@@ -17,7 +17,16 @@ ROOT = Path(__file__).resolve().parents[1]
 def study(tmp_path: Path, script: str) -> xr.Dataset:
     out = tmp_path / f"{script}.nc"
     subprocess.run(
-        [sys.executable, "-m", "pipeline.cli", "study", script.replace("_", "-"), "--quick", "-o", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "pipeline.cli",
+            "study",
+            script.replace("_", "-"),
+            "--quick",
+            "-o",
+            str(out),
+        ],
         check=True,
         capture_output=True,
         timeout=300,

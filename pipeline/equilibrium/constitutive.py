@@ -23,13 +23,15 @@ homogeneous of degree one). Its eigenvalues are the characteristic slopes dx/dy,
 i.e. the characteristics are inclined at +/- mu to the major principal direction (paper,
 Sec. 3), with right eigenvectors (lambda, 1).
 
-Every function here is branch-free arithmetic on scalars or numpy arrays, so the numba
-kernels compile the same functions the numpy reference calls.
+Every function here is arithmetic on scalars or numpy arrays; the formulas shared with the
+kernel live in :mod:`.pointwise`.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from . import pointwise as pw
 
 
 def sigma_xx(c, b, s, branch=1.0):
@@ -47,18 +49,13 @@ def sigma_xx(c, b, s, branch=1.0):
     The square root is of max(., 0): callers keep states inside the cone (see
     :func:`cap_shear`), so the clamp only absorbs rounding at the edge.
     """
-    s2 = s * s
-    disc = np.maximum(s2 * b * b - (1.0 - s2) * c * c, 0.0)
-    return ((1.0 + s2) * b + branch * 2.0 * np.sqrt(disc)) / (1.0 - s2)
+    return pw.sigma_xx_q(c, b, s, 1.0 / (1.0 - s * s), branch)
 
 
 def jacobian(t, s, branch=1.0):
-    """Entries (a_c, a_b) of the flux Jacobian at shear ratio t = sigma_xy / sigma_yy."""
-    s2 = s * s
-    root = np.sqrt(np.maximum(s2 - (1.0 - s2) * t * t, 1e-300))
-    a_c = -branch * 2.0 * t / root
-    a_b = ((1.0 + s2) + branch * 2.0 * s2 / root) / (1.0 - s2)
-    return a_c, a_b
+    """Entries (a_c, a_b) of the flux Jacobian at shear ratio t = sigma_xy / sigma_yy (a is
+    homogeneous of degree one, so this is the Jacobian at (c, b) = (t, 1))."""
+    return pw.jacobian_d(t, 1.0, s, 1.0 / (1.0 - s * s), branch)
 
 
 def speeds(t, s, branch=1.0):
@@ -70,8 +67,7 @@ def speeds(t, s, branch=1.0):
 
 def max_speed(t, s, branch=1.0):
     """max |lambda| at t; grows without bound as |t| -> tan(phi)."""
-    a_c, a_b = jacobian(t, s, branch)
-    return 0.5 * (np.abs(a_c) + np.sqrt(a_c * a_c + 4.0 * a_b))
+    return pw.max_speed_d(*jacobian(t, s, branch))
 
 
 def shear_ratio_of_angle(psi, s, branch=1.0):
@@ -103,9 +99,8 @@ def cap_shear(c, b, t_cap):
 
     Returns the capped shear and 1.0 where the cap acted (0.0 elsewhere).
     """
-    lim = t_cap * np.maximum(b, 0.0)
-    hit = np.abs(c) > lim
-    return np.where(hit, np.sign(c) * lim, c), hit.astype(np.float64)
+    capped = pw.clamp_shear(c, b, t_cap)
+    return capped, (capped != c).astype(np.float64)
 
 
 def saturated_profile(x, phi, psi_wall, rho_g=1.0):

@@ -9,80 +9,80 @@ kept nodes are written out. Thin by design: no validation, no labels, no I/O; th
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
+from numba.extending import overload, register_jitable
 
 from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRICTION
-from . import constitutive as _mc
+from . import pointwise as pw
 from .noise import fill_uniform, short_offsets, sin_sincos_offset, sincos_offset_jit
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
-sigma_xx = _jit(_mc.sigma_xx)
 
-WALL_CODES = {"coulomb": 0, "paper": 1, "periodic": 2}
-
-
-@_jit
-def _cap(c, b, tc):
-    lim = tc * max(b, 0.0)
-    if c > lim:
-        return lim, 1.0
-    if c < -lim:
-        return -lim, 1.0
-    return c, 0.0
-
-
-@_jit
-def _wall_ratio(s, sd, cd, wall, br):
-    """r_w at a wall node with sin(phi) = s and wall friction sin/cos (sd, cd), without
-    inverse trigonometry: coulomb 2 psi_w = omega + br delta with sin(omega) = sd / s;
-    paper 2 psi_w = 2 delta."""
-    if wall == 1:
-        s2p = 2.0 * sd * cd
-        c2p = cd * cd - sd * sd
-    else:
-        so = min(sd / s, 1.0)
-        co = np.sqrt(max(1.0 - so * so, 0.0))
-        s2p = so * cd + br * co * sd
-        c2p = co * cd - br * so * sd
-    return s * s2p / (1.0 - br * s * c2p)
+# The pointwise formulas (pointwise.py) compiled into the kernel and inlined. fmin/fmax
+# become the builtin min/max: one vector instruction each where np.minimum/np.maximum
+# would add NaN selects (the kernel detects non-finite states itself).
+for _f in (
+    pw.clamp_shear,
+    pw.cone_root,
+    pw.sigma_xx_q,
+    pw.jacobian_d,
+    pw.max_speed_d,
+    pw.wall_ratio,
+    pw.wall_state,
+    pw.cap_ratio,
+):
+    register_jitable(_f)
 
 
-@_jit
-def _jac_d(c, b, s, q, br):
-    """Flux Jacobian entries (a_c, a_b) from D = sqrt(s^2 b^2 - (1 - s^2) c^2) and
-    q = 1/(1 - s^2): one division, no c / b. At a stress-free state (b = c = 0) a_b is not
-    the limit K; the callers say why that does not matter to them."""
-    s2 = s * s
-    inv_d = 1.0 / np.sqrt(max(s2 * b * b - (1.0 - s2) * c * c, 1e-300))
-    return -br * 2.0 * c * inv_d, ((1.0 + s2) + br * 2.0 * s2 * b * inv_d) * q
+@overload(pw.fmin, inline="always")
+def _ov_fmin(a, b):
+    return lambda a, b: min(a, b)
 
 
-@_jit
-def _wall_state(c, b, s, q, r_w, side, br):
-    """reference.wall_state (read its docstring for the construction), with the Jacobian
-    of _jac_d: one division for it instead of four. At b = c = 0 (the top) the speed
-    differs from the limit, but beta = 0 there."""
-    a_c, a_b = _jac_d(c, b, s, q, br)
-    disc = np.sqrt(a_c * a_c + 4.0 * a_b)
-    lam_in = 0.5 * (a_c + disc) if side < 0 else 0.5 * (a_c - disc)
-    beta = -(c - side * r_w * b) / (lam_in - side * r_w)
-    b_w = max(b + beta, 0.0)
-    return side * r_w * b_w, b_w
+@overload(pw.fmax, inline="always")
+def _ov_fmax(a, b):
+    return lambda a, b: max(a, b)
 
 
-@_jit
-def _sigma_xx_q(c, b, s, q, br):
-    """sigma_xx on the cone with q = 1/(1 - s^2) given (constitutive.sigma_xx)."""
-    s2 = s * s
-    disc = max(s2 * b * b - (1.0 - s2) * c * c, 0.0)
-    return ((1.0 + s2) * b + br * 2.0 * np.sqrt(disc)) * q
+class Physics(NamedTuple):
+    """Scalars of the material and its random effects, as the kernel reads them."""
+
+    phi: float  # nominal internal friction angle [rad]
+    zeta_phi: float  # relative spread of phi (0: not random)
+    zeta_rho: float  # relative spread of the density
+    g2: float  # branch * 2 gamma: the cap's offset of phi [rad]
+    branch: float  # +1 passive, -1 active
+    delta: float  # nominal wall friction angle [rad]
+    zeta_delta: float  # relative spread of delta
+
+
+class Grid(NamedTuple):
+    """Scalars of the discretization."""
+
+    nx: int  # cells across the bin (nx + 1 nodes; nx when periodic)
+    n_half: int  # staggered half steps to march
+    dy: float  # depth step of a half step [D]
+    theta: float  # limiter parameter (0: LxF, 1: minmod, 2: MC)
+    conservative: bool  # conservative coupling (else coefficient)
+    wall: int  # pointwise.WALL_COULOMB, WALL_PAPER or WALL_PERIODIC
+
+
+class Streams(NamedTuple):
+    """Where the block's random numbers come from (pipeline.streams)."""
+
+    r0: int  # realization index of the block's first column
+    k0: int  # Philox key, low 32 bits of the seed
+    k1: int  # Philox key, high 32 bits
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
-    """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level."""
-    phi, zphi, zrho, g2 = prm[0], prm[1], prm[2], prm[3]
+    """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level
+    (prm: Physics)."""
+    phi, zphi, zrho, g2 = prm.phi, prm.zeta_phi, prm.zeta_rho, prm.g2
     s0, c0 = np.sin(phi), np.cos(phi)
     cg, sg = np.cos(g2), np.sin(g2)
     if zphi > 0.0:
@@ -92,7 +92,7 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
             _friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, sp0, cp0)
     elif level == 0:
         # constant in depth: filled once, both buffers (they alternate)
-        t0 = s0 * (c0 * cg - s0 * sg) / (1.0 - s0 * (s0 * cg + c0 * sg))
+        t0 = pw.cap_ratio(s0, s0 * cg + c0 * sg, c0 * cg - s0 * sg)
         s[:] = s0
         tc[:] = t0
         q[:] = 1.0 / (1.0 - s0 * s0)
@@ -105,7 +105,7 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_w):
     """Wall shear ratios of the wall nodes kl, kr (rows of s, tc), capped, counting caps."""
-    delta, zdel, br = prm[5], prm[6], prm[4]
+    delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
     n_real = rl.shape[0]
     sd0, cd0 = np.sin(delta), np.cos(delta)
     if zdel > 0.0:
@@ -117,8 +117,8 @@ def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_
             sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r], short)
         else:
             sdl, cdl, sdr, cdr = sd0, cd0, sd0, cd0
-        a = _wall_ratio(s[kl, r], sdl, cdl, wall, br)
-        b = _wall_ratio(s[kr, r], sdr, cdr, wall, br)
+        a = pw.wall_ratio(s[kl, r], sdl, cdl, wall, br)
+        b = pw.wall_ratio(s[kr, r], sdr, cdr, wall, br)
         if a > tc[kl, r]:
             a = tc[kl, r]
             caps_w[r] += 1.0
@@ -163,8 +163,8 @@ def _wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br):
     """Flux (sigma_xx, sigma_xy), into row iw of (fa, fc), of the wall state made from row k
     (see _wall_state)."""
     for r in range(fa.shape[1]):
-        cw, bw = _wall_state(c[k, r], b[k, r], s[k, r], q[k, r], r_w[r], side, br)
-        fa[iw, r] = _sigma_xx_q(cw, bw, s[k, r], q[k, r], br)
+        cw, bw = pw.wall_state(c[k, r], b[k, r], s[k, r], q[k, r], r_w[r], side, br)
+        fa[iw, r] = pw.sigma_xx_q(cw, bw, s[k, r], q[k, r], br)
         fc[iw, r] = cw
 
 
@@ -212,7 +212,7 @@ def _jac_row(ac, ab, c, b, s, q, k, br):
     """_jac_d of row k into 1-D rows (the predictor uses them at once). A stress-free node
     only occurs at y = 0, where all slopes vanish and the realized CFL is not taken."""
     for r in range(ac.shape[0]):
-        ac[r], ab[r] = _jac_d(c[k, r], b[k, r], s[k, r], q[k, r], br)
+        ac[r], ab[r] = pw.jacobian_d(c[k, r], b[k, r], s[k, r], q[k, r], br)
 
 
 @_row
@@ -231,26 +231,23 @@ def _cfl_row(cf, ac, ab, lam):
     if new == 0:
         return
     for r in range(cf.shape[0]):
-        a = ac[r]
         # "+ 0.0" makes the stored value a new one, so the store is unconditional: LLVM
         # turns a store of max(old, x) into a masked store, microcoded and slow on Zen 1
-        cf[r] = max(cf[r], lam * 0.5 * (abs(a) + np.sqrt(a * a + 4.0 * ab[r]))) + 0.0
+        cf[r] = max(cf[r], lam * pw.max_speed_d(ac[r], ab[r])) + 0.0
 
 
 @_row
 def _flux_row(fa, c, b, s, q, k, br):
     """Row k of sigma_xx on the cone (passive br = +1, active -1)."""
     for r in range(fa.shape[1]):
-        fa[k, r] = _sigma_xx_q(c[k, r], b[k, r], s[k, r], q[k, r], br)
+        fa[k, r] = pw.sigma_xx_q(c[k, r], b[k, r], s[k, r], q[k, r], br)
 
 
 @_jit
-def _capped_root(c, b, s2, om, tc):
+def _capped_root(c, b, s2, tc):
     """sqrt(s^2 b^2 - (1 - s^2) c^2) of (c, b) returned onto a node's capped cone first
-    (s2 = s^2, om = 1 - s^2, tc its cap ratio): the root term of that node's sigma_xx."""
-    lim = tc * max(b, 0.0)
-    cc = min(max(c, -lim), lim)
-    return np.sqrt(max(s2 * b * b - om * cc * cc, 0.0))
+    (s2 = s^2, tc its cap ratio): the root term of that node's sigma_xx."""
+    return pw.cone_root(pw.clamp_shear(c, b, tc), b, s2)
 
 
 @_row
@@ -260,10 +257,9 @@ def _corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, j, il, ir, br, lam):
     for r in range(out.shape[1]):
         s2 = s[j, r] * s[j, r]
         a = 1.0 + s2
-        om = 1.0 - s2
         bhr, bhl = bh[ir, r], bh[il, r]
-        root_r = _capped_root(ch[ir, r], bhr, s2, om, tc[j, r])
-        root_l = _capped_root(ch[il, r], bhl, s2, om, tc[j, r])
+        root_r = _capped_root(ch[ir, r], bhr, s2, tc[j, r])
+        root_l = _capped_root(ch[il, r], bhl, s2, tc[j, r])
         diff = (a * (bhr - bhl) + br * 2.0 * (root_r - root_l)) * q[j, r]
         out[j, r] = (
             0.5 * ((c[il, r] + 0.25 * sc[il, r]) + (c[ir, r] - 0.25 * sc[ir, r])) - lam * diff
@@ -285,6 +281,7 @@ def _edge_row(
     fw_c,
     iw,
     s,
+    q,
     tc,
     w,
     j,
@@ -309,8 +306,8 @@ def _edge_row(
         if shared:
             fin = fa[k, r]
         else:
-            cc_, _ = _cap(ch[k, r], bh[k, r], tc[j, r])
-            fin = sigma_xx(cc_, bh[k, r], s[j, r], br)
+            cc_ = pw.clamp_shear(ch[k, r], bh[k, r], tc[j, r])
+            fin = pw.sigma_xx_q(cc_, bh[k, r], s[j, r], q[j, r], br)
         c2[j, r] = rc + side * lam_e * (fin - fw_a[iw, r])
         b2[j, r] = rb + side * lam_e * (ch[k, r] - fw_c[iw, r]) + dy * w[j, r]
 
@@ -327,17 +324,14 @@ def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, k, lam, dy):
     for r in range(ch.shape[1]):
         y = b[k, r] - 0.5 * lam * sc[k, r] + 0.5 * dy * w[k, r]
         x = c[k, r] - 0.5 * lam * (ac[r] * sc[k, r] + ab[r] * sb[k, r])
-        lim = tc[k, r] * max(y, 0.0)
         bh[k, r] = y
-        ch[k, r] = min(max(x, -lim), lim)
+        ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
 
 
 @_row
 def _ch_row(ch, c, sfa, bh, tc, k, lam):
     for r in range(ch.shape[1]):
-        x = c[k, r] - 0.5 * lam * sfa[k, r]
-        lim = tc[k, r] * max(bh[k, r], 0.0)
-        ch[k, r] = min(max(x, -lim), lim)
+        ch[k, r] = pw.clamp_shear(c[k, r] - 0.5 * lam * sfa[k, r], bh[k, r], tc[k, r])
 
 
 @_row
@@ -389,9 +383,8 @@ def _cap_row(c, b, tc, j, caps, nf):
 @_row
 def _cap_apply(c, b, tc, j, caps, nf):
     for r in range(c.shape[1]):
-        lim = tc[j, r] * max(b[j, r], 0.0)
         x = c[j, r]
-        y = min(max(x, -lim), lim)
+        y = pw.clamp_shear(x, b[j, r], tc[j, r])
         caps[r] += 1.0 if y != x else 0.0
         nf[r] += (x - x) + (b[j, r] - b[j, r])
         c[j, r] = y
@@ -425,12 +418,8 @@ def block_size(n_rows):
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def march_kernel(
     prm,
-    nx,
-    n_half,
-    dy,
-    theta,
-    conservative,
-    wall,
+    grid,
+    streams,
     init_c,
     init_b,
     keep,
@@ -443,28 +432,21 @@ def march_kernel(
     cfl_max,
     load,
     wall_shear,
-    r0,
-    k0,
-    k1,
 ):
-    """Advance realizations r0 .. r0+R-1 through n_half half steps, block_size at a time.
+    """Advance realizations streams.r0 .. r0+R-1 through grid.n_half half steps,
+    block_size of them at a time (the arguments are those of :func:`_march_block`).
 
-    prm = (phi, zeta_phi, zeta_rho, branch*2*gamma, branch, delta, zeta_delta); init_c,
-    init_b the stresses of the nodes at y = 0 (the same for every realization). Returns
-    (realization, half step, node) of the first non-finite value, or (-1, -1, -1).
+    Returns (realization, half step, node) of the first non-finite value, or (-1, -1, -1).
     """
     n_real = caps.shape[0]
-    block = block_size(nx + 1)
+    block = block_size(grid.nx + 1)
     for a in range(0, n_real, block):
         e = min(a + block, n_real)
         res = _march_block(
             prm,
-            nx,
-            n_half,
-            dy,
-            theta,
-            conservative,
-            wall,
+            grid,
+            streams,
+            a,
             init_c,
             init_b,
             keep,
@@ -477,9 +459,6 @@ def march_kernel(
             cfl_max[a:e],
             load[:, a:e],
             wall_shear[:, :, a:e],
-            r0 + a,
-            k0,
-            k1,
         )
         if res[0] >= 0:
             return res
@@ -489,12 +468,9 @@ def march_kernel(
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _march_block(
     prm,
-    nx,
-    n_half,
-    dy,
-    theta,
-    conservative,
-    wall,
+    grid,
+    streams,
+    r_off,
     init_c,
     init_b,
     keep,
@@ -507,14 +483,57 @@ def _march_block(
     cfl_max,
     load,
     wall_shear,
-    r0,
-    k0,
-    k1,
 ):
+    """March one block of R realizations (columns) through the staggered scheme.
+
+    The algorithm is :func:`pipeline.equilibrium.reference.march`, step for step: per half
+    step, slopes and the predictor on the source grid, the wall states and their fluxes,
+    the next level's random fields, the corrector on the destination grid (interior rows,
+    then the two beside the walls), the return map, the non-finite check.
+
+    Arguments
+    ---------
+    prm : Physics; grid : Grid
+        The scalars of the problem.
+    streams : Streams; r_off : int
+        Column r is realization streams.r0 + r_off + r.
+    init_c, init_b : (m_nodes,)
+        sigma_xy, sigma_yy at the nodes of y = 0 (the same for every realization).
+    keep : (n_keep,) int
+        Even half steps to store, ascending; x_idx : (n_x,) int, the nodes to store.
+    out_xy, out_yy, out_xx : (n_keep, n_x, R), or (0, n_x, R) when not kept
+        The stored fields.
+    caps, caps_w : (R,)
+        Return-map events (interior cells, wall states), added to.
+    cfl_max : (R,)
+        Largest realized |lambda| dy/dx, maxed into.
+    load, wall_shear : (n_half + 1, R), (n_half, 2, R), or empty
+        Diagnostics: width integral of sigma_yy per level; sigma_xy of the wall fluxes.
+
+    Working arrays (rows: nodes or cells of a level; columns: realizations)
+    -----------------------------------------------------------------------
+    c, b          sigma_xy, sigma_yy of the source level; c2, b2 of the destination level
+    s, w, tc, q   sin(phi), density factor, cap ratio, 1/(1 - s^2) of the source level;
+    s2, w2, tc2, q2   the same of the destination level (swapped each half step)
+    sc, sb        limited slopes of c and b; sfa: of sigma_xx (conservative coupling)
+    ch, bh        predicted (half-step) c and b; fa: sigma_xx of the predicted state
+    ta, tb        Jacobian entries (a_c, a_b) of the row being predicted (1-D)
+    xi, xiw       uniforms of a level's nodes and of its two wall nodes
+    rl, rr        wall shear ratios r_w of the left and right wall (1-D)
+    fw_a, fw_c    flux (sigma_xx, sigma_xy) of the wall states; row 0 left, 1 right
+    nf            per realization: nonzero once a value is nan or inf
+
+    Measured tricks to keep (docs/performance.md; tests/test_kernel_guards.py): row
+    functions take 2-D arrays and row indices, never views, and wall arrays are indexed,
+    never chosen by a condition (no incref/decref in the march loop); counters that gate a
+    loop are integers (a float sum does not vectorize).
+    """
+    nx, n_half, dy, theta, conservative, wall = grid
+    r0, k0, k1 = streams.r0 + r_off, streams.k0, streams.k1
     n_real = caps.shape[0]
-    br = prm[4]
-    zphi = prm[1]
-    per = wall == 2
+    br = prm.branch
+    zphi = prm.zeta_phi
+    per = wall == pw.WALL_PERIODIC
     m_nodes = nx if per else nx + 1
     lam = dy * nx
     diag = load.shape[0] > 0
@@ -674,12 +693,12 @@ def _march_block(
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
             lam_e = lam if on_nodes else 2.0 * lam
             _edge_row(
-                c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 0, s2, tc2, w2,
+                c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 0, s2, q2, tc2, w2,
                 0, kl, kwl, -1.0, on_nodes, lam_e, dy, shared, br,
             )  # fmt: skip
             _cap_row(c2, b2, tc2, 0, caps, nf)
             _edge_row(
-                c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 1, s2, tc2, w2,
+                c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 1, s2, q2, tc2, w2,
                 jr, kr, kwr, 1.0, on_nodes, lam_e, dy, shared, br,
             )  # fmt: skip
             _cap_row(c2, b2, tc2, jr, caps, nf)
@@ -792,12 +811,12 @@ def _store(
         for r in range(n_real):
             cc, bb = c[k, r], b[k, r]
             if not per and k == 0:
-                cc, bb = _wall_state(cc, bb, s[k, r], q[k, r], rl[r], -1.0, br)
+                cc, bb = pw.wall_state(cc, bb, s[k, r], q[k, r], rl[r], -1.0, br)
             elif not per and k == m_nodes - 1:
-                cc, bb = _wall_state(cc, bb, s[k, r], q[k, r], rr[r], 1.0, br)
+                cc, bb = pw.wall_state(cc, bb, s[k, r], q[k, r], rr[r], 1.0, br)
             if out_xy.shape[0] > 0:
                 out_xy[j, iq, r] = cc
             if out_yy.shape[0] > 0:
                 out_yy[j, iq, r] = bb
             if out_xx.shape[0] > 0:
-                out_xx[j, iq, r] = sigma_xx(cc, bb, s[k, r], br)
+                out_xx[j, iq, r] = pw.sigma_xx_q(cc, bb, s[k, r], q[k, r], br)

@@ -29,9 +29,9 @@ import numpy as np
 
 from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRICTION, split_seed
 from . import constitutive as mc
+from . import pointwise as pw
 from .noise import sincos_offset, uniform_field
 from .problem import BinProblem
-from .walls import wall_ratio
 
 
 def limited_slope(v: np.ndarray, theta: float, periodic: bool) -> np.ndarray:
@@ -56,24 +56,13 @@ def limited_slope(v: np.ndarray, theta: float, periodic: bool) -> np.ndarray:
 
 
 def wall_state(c, b, s, r_w, side, branch):
-    """The wall state: the interior state moved along the incoming characteristic onto
-    sigma_xy = side * r_w * sigma_yy.
+    """The wall state (:func:`pipeline.equilibrium.pointwise.wall_state`) of (c, b)."""
+    return pw.wall_state(c, b, s, 1.0 / (1.0 - s * s), r_w, side, branch)
 
-    A wall is a boundary of a hyperbolic system with one characteristic leaving the domain
-    through it (slope lambda_out, carried from the interior) and one entering (lambda_in).
-    One condition per wall: u_w = u_I + beta r_in with r_in = (lambda_in, 1) the right
-    eigenvector of the entering family, so the outgoing characteristic variable (the left
-    eigenvector of lambda_out, orthogonal to r_in) keeps its interior value, and beta solves
-    the (linear) wall condition exactly. side = -1 at x = -1/2 (entering family lambda_+),
-    +1 at x = +1/2 (lambda_-). lambda_in - side r_w never vanishes: lambda_+ > 0 > -r_w on
-    the left, lambda_- < 0 < r_w on the right.
-    """
-    t = np.where(b > 0, c / np.where(b > 0, b, 1.0), 0.0)
-    lam_m, lam_p = mc.speeds(t, s, branch)
-    lam_in = lam_p if side < 0 else lam_m
-    beta = -(c - side * r_w * b) / (lam_in - side * r_w)
-    b_w = np.maximum(b + beta, 0.0)
-    return side * r_w * b_w, b_w
+
+def flux(c, b, s, branch):
+    """sigma_xx on the cone (:func:`pipeline.equilibrium.pointwise.sigma_xx_q`)."""
+    return pw.sigma_xx_q(c, b, s, 1.0 / (1.0 - s * s), branch)
 
 
 @dataclass
@@ -111,9 +100,7 @@ class _Fields:
         else:
             w = np.ones((m, self.n))
         g2 = p.branch * 2.0 * p.gamma
-        t_cap = (
-            s * (c * np.cos(g2) - s * np.sin(g2)) / (1.0 - s * (s * np.cos(g2) + c * np.sin(g2)))
-        )
+        t_cap = pw.cap_ratio(s, s * np.cos(g2) + c * np.sin(g2), c * np.cos(g2) - s * np.sin(g2))
         return s, w, t_cap
 
     def wall_ratio(self, lev, s_left, s_right):
@@ -124,9 +111,10 @@ class _Fields:
             delta = p.delta * (1.0 + p.zeta_delta * xi)
         else:
             delta = np.full((2, self.n), p.delta)
+        kind = pw.WALL_KINDS[p.wall]
+        sd, cd = np.sin(delta), np.cos(delta)
         return [
-            wall_ratio(np.arcsin(s), delta[k], p.wall, p.branch)
-            for k, s in enumerate((s_left, s_right))
+            pw.wall_ratio(s, sd[k], cd[k], kind, p.branch) for k, s in enumerate((s_left, s_right))
         ]
 
 
@@ -181,10 +169,10 @@ def march(
             r_l, r_r = np.minimum(r_l, t_cap[0]), np.minimum(r_r, t_cap[-1])
             cc[0], bb[0] = wall_state(c[0], b[0], s[0], r_l, -1, br)
             cc[-1], bb[-1] = wall_state(c[-1], b[-1], s[-1], r_r, +1, br)
-            a = mc.sigma_xx(cc, bb, s, br)
+            a = flux(cc, bb, s, br)
         else:
             cc, bb = np.vstack([cc, cc[:1]]), np.vstack([bb, bb[:1]])
-            a = mc.sigma_xx(cc, bb, np.vstack([s, s[:1]]), br)
+            a = flux(cc, bb, np.vstack([s, s[:1]]), br)
         out["xy"][j], out["yy"][j], out["xx"][j] = cc, bb, a
 
     j_keep = 0
@@ -199,17 +187,17 @@ def march(
         m_src = c.shape[0]
         m_dst = nx if (on_nodes or per) else nx + 1
         # realized CFL of the states being advanced (not of the stress-free top)
-        t = np.where(b > 0, c / np.where(b > 0, b, 1.0), 0.0)
+        q = 1.0 / (1.0 - s * s)
+        a_c, a_b = pw.jacobian_d(c, b, s, q, br)
         if n > 0:
-            cfl_max = np.maximum(cfl_max, lam * np.max(mc.max_speed(t, s, br), axis=0))
+            cfl_max = np.maximum(cfl_max, lam * np.max(pw.max_speed_d(a_c, a_b), axis=0))
 
         sc = limited_slope(c, p.theta, per)
         sb = limited_slope(b, p.theta, per)
         if p.conservative:
-            fa = mc.sigma_xx(c, b, s, br)
+            fa = flux(c, b, s, br)
             sfa, sfc = limited_slope(fa, p.theta, per), sc
         else:
-            a_c, a_b = mc.jacobian(t, s, br)
             sfa, sfc = a_c * sc + a_b * sb, sc
         ch = c - 0.5 * lam * sfa
         bh = b - 0.5 * lam * sfc + 0.5 * dy * w
@@ -221,8 +209,8 @@ def march(
             r_l, r_r = np.minimum(r_l, t_cap[0]), np.minimum(r_r, t_cap[-1])
             cl, bl = wall_state(ch[0], bh[0], s[0], r_l, -1, br)
             cr, brr = wall_state(ch[-1], bh[-1], s[-1], r_r, +1, br)
-            fl = (mc.sigma_xx(cl, bl, s[0], br), cl)
-            fr = (mc.sigma_xx(cr, brr, s[-1], br), cr)
+            fl = (flux(cl, bl, s[0], br), cl)
+            fr = (flux(cr, brr, s[-1], br), cr)
             if diagnostics:
                 wall_shear[n, 0], wall_shear[n, 1] = cl, cr
 
@@ -241,7 +229,7 @@ def march(
             ir = il + 1
 
         if p.conservative:
-            fa_src = mc.sigma_xx(ch, bh, s, br)
+            fa_src = flux(ch, bh, s, br)
 
         c_new = np.empty((m_dst, n_real))
         b_new = np.empty((m_dst, n_real))
@@ -254,8 +242,8 @@ def march(
             tc = t_cap_new[inner]
             cl_, _ = mc.cap_shear(ch[li], bh[li], tc)
             cr_, _ = mc.cap_shear(ch[ri], bh[ri], tc)
-            fal = mc.sigma_xx(cl_, bh[li], s_e, br)
-            far = mc.sigma_xx(cr_, bh[ri], s_e, br)
+            fal = flux(cl_, bh[li], s_e, br)
+            far = flux(cr_, bh[ri], s_e, br)
         c_new[inner] = 0.5 * ((c[li] + 0.25 * sc[li]) + (c[ri] - 0.25 * sc[ri])) - lam * (far - fal)
         b_new[inner] = (
             0.5 * ((b[li] + 0.25 * sb[li]) + (b[ri] - 0.25 * sb[ri]))
@@ -272,7 +260,7 @@ def march(
                     cc_, _ = mc.cap_shear(
                         ch[i_in], bh[i_in], t_cap[i_in] if p.conservative else t_cap_new[jj]
                     )
-                    fa_in = mc.sigma_xx(cc_, bh[i_in], s_e, br)
+                    fa_in = flux(cc_, bh[i_in], s_e, br)
                     rec_c = 0.5 * (c[i_half] + (c[i_in] + side * 0.25 * sc[i_in]))
                     rec_b = 0.5 * (b[i_half] + (b[i_in] + side * 0.25 * sb[i_in]))
                     if side < 0:
@@ -289,7 +277,7 @@ def march(
                     cc_, _ = mc.cap_shear(
                         ch[i_in], bh[i_in], t_cap[i_in] if p.conservative else t_cap_new[jj]
                     )
-                    fa_in = mc.sigma_xx(cc_, bh[i_in], s_e, br)
+                    fa_in = flux(cc_, bh[i_in], s_e, br)
                     rec_c = c[i_in] + side * 0.25 * sc[i_in]
                     rec_b = b[i_in] + side * 0.25 * sb[i_in]
                     if side < 0:
@@ -302,7 +290,7 @@ def march(
         if carry == "angle":
             # wall half cells come from one cell only
             s_from = 0.5 * (s[np.clip(il, 0, m_src - 1)] + s[np.clip(ir, 0, m_src - 1)])
-            a_from = mc.sigma_xx(c_new, b_new, s_from, br)
+            a_from = flux(c_new, b_new, s_from, br)
             sig = 0.5 * (a_from + b_new)
             two_psi = np.arctan2(2.0 * c_new, a_from - b_new)
             c_new = sig * s_new * np.sin(two_psi)

@@ -14,6 +14,7 @@ import numpy as np
 from ..errors import NonFiniteStressError
 from ..streams import split_seed
 from . import kernel
+from .pointwise import WALL_KINDS
 from .problem import BinProblem
 
 
@@ -64,18 +65,28 @@ def march(
     caps, caps_w, cfl = np.zeros(n_real), np.zeros(n_real), np.zeros(n_real)
     load = np.empty((p.n_half + 1, n_real)) if diagnostics else np.empty((0, n_real))
     shear = np.zeros((p.n_half, 2, n_real)) if diagnostics else np.empty((0, 2, n_real))
-    prm = np.array(
-        [p.phi, p.zeta_phi, p.zeta_rho, p.branch * 2 * p.gamma, p.branch, p.delta, p.zeta_delta]
+    prm = kernel.Physics(
+        phi=p.phi,
+        zeta_phi=p.zeta_phi,
+        zeta_rho=p.zeta_rho,
+        g2=p.branch * 2 * p.gamma,
+        branch=p.branch,
+        delta=p.delta,
+        zeta_delta=p.zeta_delta,
+    )
+    grid = kernel.Grid(
+        nx=p.nx,
+        n_half=p.n_half,
+        dy=p.dy,
+        theta=p.theta,
+        conservative=p.conservative,
+        wall=WALL_KINDS[p.wall],
     )
     k0, k1 = split_seed(seed)
     r_bad, n_bad, j_bad = kernel.march_kernel(
         prm,
-        p.nx,
-        p.n_half,
-        p.dy,
-        p.theta,
-        p.conservative,
-        kernel.WALL_CODES[p.wall],
+        grid,
+        kernel.Streams(realizations.start, k0, k1),
         np.ascontiguousarray(initial[0], dtype=float),
         np.ascontiguousarray(initial[1], dtype=float),
         np.ascontiguousarray(levels, dtype=np.int64),
@@ -88,9 +99,6 @@ def march(
         cfl,
         load,
         shear,
-        realizations.start,
-        k0,
-        k1,
     )
     if r_bad >= 0:
         grid = "node" if n_bad % 2 == 0 else "cell"

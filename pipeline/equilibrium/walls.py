@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constitutive import edge_angle, shear_ratio_of_angle
+from . import pointwise as pw
+from .constitutive import edge_angle
 
 WALLS = ("coulomb", "paper", "periodic")
 
@@ -53,8 +54,11 @@ def wall_angle(phi, delta, wall: str, branch=1.0):
 
 
 def wall_ratio(phi, delta, wall: str, branch=1.0):
-    """r_w = sigma_xy / sigma_yy at the right wall."""
-    return shear_ratio_of_angle(wall_angle(phi, delta, wall, branch), np.sin(phi), branch)
+    """r_w = sigma_xy / sigma_yy at the right wall (:func:`.pointwise.wall_ratio`, the form
+    the kernel uses, without inverse trigonometry)."""
+    if wall not in ("coulomb", "paper"):
+        raise ValueError(f"wall = {wall!r}: no wall ratio (must be 'coulomb' or 'paper')")
+    return pw.wall_ratio(np.sin(phi), np.sin(delta), np.cos(delta), pw.WALL_KINDS[wall], branch)
 
 
 def mobilised_friction(phi, delta, wall: str, branch=1.0):

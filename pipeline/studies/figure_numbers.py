@@ -70,4 +70,3 @@ def main(argv: list[str] | None = None) -> None:
     text = json.dumps(rec, indent=2, default=lambda o: o.item())
     OUT.write_text(text)
     print(text)
-

@@ -123,4 +123,3 @@ def main(argv: list[str] | None = None) -> None:
     out = Path(args.output)
     write_atomic(ds.assign_attrs(code_version()), out)
     print(f"wrote {out}")
-

@@ -163,4 +163,3 @@ def carry_study(n_real: int = 8) -> list[dict]:
         )
         print(rows[-1])
     return rows
-

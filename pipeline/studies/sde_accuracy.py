@@ -192,4 +192,3 @@ def main(argv: list[str] | None = None) -> None:
     dst = Path(args.output)
     write_atomic(ds.assign_attrs(code_version()), dst)
     print(f"wrote {dst}")
-

@@ -152,4 +152,3 @@ def main(argv: list[str] | None = None) -> None:
         sde(ds)
     if (DATA / "ensemble_cost.json").exists():
         ensemble_cost(json.loads((DATA / "ensemble_cost.json").read_text()))
-

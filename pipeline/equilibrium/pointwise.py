@@ -1,0 +1,104 @@
+"""The pointwise formulas of the scheme, written once.
+
+Each function is arithmetic on the state of one node: scalars inside the numba kernel
+(:mod:`.kernel` registers them as jitable and inlines them), arrays in the numpy reference
+(:mod:`.reference`) and in :mod:`.walls`. ``fmin``/``fmax`` are ``np.minimum``/``np.maximum``
+here; the kernel maps them to the builtin ``min``/``max``, which compile to single vector
+instructions (the two agree for every finite value; non-finite states are caught and
+reported where they arise). No numba here: scenes are validated with these bounds without
+loading the kernel.
+
+Symbols (non-dimensional, stress by rho g D): c = sigma_xy, b = sigma_yy, s = sin(phi),
+q = 1 / (1 - s^2), br = +1 passive / -1 active, t = c / b.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# wall kinds, as the kernel receives them
+WALL_COULOMB = 0
+WALL_PAPER = 1
+WALL_PERIODIC = 2
+WALL_KINDS = {"coulomb": WALL_COULOMB, "paper": WALL_PAPER, "periodic": WALL_PERIODIC}
+
+
+def fmin(a, b):
+    return np.minimum(a, b)
+
+
+def fmax(a, b):
+    return np.maximum(a, b)
+
+
+def clamp_shear(c, b, t_cap):
+    """The return map onto the capped cone |c| <= t_cap b at fixed b (the vertical load):
+    sigma_xy clamped to +-t_cap max(b, 0)."""
+    lim = t_cap * fmax(b, 0.0)
+    return fmin(fmax(c, -lim), lim)
+
+
+def cone_root(c, b, s2):
+    """sqrt(s^2 b^2 - (1 - s^2) c^2), the root of the Mohr-Coulomb quadratic (0 at the cone
+    edge and outside it: callers keep states inside, so the clamp absorbs rounding)."""
+    return np.sqrt(fmax(s2 * b * b - (1.0 - s2) * c * c, 0.0))
+
+
+def sigma_xx_q(c, b, s, q, br):
+    """sigma_xx = [(1 + s^2) b + br 2 sqrt(s^2 b^2 - (1 - s^2) c^2)] q on the cone (the
+    passive root, br = +1, or the active one; constitutive.sigma_xx with q given)."""
+    s2 = s * s
+    return ((1.0 + s2) * b + br * 2.0 * cone_root(c, b, s2)) * q
+
+
+def jacobian_d(c, b, s, q, br):
+    """Flux Jacobian entries (a_c, a_b) = (d sigma_xx / d c, d sigma_xx / d b) from
+    D = sqrt(s^2 b^2 - (1 - s^2) c^2): one division, no c / b. At a stress-free state
+    (b = c = 0) a_b is not the limit K; the callers say why that does not matter to them."""
+    s2 = s * s
+    inv_d = 1.0 / np.sqrt(fmax(s2 * b * b - (1.0 - s2) * c * c, 1e-300))
+    return -br * 2.0 * c * inv_d, ((1.0 + s2) + br * 2.0 * s2 * b * inv_d) * q
+
+
+def max_speed_d(a_c, a_b):
+    """Largest characteristic speed |lambda| = (|a_c| + sqrt(a_c^2 + 4 a_b)) / 2."""
+    return 0.5 * (np.abs(a_c) + np.sqrt(a_c * a_c + 4.0 * a_b))
+
+
+def wall_ratio(s, sd, cd, wall, br):
+    """r_w = sigma_xy / sigma_yy at a wall node with sin(phi) = s and wall friction
+    sin, cos (sd, cd), without inverse trigonometry (walls.py derives both readings):
+    coulomb 2 psi_w = omega + br delta with sin(omega) = sd / s; paper 2 psi_w = 2 delta."""
+    if wall == WALL_PAPER:
+        s2p = 2.0 * sd * cd
+        c2p = cd * cd - sd * sd
+    else:
+        so = fmin(sd / s, 1.0)
+        co = np.sqrt(fmax(1.0 - so * so, 0.0))
+        s2p = so * cd + br * co * sd
+        c2p = co * cd - br * so * sd
+    return s * s2p / (1.0 - br * s * c2p)
+
+
+def wall_state(c, b, s, q, r_w, side, br):
+    """The wall state: the interior state (c, b) moved along the entering characteristic
+    onto sigma_xy = side r_w sigma_yy (side -1 at x = -1/2, +1 at x = +1/2).
+
+    One condition per wall: u_w = u_I + beta r_in with r_in = (lambda_in, 1) the right
+    eigenvector of the entering family (lambda_+ on the left, lambda_- on the right), so
+    the outgoing characteristic variable keeps its interior value and beta solves the
+    linear wall condition exactly. lambda_in - side r_w never vanishes. At b = c = 0 (the
+    top) the speed differs from its limit, but beta = 0 there.
+    """
+    a_c, a_b = jacobian_d(c, b, s, q, br)
+    lam_in = 0.5 * (a_c - side * np.sqrt(a_c * a_c + 4.0 * a_b))
+    beta = -(c - side * r_w * b) / (lam_in - side * r_w)
+    b_w = fmax(b + beta, 0.0)
+    return side * r_w * b_w, b_w
+
+
+def cap_ratio(s, sin_pg, cos_pg):
+    """Largest |t| on the capped cone: s cos(phi + g) / (1 - s sin(phi + g)), g = br 2 gamma
+    (the shear ratio of the principal angle mu - gamma, constitutive.cap_ratio), from
+    sin, cos of phi + g."""
+    return s * cos_pg / (1.0 - s * sin_pg)

@@ -1,0 +1,116 @@
+"""Facts about the compiled kernel's LLVM IR, printed as JSON (run in a fresh process with an
+empty NUMBA_CACHE_DIR by tests/test_kernel_guards.py, so that every function is compiled
+here and its IR can be read)."""
+
+import json
+import re
+
+import numpy as np
+
+from pipeline.equilibrium import kernel
+from pipeline.equilibrium.problem import build_problem
+from pipeline.equilibrium.solver import march
+
+ROWS = (
+    "_cfl_row",
+    "_corr_b_row",
+    "_cap_row",
+    "_slope2_row",
+    "_corr_c_coef_row",
+    "_pred_coef_row",
+    "_friction_row",
+    "_flux_row",
+)
+
+
+def body(name: str) -> str:
+    """The IR of the function ``name`` itself (not its callees, not the Python wrapper)."""
+    f = getattr(kernel, name)
+    txt = f.inspect_llvm(f.signatures[0])
+    funcs = re.split(r"\n(?=define )", txt)
+    pat = re.compile(rf"@_ZN\w*?{len(name)}{name}\w*\(")
+    return "\n".join(
+        fn
+        for fn in funcs
+        if fn.startswith("define") and pat.search(fn.split("\n", 1)[0]) and "cpython" not in fn
+    )
+
+
+def blocks(ir: str) -> dict[str, tuple[str, list[str]]]:
+    """Basic blocks: label -> (text, successor labels)."""
+    out, label, lines = {}, "entry", []
+    for line in ir.split("\n")[1:]:
+        m = re.match(r"^([\w.]+):", line)
+        if m:
+            out[label] = "\n".join(lines)
+            label, lines = m.group(1), []
+        else:
+            lines.append(line)
+    out[label] = "\n".join(lines)
+    return {k: (v, re.findall(r"label %([\w.]+)", v)) for k, v in out.items()}
+
+
+def loop_blocks(bl: dict) -> set[str]:
+    """Blocks on a cycle of the control-flow graph (Tarjan's strongly connected components)."""
+    index, low, stack, on, found, counter = {}, {}, [], set(), set(), [0]
+
+    def strong(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in bl[v][1]:
+            if w not in bl:
+                continue
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1 or v in bl[v][1]:
+                found.update(comp)
+
+    import sys
+
+    sys.setrecursionlimit(100000)
+    for v in bl:
+        if v not in index:
+            strong(v)
+    return found
+
+
+def main() -> None:
+    p = build_problem(
+        30, 15, wall="coulomb", dx=0.1, depth=0.5, zeta_phi=0.1, zeta_delta=0.1, zeta_rho=0.1
+    )
+    march(p, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",))
+    bl = blocks(body("_march_block"))
+    loops = loop_blocks(bl)
+    refcount = re.compile(r"call \w* ?void @NRT_(incref|decref)")
+    facts = {
+        "march_block_blocks": len(bl),
+        "march_block_loop_blocks": len(loops),
+        "refcounts_in_loops": sum(len(refcount.findall(bl[b][0])) for b in loops),
+        "refcounts_outside_loops": sum(
+            len(refcount.findall(t)) for b, (t, _) in bl.items() if b not in loops
+        ),
+    }
+    for name in ROWS:
+        ir = body(name)
+        facts[name] = {
+            "vector_double_ops": len(re.findall(r"<\d+ x double>", ir)),
+            "vector_integer_adds": len(re.findall(r"add <\d+ x i64>", ir)),
+        }
+    print(json.dumps(facts))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,53 @@
+"""The kernel's measured speed tricks (docs/performance.md), guarded by what the compiler
+made of them: a change that undoes one fails here, not only in a benchmark.
+
+The kernel is compiled afresh in a subprocess (empty NUMBA_CACHE_DIR) and its LLVM IR read
+by tests/kernel_ir.py. Checked by mutation when written: passing a view inside the march
+loop puts refcount calls into its loop blocks; a float counter in _cfl_row removes its
+vector integer adds and most of its vector arithmetic.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+
+
+@pytest.fixture(scope="module")
+def ir(tmp_path_factory):
+    cache = tmp_path_factory.mktemp("numba_cache")
+    res = subprocess.run(
+        [sys.executable, str(HERE / "kernel_ir.py")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "NUMBA_CACHE_DIR": str(cache)},
+        check=True,
+    )
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def test_the_march_loop_holds_no_reference_counting(ir):
+    # the loop analysis sees the march's loops and the refcounting of set-up and exit
+    assert ir["march_block_loop_blocks"] > 50
+    assert ir["refcounts_outside_loops"] > 0
+    assert ir["refcounts_in_loops"] == 0
+
+
+@pytest.mark.parametrize("row", ["_cfl_row", "_corr_b_row", "_cap_row"])
+def test_loops_gated_by_a_count_count_in_vector_integers(ir, row):
+    assert ir[row]["vector_integer_adds"] > 0
+
+
+@pytest.mark.parametrize(
+    "row",
+    ["_cfl_row", "_corr_b_row", "_cap_row", "_slope2_row", "_corr_c_coef_row", "_pred_coef_row",
+     "_friction_row", "_flux_row"],
+)  # fmt: skip
+def test_every_row_loop_vectorizes(ir, row):
+    assert ir[row]["vector_double_ops"] > 0
