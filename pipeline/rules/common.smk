@@ -83,6 +83,20 @@ def point_products(fig, product):
 ALL_FIGURES = [f for name in config["figures"] for f in figure_files(name)]
 
 
+def run_threads(scene, effects=None):
+    """Cores a run can use: one per chunk of its ensemble, at most all; a deterministic run
+    (effects 'none', or a scene without random effects) is one chunk. A one-chunk job asks for
+    one core, so that snakemake runs two of them side by side instead of one with a core idle."""
+    with open(f"params/scenes/{scene}.yaml") as f:
+        raw = yaml.safe_load(f)
+    listed = raw.get("effects") or {}
+    if effects == "none" or (effects is None and not listed):
+        return 1
+    ens = raw.get("ensemble") or {}
+    n_chunks = -(-int(ens.get("realizations", 1)) // int(ens.get("chunk", 256)))
+    return max(1, min(workflow.cores, n_chunks))
+
+
 rule run_scene:
     """One scene file as it stands -> one result file (written atomically by the CLI)."""
     input:
@@ -92,7 +106,7 @@ rule run_scene:
         f"{RUNS}/{{scene}}.nc",
     log:
         "data/logs/run_{scene}.log",
-    threads: workflow.cores
+    threads: lambda w: run_threads(w.scene)
     shell:
         "binstress run {input.scene} --threads {threads} -o {output} 2> {log}"
 
@@ -108,7 +122,7 @@ rule run_point:
         effects=lambda w: EFFECTS[w.effects].replace("ZETA", w.zeta),
     log:
         "data/logs/{scene}/{wall}_{effects}_phi{phi}_delta{delta}_zeta{zeta}.log",
-    threads: workflow.cores
+    threads: lambda w: run_threads(w.scene, w.effects)
     shell:
         "binstress run {input.scene} --threads {threads} --set wall={wildcards.wall} "
         "--set material.phi={wildcards.phi} --set material.delta={wildcards.delta} "
