@@ -69,6 +69,8 @@ def test_the_report_builds_and_holds_every_figure_with_its_caption(built):
         assert f"{name}.png" in html
     # every figure's caption sets the paper's claim beside the measurement and the verdict
     assert html.count("Verdict") >= 4 and "Gaussian" in html
+    # and the configuration it was built from
+    assert "Configuration" in html and "params/config.yaml" in html
 
 
 def test_the_default_target_runs_no_study_and_the_studies_target_runs_them(tmp_path):
