@@ -38,9 +38,9 @@ class WriteMeter:
         self.seconds, self.bytes, self._orig = 0.0, 0, store.write_atomic
 
     def __enter__(self):
-        def timed(ds, path, float32=False):
+        def timed(ds, path, **kw):
             t = time.perf_counter()
-            p = self._orig(ds, path, float32)
+            p = self._orig(ds, path, **kw)
             self.seconds += time.perf_counter() - t
             self.bytes += Path(p).stat().st_size
             return p

@@ -18,12 +18,12 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
-from _threads import march_threads
 
 from pipeline.equilibrium import reference
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 from pipeline.provenance import machine_line
+from pipeline.studies.timing import march_threads
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "equilibrium_kernel.json"
 
