@@ -7,14 +7,22 @@ naming the key, the value and what is allowed), 1 for a failure during the run.
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 import warnings
 from pathlib import Path
 
 from . import __version__
-from .errors import NonFiniteError, SceneError, SchedulerError
+from .errors import LockedError, NonFiniteError, SceneError, SchedulerError
 from .scene import load_scene, sweep_points
-from .store import safe_output_path, write_atomic
+from .store import (
+    check_output_path,
+    clean_stale_temps,
+    open_result,
+    output_lock,
+    safe_output_path,
+    write_atomic,
+)
 
 DEFAULT_RUNS = Path("data") / "runs"
 # product name -> (module attribute path); resolved lazily so `binstress --help` stays fast
@@ -60,6 +68,12 @@ def _parser() -> argparse.ArgumentParser:
         help="override a scene key, e.g. --set material.phi=20 (repeatable)",
     )
     run.add_argument("--float32", action="store_true", help="store stresses as float32")
+    run.add_argument(
+        "--allow-large",
+        action="store_true",
+        help="lift the soft limits (1e7 depth steps per realization, 1e13 cell updates, "
+        "50 GB of output); free disk and memory are checked still",
+    )
     run.add_argument(
         "--threads",
         type=int,
@@ -118,6 +132,10 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line_warning(message, category, filename, lineno, line=None) -> str:
+    return f"binstress: warning: {message}\n"
+
+
 def _fail(message: str, status: int = 2) -> int:
     print(f"binstress: error: {message}", file=sys.stderr)
     return status
@@ -132,21 +150,26 @@ def _progress_bar(total: int):
 def _cmd_run(args: argparse.Namespace) -> int:
     from .runs import effective_realizations, run_all, total_realizations
 
+    for flag in ("threads", "workers"):
+        n = getattr(args, flag)
+        if n is not None and n < 1:
+            return _fail(f"--{flag} = {n}: must be at least 1")
     scene = load_scene(args.scene, args.overrides)
     if args.output:
         out = Path(args.output)
     else:
         out = safe_output_path(f"{scene.name}.nc", root=DEFAULT_RUNS)
-    if out.suffix != ".nc":
-        return _fail(f"--output = {str(out)!r}: must end in .nc")
+    out = check_output_path(out)  # before any work: nothing is made for a path we cannot write
+    from .limits import check
+
+    check(scene, out, float32=args.float32, allow_large=args.allow_large)
     for point in sweep_points(scene):
         note = effective_realizations(point)[1]
         if note:
             print(f"binstress: note: {note}", file=sys.stderr)
-    if args.workers is not None and args.workers < 1:
-        return _fail(f"--workers = {args.workers}: must be at least 1")
     chunked = scene.model != "janssen"
-    with _progress_bar(total_realizations(scene)) as bar:
+    with output_lock(out), _progress_bar(total_realizations(scene)) as bar:
+        clean_stale_temps(out)
         try:
             if chunked:
                 from .ensemble import run_ensemble, run_sweep
@@ -162,14 +185,35 @@ def _cmd_run(args: argparse.Namespace) -> int:
                     result = run_sweep(scene, out, **kw)
                 else:
                     result = run_ensemble(scene, out, keep_shards=args.shards, **kw)
-                print(str(result))
-                return 0
-            ds = run_all(scene, progress=bar.update)
+            else:
+                result = write_atomic(
+                    run_all(scene, progress=bar.update), out, float32=args.float32
+                )
         except NonFiniteError as exc:
             return _fail(str(exc), status=1)
-    write_atomic(ds, out, float32=args.float32)
-    print(str(out))
+        except KeyboardInterrupt:
+            kept = _kept_shards(out)
+            return _fail(
+                f"interrupted: {kept} finished chunk(s) kept beside {str(out)!r}; run the same "
+                "command again to resume from them",
+                status=130,
+            )
+        except OSError as exc:
+            if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+                where = exc.filename or str(out)
+                return _fail(
+                    f"no space left on device writing {where!r}; finished chunks are kept, "
+                    "free space and run the same command again to resume",
+                    status=1,
+                )
+            raise
+    print(str(result))
     return 0
+
+
+def _kept_shards(out: Path) -> int:
+    folders = [out.with_name(out.name + ".shards"), out.with_name(out.name + ".points")]
+    return sum(len(list(f.rglob("r*.nc"))) for f in folders if f.is_dir())
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -181,16 +225,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
-    import xarray as xr
+    import numpy as np
 
     path = Path(args.file)
-    if not path.is_file():
-        return _fail(f"file = {str(path)!r}: no such file")
-    try:
-        ds = xr.open_dataset(path, engine="netcdf4")
-    except (OSError, ValueError) as exc:
-        return _fail(f"file = {str(path)!r}: not a readable NetCDF file ({exc})")
-    with ds:
+    with open_result(path) as ds:
         a = ds.attrs
         print(f"{path}: {a.get('title', '(no title)')}")
         print(
@@ -198,37 +236,41 @@ def _cmd_show(args: argparse.Namespace) -> int:
             f"seed {a.get('seed', '?')}"
         )
         print("  dims: " + ", ".join(f"{d}={n}" for d, n in ds.sizes.items()))
-        scalars = [f"{k}={ds[k].item():g}" for k in ds.coords if ds[k].ndim == 0]
+        scalars = [
+            f"{k}={ds[k].item():g}"
+            for k in ds.coords
+            if ds[k].ndim == 0 and np.issubdtype(ds[k].dtype, np.number)
+        ]
         if scalars:
             print("  parameters: " + ", ".join(scalars))
         for name, var in ds.data_vars.items():
+            head = f"  {name}{tuple(var.dims)} [{var.attrs.get('units', '')}] " + str(
+                var.attrs.get("long_name", "")
+            )
+            if not np.issubdtype(var.dtype, np.number) or var.size == 0:
+                print(f"{head}: {var.dtype}, {var.size} values")
+                continue
             v = var.values
             print(
-                f"  {name}{tuple(var.dims)} [{var.attrs.get('units', '')}] "
-                f"{var.attrs.get('long_name', '')}: min {v.min():.6g}, mean {v.mean():.6g}, "
-                f"max {v.max():.6g}"
+                f"{head}: min {np.nanmin(v):.6g}, mean {np.nanmean(v):.6g}, max {np.nanmax(v):.6g}"
             )
     return 0
-
-
-def _open(path: str):
-    import xarray as xr
-
-    p = Path(path)
-    if not p.is_file():
-        raise SceneError(f"file = {path!r}: no such file")
-    return xr.open_dataset(p, engine="netcdf4")
 
 
 def _cmd_reduce(args: argparse.Namespace) -> int:
     from . import products
 
-    with _open(args.file) as ds:
+    out = check_output_path(Path(args.output))
+    with open_result(args.file) as ds:
         try:
             product = getattr(products, REDUCTIONS[args.product])(ds.load())
-        except (ValueError, KeyError) as exc:
-            return _fail(f"reduce {args.product} {args.file!r}: {exc}")
-    write_atomic(product, Path(args.output))
+        except (ValueError, KeyError, AttributeError, IndexError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            return _fail(
+                f"reduce {args.product} {args.file!r}: this file does not hold what the product "
+                f"needs ({type(exc).__name__}: {first})"
+            )
+    write_atomic(product, out)
     print(args.output)
     return 0
 
@@ -253,7 +295,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
             f"plot {args.figure}: give one --label per input ({len(args.inputs)} inputs,"
             f" {len(args.label)} labels)"
         )
-    datasets = [_open(p) for p in args.inputs]
+    datasets = [open_result(p) for p in args.inputs]
     try:
         loaded = [d.load() for d in datasets]
         func = getattr(figures, name)
@@ -284,9 +326,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
+            warnings.formatwarning = _one_line_warning
             return handlers[args.command](args)
     except (SceneError, SchedulerError) as exc:
         return _fail(str(exc))
+    except LockedError as exc:
+        return _fail(str(exc), status=1)
 
 
 if __name__ == "__main__":  # pragma: no cover

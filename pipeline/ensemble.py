@@ -19,19 +19,20 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
 import dask
 import xarray as xr
 
-from .errors import SchedulerError
+from .errors import SchedulerError, ShardWarning
 from .models.registry import model_of
 from .products import chunk_moments, combine_moments, finish_moments
 from .runs import blocks, concat_blocks, effective_realizations, run_block
 from .scene import Scene, scene_yaml
 from .sources import source_hash
-from .store import write_atomic
+from .store import data_checksum, write_atomic
 
 SCHEDULER_TIMEOUT_S = 5
 
@@ -52,22 +53,32 @@ def shard_path(folder: Path, block: range) -> Path:
     return folder / f"r{block.start:09d}-{block.stop:09d}.nc"
 
 
-def shard_is_valid(path: Path, key: str, block: range) -> bool:
-    """A shard is reused only if it opens and says it is this run's block."""
+def shard_status(path: Path, key: str, block: range) -> str:
+    """'valid' (reuse it), 'foreign' (another computation's: scene, seed, block, precision
+    or code) or 'damaged' (unreadable, truncated, or its data fail the checksum it was
+    written with). Only a valid shard is ever merged."""
     try:
         with xr.open_dataset(path, engine="netcdf4") as ds:
             a = ds.attrs
-            return (
-                a.get("shard_key") == key
-                and int(a.get("shard_start", -1)) == block.start
-                and int(a.get("shard_stop", -1)) == block.stop
-                and (
-                    ds.sizes.get("realization") == len(block)
-                    or int(a.get("moment_count", -1)) == len(block)
-                )
-            )
-    except Exception:  # any unreadable file is simply not a valid shard
-        return False
+            if a.get("shard_key") != key:
+                return "foreign"
+            if (
+                int(a.get("shard_start", -1)) != block.start
+                or int(a.get("shard_stop", -1)) != block.stop
+            ):
+                return "foreign"
+            if ds.sizes.get("realization") != len(block) and int(a.get("moment_count", -1)) != len(
+                block
+            ):
+                return "damaged"
+            ds.load()
+            return "valid" if a.get("data_sha256") == data_checksum(ds) else "damaged"
+    except Exception:  # netCDF4/HDF5 raise many kinds for a damaged file
+        return "damaged"
+
+
+def shard_is_valid(path: Path, key: str, block: range) -> bool:
+    return shard_status(path, key, block) == "valid"
 
 
 def _reduced(scene: Scene) -> bool:
@@ -80,6 +91,7 @@ def _compute_shard(scene: Scene, block: range, path: str, key: str, float32: boo
     if _reduced(scene):
         ds = chunk_moments(ds)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
+    ds.attrs["data_sha256"] = data_checksum(ds, float32)
     write_atomic(ds, Path(path), float32=float32, realization_chunk=len(block))
     return path
 
@@ -129,15 +141,31 @@ def run_ensemble(
     key = scene_key(scene, float32)
     n_real, _ = effective_realizations(scene)
     todo = []
+    recomputed = {"foreign": [], "damaged": []}
     for block in blocks(range(n_real), scene.ensemble.chunk):
         path = shard_path(folder, block)
-        if path.exists() and shard_is_valid(path, key, block):
-            if progress is not None:
-                progress(len(block))
-            continue
         if path.exists():
-            path.unlink()  # truncated or foreign: recompute, never merge
+            status = shard_status(path, key, block)
+            if status == "valid":
+                if progress is not None:
+                    progress(len(block))
+                continue
+            recomputed[status].append(path.name)
+            path.unlink()  # recompute, never merge
         todo.append((block, path))
+    for status, names in recomputed.items():
+        if names:
+            what = (
+                "made by another scene, seed, precision or code"
+                if status == "foreign"
+                else "unreadable or failing their checksum"
+            )
+            warnings.warn(
+                f"{len(names)} shard(s) in {str(folder)!r} {what}: recomputing them "
+                f"({', '.join(names[:5])}{', ...' if len(names) > 5 else ''})",
+                ShardWarning,
+                stacklevel=2,
+            )
     # anything in the folder that is not an expected shard is left out of the result
     try:
         tasks = [dask.delayed(_compute_shard)(scene, b, str(p), key, float32) for b, p in todo]

@@ -20,6 +20,18 @@ class UnsafePathError(SceneError):
     """A path that would escape the folder it must stay in."""
 
 
+class ResultFileError(SceneError):
+    """A result file that cannot be read as one (missing, empty, not NetCDF, too large)."""
+
+
+class OutputPathError(SceneError):
+    """An output path that cannot be written (a folder, under a file, not writable)."""
+
+
+class LockedError(RuntimeError):
+    """Another run is writing the same output."""
+
+
 class SchedulerError(RuntimeError):
     """No Dask scheduler answered at the given address."""
 
@@ -38,3 +50,7 @@ class CapWarning(UserWarning):
 
 class UnboundedMomentWarning(RuntimeWarning):
     """eps^2 >= 2 alpha: the second moment of the friction-noise SDE grows without bound."""
+
+
+class ShardWarning(UserWarning):
+    """Shards left by an earlier run were not reused (another computation's, or damaged)."""

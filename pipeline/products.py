@@ -97,8 +97,10 @@ def chunk_moments(ds: xr.Dataset) -> xr.Dataset:
 
 def combine_moments(parts: list[xr.Dataset]) -> xr.Dataset:
     """Chan et al.'s pairwise update: combine chunk moments without the cancellation of raw
-    sums of squares."""
-    acc = parts[0]
+    sums of squares. Per-realization variables (the diagnostics) are concatenated over all
+    chunks, so their totals cover every realization whatever the output mode."""
+    per_real = [v for v in parts[0].data_vars if "realization" in parts[0][v].dims]
+    acc = parts[0].drop_vars([*per_real, "realization"], errors="ignore")
     n = int(acc.attrs["moment_count"])
     for p in parts[1:]:
         k = int(p.attrs["moment_count"])
@@ -110,14 +112,12 @@ def combine_moments(parts: list[xr.Dataset]) -> xr.Dataset:
                     acc[f"{v}_mean"].attrs
                 )
                 new[f"{v}_m2"] = acc[f"{v}_m2"] + p[f"{v}_m2"] + d**2 * (n * k / (n + k))
-        others = [v for v in acc.data_vars if "realization" in acc[v].dims]
-        if others:
-            cat = xr.concat([acc[others], p[others]], dim="realization")
-            for v in others:
-                new[v] = cat[v]
         n += k
         new.attrs["moment_count"] = n
         acc = new
+    if per_real:
+        cat = xr.concat([p[per_real] for p in parts], dim="realization")
+        acc = acc.merge(cat, combine_attrs="override")
     return acc
 
 

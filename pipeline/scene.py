@@ -12,19 +12,65 @@ randomness a run draws.
 from __future__ import annotations
 
 import difflib
+import math
+import os
 import re
+import stat
+import warnings
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from . import sweeps
 from .errors import InadmissibleSceneError, SceneError
 
 MODELS = ("janssen", "janssen-sde", "equilibrium")
 SWEEP_AXES = ("phi", "delta", "zeta", "eps")
+
+
+# Limits on untrusted scene files (a scene is a few hundred bytes to a few kB)
+MAX_SCENE_BYTES = 64 * 1024
+MAX_SCENE_NODES = 10_000  # values after alias expansion
+MAX_STRING = 4096  # characters of any one string (a description is a paragraph)
+
+
+def _number(v: Any) -> float:
+    """A real number as YAML gives it: int or float, finite; never a bool or a string."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ValueError(f"must be a number, got {type(v).__name__}")
+    try:
+        x = float(v)
+    except OverflowError:
+        raise ValueError("must be a finite number") from None
+    if not math.isfinite(x):
+        raise ValueError("must be a finite number")
+    return x
+
+
+def _integer(v: Any) -> int:
+    """A whole number: an int, or a float with no fractional part (YAML's 1e6)."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ValueError(f"must be a whole number, got {type(v).__name__}")
+    if isinstance(v, float):
+        if not (math.isfinite(v) and v.is_integer()):
+            raise ValueError("must be a whole number")
+        return int(v)
+    return v
+
+
+Num = Annotated[float, BeforeValidator(_number)]
+Int = Annotated[int, BeforeValidator(_integer)]
 
 
 class _Strict(BaseModel):
@@ -37,17 +83,26 @@ class _Strict(BaseModel):
 class Material(_Strict):
     """Nominal friction angles in degrees and the stress state."""
 
-    phi: float = Field(gt=0, lt=90, description="internal friction angle phi [deg]")
-    delta: float = Field(ge=0, lt=90, description="wall friction angle delta [deg]")
+    phi: Num = Field(gt=0, lt=90, description="internal friction angle phi [deg]")
+    delta: Num = Field(ge=0, lt=90, description="wall friction angle delta [deg]")
     state: Literal["passive", "active"] = "passive"
 
 
 class Bin(_Strict):
     """Dimensions that turn the non-dimensional result into SI units."""
 
-    width_m: float = Field(gt=0, description="bin width D [m]")
-    density_kg_m3: float = Field(gt=0, description="bulk density rho [kg m-3]")
-    g_m_s2: float = Field(default=9.81, gt=0, description="gravity g [m s-2]")
+    width_m: Num = Field(gt=0, description="bin width D [m]")
+    density_kg_m3: Num = Field(gt=0, description="bulk density rho [kg m-3]")
+    g_m_s2: Num = Field(default=9.81, gt=0, description="gravity g [m s-2]")
+
+    @model_validator(mode="after")
+    def _finite_scale(self) -> Bin:
+        if not math.isfinite(self.stress_scale_pa):
+            raise ValueError(
+                f"rho g D = {self.density_kg_m3:g} x {self.g_m_s2:g} x {self.width_m:g} "
+                "overflows; give physical sizes"
+            )
+        return self
 
     @property
     def stress_scale_pa(self) -> float:
@@ -56,17 +111,17 @@ class Bin(_Strict):
 
 
 class Ensemble(_Strict):
-    realizations: int = Field(default=1, ge=1)
-    chunk: int = Field(default=256, ge=1)
-    seed: int = Field(default=1, ge=0, lt=2**64)
+    realizations: Int = Field(default=1, ge=1)
+    chunk: Int = Field(default=256, ge=1)
+    seed: Int = Field(default=1, ge=0, lt=2**64)
 
 
 class Zeta(_Strict):
-    zeta: float = Field(ge=0, description="relative spread: value*(1 + zeta*xi), xi~U[-1/2,1/2]")
+    zeta: Num = Field(ge=0, description="relative spread: value*(1 + zeta*xi), xi~U[-1/2,1/2]")
 
 
 class Eps(_Strict):
-    eps: float = Field(ge=0, description="noise intensity epsilon of the Janssen SDE")
+    eps: Num = Field(ge=0, description="noise intensity epsilon of the Janssen SDE")
 
 
 # --- model-specific parts -------------------------------------------------------------------
@@ -113,22 +168,22 @@ class EquilibriumEffects(_Strict):
 
 
 class SdeGrid(_Strict):
-    depth: float = Field(default=10.0, gt=0, description="bin depth H [D]")
-    dy: float = Field(default=0.01, gt=0, description="depth step [D]")
+    depth: Num = Field(default=10.0, gt=0, description="bin depth H [D]")
+    dy: Num = Field(default=0.01, gt=0, description="depth step [D]")
     scheme: Literal["euler", "milstein"] = "milstein"
 
 
 class EquilibriumGrid(_Strict):
-    dx: float = Field(default=0.02, gt=0, le=0.5, description="node spacing across the bin [D]")
-    depth: float = Field(default=10.0, gt=0, description="bin depth H [D]")
-    cfl: float = Field(
+    dx: Num = Field(default=0.02, gt=0, le=0.5, description="node spacing across the bin [D]")
+    depth: Num = Field(default=10.0, gt=0, description="bin depth H [D]")
+    cfl: Num = Field(
         default=0.45, gt=0, le=0.5, description="|lambda| dy/dx of the fastest wall state (<= 1/2)"
     )
-    dy: float | None = Field(default=None, gt=0, description="fixed depth step [D], overrides cfl")
+    dy: Num | None = Field(default=None, gt=0, description="fixed depth step [D], overrides cfl")
     scheme: Literal["nt", "lxf"] = "nt"
     limiter: Literal["minmod", "mc", "gminmod"] = "minmod"
-    theta: float = Field(default=1.5, ge=1, le=2, description="generalized minmod parameter")
-    cap_speed: float | None = Field(
+    theta: Num = Field(default=1.5, ge=1, le=2, description="generalized minmod parameter")
+    cap_speed: Num | None = Field(
         default=None, ge=1, description="return-map cap, in units of the wall-state speed"
     )
 
@@ -143,8 +198,8 @@ class EquilibriumGrid(_Strict):
 
 class SdeOutput(_Strict):
     fields: tuple[Literal["sigma_bar"], ...] = ("sigma_bar",)
-    y_every: int = Field(default=1, ge=1, description="keep every k-th depth level")
-    y: tuple[float, ...] | None = Field(default=None, description="keep only these depths")
+    y_every: Int = Field(default=1, ge=1, description="keep every k-th depth level")
+    y: tuple[Num, ...] | None = Field(default=None, description="keep only these depths")
     reduce: Literal["none", "moments"] = Field(
         default="none", description="moments: keep only mean and std over realizations"
     )
@@ -152,19 +207,19 @@ class SdeOutput(_Strict):
 
 class EquilibriumOutput(_Strict):
     fields: tuple[Literal["sigma_xx", "sigma_xy", "sigma_yy"], ...] = ("sigma_yy",)
-    x: Literal["all"] | tuple[float, ...] = "all"
-    y_every: int = Field(default=1, ge=1)
-    y: tuple[float, ...] | None = None
+    x: Literal["all"] | tuple[Num, ...] = "all"
+    y_every: Int = Field(default=1, ge=1)
+    y: tuple[Num, ...] | None = None
     reduce: Literal["none", "moments"] = Field(
         default="none", description="moments: keep only mean and std over realizations"
     )
 
 
 class Sweep(_Strict):
-    phi: tuple[float, ...] | None = None
-    delta: tuple[float, ...] | None = None
-    zeta: tuple[float, ...] | None = None
-    eps: tuple[float, ...] | None = None
+    phi: tuple[Num, ...] | None = None
+    delta: tuple[Num, ...] | None = None
+    zeta: tuple[Num, ...] | None = None
+    eps: tuple[Num, ...] | None = None
 
 
 class _SceneBase(_Strict):
@@ -174,7 +229,7 @@ class _SceneBase(_Strict):
     bin: Bin | None = None
     ensemble: Ensemble = Ensemble()
     sweep: Sweep | None = None
-    description: str = ""
+    description: str = Field(default="", max_length=MAX_STRING)
 
     def yaml(self) -> str:
         """The scene as canonical YAML text (what a result file records)."""
@@ -206,7 +261,7 @@ class EquilibriumScene(_SceneBase):
     grid: EquilibriumGrid = EquilibriumGrid()
     wall: Literal["coulomb", "paper", "periodic"] = "coulomb"
     coupling: Literal["coefficient", "conservative"] = "coefficient"
-    surcharge: float = Field(default=0.0, ge=0, description="uniform sigma_yy at y = 0")
+    surcharge: Num = Field(default=0.0, ge=0, description="uniform sigma_yy at y = 0")
     output: EquilibriumOutput = EquilibriumOutput()
 
     def problem_kwargs(self) -> dict[str, Any]:
@@ -262,10 +317,23 @@ def _fields_at(cls: type[BaseModel], loc: tuple) -> list[str]:
     return list(cls.model_fields)
 
 
-def _one_line(cls: type[BaseModel], err: dict) -> str:
+def _given(raw: Any, loc: tuple) -> Any:
+    """The value the user wrote at ``loc`` (pydantic reports the converted one)."""
+    for part in loc:
+        try:
+            raw = raw[part]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return raw
+
+
+def _one_line(cls: type[BaseModel], err: dict, raw: Any = None) -> str:
     loc = tuple(p for p in err["loc"] if not isinstance(p, int) or err["type"] != "extra_forbidden")
     key = ".".join(str(p) for p in err["loc"])
     value = err.get("input")
+    given = _given(raw, tuple(err["loc"]))
+    if given is not None and not isinstance(given, Mapping | list):
+        value = given
     if err["type"] == "extra_forbidden":
         parent, bad = loc[:-1], str(loc[-1])
         valid = _fields_at(cls, parent)
@@ -328,6 +396,8 @@ def _check_consistency(scene: Scene) -> None:
             raise SceneError(str(exc)) from None
     else:
         g = scene.grid
+        if isinstance(scene, JanssenScene):
+            _check_closed_forms_finite(scene)
         n = g.depth / g.dy
         if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
             raise SceneError(
@@ -353,6 +423,32 @@ def _check_consistency(scene: Scene) -> None:
             raise SceneError("sweep.eps: model 'equilibrium' has no eps (sweep zeta instead)")
 
 
+def _check_closed_forms_finite(scene: JanssenScene) -> None:
+    """The exact std grows like exp((eps^2 - 2 alpha) y / 2) once eps^2 > 2 alpha: refuse a
+    depth at which it leaves the floating-point range, naming the bound."""
+    import numpy as np
+
+    from .janssen import alpha, moments
+
+    m, e, depth = scene.material, scene.effects, scene.grid.depth
+    a = alpha(m.phi, m.delta, m.state)
+    try:
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            mean, std = moments(np.array([depth]), a, e.eps_friction, e.eps_density)
+        if np.all(np.isfinite(mean)) and np.all(np.isfinite(std)):
+            return
+    except (OverflowError, FloatingPointError):
+        pass
+    rate = e.eps_friction * e.eps_friction - 2 * a
+    limit = f"; keep (eps^2 - 2 alpha) depth below about 1400 (here {rate * depth:.4g})"
+    raise SceneError(
+        f"effects.friction_noise.eps = {e.eps_friction!r}: the exact std at grid.depth = "
+        f"{depth!r} exceeds the floating-point range (it grows like "
+        f"exp((eps^2 - 2 alpha) y / 2), 2 alpha = {2 * a:.4g}){limit if rate > 0 else ''}"
+    )
+
+
 # --- public API -----------------------------------------------------------------------------
 
 
@@ -375,9 +471,92 @@ def validate(raw: Mapping[str, Any]) -> Scene:
     try:
         scene = cls.model_validate(dict(raw))
     except ValidationError as exc:
-        raise SceneError(_one_line(cls, exc.errors()[0])) from None
+        errors = exc.errors()
+        # an unknown key first: 'materail' is the cause of 'material: Field required'
+        errors.sort(key=lambda e: e["type"] != "extra_forbidden")
+        raise SceneError(_one_line(cls, errors[0], raw)) from None
     _check_consistency(scene)
     return scene
+
+
+class _Loader(yaml.SafeLoader):
+    """The safe loader, stricter: duplicate keys are refused, and floats are read as YAML 1.2
+    reads them (``1e6`` is a number, not the string PyYAML's YAML 1.1 makes of it)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode) -> dict:
+    loader.flatten_mapping(node)
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=False)
+        try:
+            duplicate = key in seen
+        except TypeError:  # an unhashable key: the constructor below says so
+            break
+        if duplicate:
+            raise SceneError(
+                f"{key}: duplicate key (line {key_node.start_mark.line + 1}); give each key once"
+            )
+        seen.add(key)
+    return loader.construct_mapping(node, deep=True)
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
+
+
+def _yaml_error(exc: yaml.YAMLError) -> str:
+    """One line from a YAML error: the problem and where."""
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    mark = getattr(exc, "problem_mark", None)
+    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+    return f"{problem}{where}"
+
+
+def _check_size(obj: Any, where: str = "scene") -> None:
+    """Refuse a structure that expands (through aliases) beyond MAX_SCENE_NODES values, or
+    holds a string longer than MAX_STRING: checked by a walk that stops at the limit, so an
+    'alias bomb' costs nothing to refuse."""
+    budget = [MAX_SCENE_NODES]
+
+    def walk(x: Any, path: str) -> None:
+        budget[0] -= 1
+        if budget[0] < 0:
+            raise SceneError(
+                f"{where}: more than {MAX_SCENE_NODES} values after expanding its aliases; "
+                "a scene is a few dozen"
+            )
+        if isinstance(x, str) and len(x) > MAX_STRING:
+            raise SceneError(
+                f"{path}: a string of {len(x)} characters; at most {MAX_STRING} are allowed"
+            )
+        if isinstance(x, Mapping):
+            for k, v in x.items():
+                walk(k, path)
+                walk(v, f"{path}.{k}" if path != where else str(k))
+        elif isinstance(x, list | tuple):
+            for v in x:
+                walk(v, path)
+
+    walk(obj, where)
+
+
+def parse_yaml(text: str, where: str = "scene") -> Any:
+    """Parse untrusted YAML text: safe loader, no duplicate keys, bounded expansion."""
+    try:
+        data = yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        raise SceneError(f"{where}: not valid YAML: {_yaml_error(exc)}") from None
+    except RecursionError:
+        raise SceneError(f"{where}: nested too deeply") from None
+    _check_size(data, where)
+    return data
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -388,11 +567,12 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     parts = key.strip().split(".")
     if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", p) for p in parts):
         raise SceneError(f"--set {text!r}: key must be dotted names like material.phi")
-    return parts, yaml.safe_load(value)
+    return parts, parse_yaml(value, where=f"--set {key.strip()}")
 
 
 def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
     """Return a copy of ``raw`` with each ``KEY.PATH=VALUE`` override applied."""
+    _check_size(raw)
     out = _deep_copy(raw)
     for text in overrides:
         parts, value = parse_override(text)
@@ -417,18 +597,40 @@ def _deep_copy(obj: Any) -> Any:
 
 
 def read_yaml(path: str | Path) -> dict[str, Any]:
-    """Read a scene file with the safe loader (no tags, no object construction)."""
+    """Read a scene file: a regular file of at most MAX_SCENE_BYTES of UTF-8 text, parsed
+    with the safe loader (no tags, no object construction, no duplicate keys)."""
     path = Path(path)
+    name = str(path)
     try:
-        text = path.read_text()
+        st = os.stat(path)
     except OSError as exc:
-        raise SceneError(f"scene file {str(path)!r}: cannot be read ({exc.strerror})") from None
+        raise SceneError(f"scene file {name!r}: cannot be read ({exc.strerror})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise SceneError(f"scene file {name!r}: not a regular file")
+    if st.st_size > MAX_SCENE_BYTES:
+        raise SceneError(
+            f"scene file {name!r}: {st.st_size} bytes; a scene is at most {MAX_SCENE_BYTES}"
+        )
     try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise SceneError(f"scene file {str(path)!r}: not valid YAML ({exc})") from None
+        with open(path, "rb") as f:
+            data = f.read(MAX_SCENE_BYTES + 1)
+    except OSError as exc:
+        raise SceneError(f"scene file {name!r}: cannot be read ({exc.strerror})") from None
+    if len(data) > MAX_SCENE_BYTES:
+        raise SceneError(f"scene file {name!r}: more than {MAX_SCENE_BYTES} bytes")
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise SceneError(f"scene file {name!r}: UTF-16 text; save it as UTF-8")
+    if b"\0" in data:
+        raise SceneError(f"scene file {name!r}: binary data, not a YAML text file")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError(
+            f"scene file {name!r}: not UTF-8 text (byte {exc.start}); save it as UTF-8"
+        ) from None
+    raw = parse_yaml(text.removeprefix("\ufeff"), where=f"scene file {name!r}")
     if not isinstance(raw, dict):
-        raise SceneError(f"scene file {str(path)!r}: must hold a mapping of keys")
+        raise SceneError(f"scene file {name!r}: must hold a mapping of keys")
     return raw
 
 

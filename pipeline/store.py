@@ -6,18 +6,63 @@ exists is complete. What a result records about its making is :mod:`pipeline.pro
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import hashlib
 import os
+import tempfile
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import xarray as xr
 
-from .errors import UnsafePathError
+from .errors import LockedError, OutputPathError, ResultFileError, UnsafePathError
 
 # HDF5 (under netCDF4) is not thread-safe: shards written from dask threads take turns
 _HDF5_WRITE_LOCK = threading.Lock()
+
+
+# A result file is read only if its declared variables fit in this much memory (a colleague's
+# 76 kB file may declare 8 GiB of zeros); raise it with BINSTRESS_MAX_LOAD_BYTES.
+MAX_LOAD_BYTES = int(os.environ.get("BINSTRESS_MAX_LOAD_BYTES", 4 * 2**30))
+
+
+def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
+    """Open a NetCDF result lazily, after checking that it is a regular, non-empty NetCDF
+    file whose declared variables fit in ``max_bytes``; one-line :class:`ResultFileError`
+    otherwise. Nothing is decoded with pickle or eval: NetCDF holds arrays and attributes."""
+    p = Path(path)
+    limit = MAX_LOAD_BYTES if max_bytes is None else max_bytes
+    name = str(path)
+    if not p.exists():
+        raise ResultFileError(f"file = {name!r}: no such file")
+    if p.is_dir():
+        raise ResultFileError(f"file = {name!r}: a folder, not a NetCDF file")
+    if not p.is_file():
+        raise ResultFileError(f"file = {name!r}: not a regular file")
+    if p.stat().st_size == 0:
+        raise ResultFileError(f"file = {name!r}: empty (0 bytes)")
+    with open(p, "rb") as f:
+        magic = f.read(8)
+    if not (magic.startswith(b"CDF") or magic.startswith(b"\x89HDF")):
+        raise ResultFileError(f"file = {name!r}: not a NetCDF file")
+    try:
+        ds = xr.open_dataset(p, engine="netcdf4", chunks={}, decode_timedelta=False)
+    except Exception as exc:  # netCDF4/HDF5 raise many kinds for a damaged file
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ResultFileError(f"file = {name!r}: not a readable NetCDF file ({first})") from None
+    declared = sum(v.size * v.dtype.itemsize for v in ds.variables.values())
+    if declared > limit:
+        ds.close()
+        raise ResultFileError(
+            f"file = {name!r}: declares {declared / 2**30:.3g} GiB of data, above the limit of "
+            f"{limit / 2**30:.3g} GiB (BINSTRESS_MAX_LOAD_BYTES raises it)"
+        )
+    return ds
 
 
 def safe_output_path(path: str | Path, root: str | Path | None = None) -> Path:
@@ -30,6 +75,98 @@ def safe_output_path(path: str | Path, root: str | Path | None = None) -> Path:
     if full != base and base not in full.parents:
         raise UnsafePathError(f"output path {str(path)!r} escapes the output folder {str(base)!r}")
     return full
+
+
+def check_output_path(out: str | Path) -> Path:
+    """Refuse, before any work, an output that cannot be written: a folder, a path under a
+    file, a folder that is not writable. Nothing is created here."""
+    out = Path(out)
+    name = str(out)
+    if out.suffix != ".nc":
+        raise OutputPathError(f"--output = {name!r}: must end in .nc")
+    if out.is_dir():
+        raise OutputPathError(f"--output = {name!r}: is a folder; name a .nc file in it")
+    if out.exists() and not out.is_file():
+        raise OutputPathError(f"--output = {name!r}: exists and is not a regular file")
+    anc = out.resolve().parent
+    while not anc.exists():
+        anc = anc.parent
+    if not anc.is_dir():
+        raise OutputPathError(f"--output = {name!r}: {str(anc)!r} is a file, not a folder")
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise OutputPathError(f"--output = {name!r}: folder {str(anc)!r} is not writable")
+    try:  # e.g. /proc: access() says yes, creating a file does not
+        fd, probe = tempfile.mkstemp(dir=anc, prefix=".binstress-probe-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputPathError(
+            f"--output = {name!r}: cannot write in {str(anc)!r} ({exc.strerror})"
+        ) from None
+    return out
+
+
+@contextmanager
+def output_lock(out: str | Path) -> Iterator[None]:
+    """Hold an exclusive lock on ``out`` for the whole run: a second run into the same output
+    refuses at once instead of racing the first for its shards."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    lock = out.with_name(f".{out.name}.lock")
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise LockedError(
+                f"--output = {str(out)!r}: another binstress run is writing it (lock "
+                f"{str(lock)!r}); wait for it, or give another output"
+            ) from None
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(lock)
+        os.close(fd)
+
+
+def clean_stale_temps(out: str | Path) -> int:
+    """Remove temporary files that a killed run left beside ``out`` (``.NAME.PID.tmp`` of a
+    process that no longer runs); return how many."""
+    out = Path(out)
+    n = 0
+    for tmp in out.parent.glob(f".{out.name}.*.tmp"):
+        pid = tmp.name[len(out.name) + 2 : -4]
+        if pid.isdigit() and not _alive(int(pid)):
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+                n += 1
+    return n
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def data_checksum(ds: xr.Dataset, float32: bool = False) -> str:
+    """sha256 of a dataset's variables as stored (float64 data as float32 when ``float32``):
+    names, dtypes, shapes and bytes, in name order. Written into every shard and verified
+    before a shard is merged, so a flipped byte is recomputed, never merged."""
+    h = hashlib.sha256()
+    for name in sorted(map(str, ds.variables)):
+        arr = np.ascontiguousarray(ds[name].values)
+        if float32 and arr.dtype == np.float64 and name in ds.data_vars:
+            arr = arr.astype(np.float32)
+        if arr.dtype.kind in "OUS":
+            arr = np.asarray(arr, dtype=str).astype("U")
+        h.update(f"{name}|{arr.dtype.str}|{arr.shape}|".encode())
+        h.update(arr.tobytes())
+    return h.hexdigest()
 
 
 def encoding_for(

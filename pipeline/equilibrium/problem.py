@@ -125,9 +125,9 @@ def speed_bound(phi, delta, wall, branch, zeta_phi=0.0, zeta_delta=0.0) -> tuple
         other = "paper" if wall == "coulomb" else "coulomb"
         alt = np.degrees(walls.max_wall_friction(phi, other, branch))
         raise InadmissibleSceneError(
-            f"material.delta = {np.degrees(delta):.6g}: the {wall} wall is not time-like for "
-            f"phi = {np.degrees(phi):.6g} (delta must be below {bound:.4f} degrees); use a "
-            f"smaller delta, wall: {other} (delta < {alt:.4f}) or wall: periodic"
+            f"material.delta = {np.degrees(delta):.10g}: the {wall} wall is not time-like for "
+            f"phi = {np.degrees(phi):.10g} (delta must be below {bound:.10g} degrees); use a "
+            f"smaller delta, wall: {other} (delta < {alt:.10g}) or wall: periodic"
         )
     # a wall state made with one node's friction angle is carried to neighbours with another:
     # the worst case is the largest wall angle (smallest phi, largest delta) seen by the node

@@ -12,6 +12,28 @@ STRESS_UNITS = "rho g D"
 
 
 @dataclass(frozen=True)
+class Footprint:
+    """What one realization of a scene costs, known before any work.
+
+    Attributes
+    ----------
+    steps : int
+        Depth steps (half steps for the staggered scheme) a realization is marched.
+    cells : int
+        Cell updates of a realization (steps x nodes).
+    kept : int
+        Values of a realization the result keeps (levels x nodes x fields).
+    working : int
+        Values a task holds per realization while it runs, besides what it keeps.
+    """
+
+    steps: int
+    cells: int
+    kept: int
+    working: int
+
+
+@dataclass(frozen=True)
 class Model:
     """What a controller may ask of a model, and nothing more.
 
@@ -29,6 +51,9 @@ class Model:
     finish : callable(scene, Dataset, whole: bool) -> Dataset
         The combined result of all blocks: totals of the per-realization diagnostics and
         their warnings (``whole``: the dataset holds every realization of the run).
+    footprint : callable(scene) -> Footprint
+        What a realization costs, for the limits checked before any work; computed without
+        allocating anything of the run's size.
     """
 
     name: str
@@ -36,6 +61,7 @@ class Model:
     prepare: Callable[[Any], Any]
     run_block: Callable[[Any, Any, range], xr.Dataset]
     finish: Callable[[Any, xr.Dataset, bool], xr.Dataset]
+    footprint: Callable[[Any], Footprint]
 
 
 def y_coord(values) -> xr.Variable:

@@ -18,7 +18,7 @@ from ..equilibrium.problem import BinProblem, build_problem
 from ..equilibrium.solver import kept_levels, kept_nodes, march, node_positions
 from ..errors import CapWarning
 from ..provenance import provenance
-from .base import STRESS_UNITS, Model, realization_coord, y_coord
+from .base import STRESS_UNITS, Footprint, Model, realization_coord, y_coord
 
 # A run in which more than this fraction of cell updates needed the return map warns: the
 # statistics are then shaped by the treatment rather than by the physics.
@@ -178,4 +178,19 @@ def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
     return summarize_caps(ds, warn=whole)
 
 
-MODEL = Model("equilibrium", True, prepare, run_block, finish)
+def footprint(scene) -> Footprint:
+    p = problem_from_scene(scene)
+    out = scene.output
+    levels = len(out.y) if out.y is not None else p.n_half // (2 * out.y_every) + 1
+    nodes = p.nx + 1 if isinstance(out.x, str) else len(out.x)
+    kept = levels * nodes * len(out.fields)
+    # the kernel's ~30 rows of nx + 1 per realization, and two copies of what is kept
+    return Footprint(
+        steps=p.n_half,
+        cells=p.n_half * (p.nx + 1),
+        kept=kept + 3,
+        working=30 * (p.nx + 1) + 2 * kept,
+    )
+
+
+MODEL = Model("equilibrium", True, prepare, run_block, finish, footprint)

@@ -10,8 +10,9 @@ import numpy as np
 import xarray as xr
 
 from .. import janssen
+from ..errors import NonFiniteError
 from ..provenance import provenance
-from .base import STRESS_UNITS, Model, y_coord
+from .base import STRESS_UNITS, Footprint, Model, y_coord
 
 
 def depth_levels(scene) -> tuple[int, np.ndarray]:
@@ -91,7 +92,30 @@ def closed_forms(scene, a: float, realizations: range | None = None) -> xr.Datas
 
 
 def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
+    """Refuse to return a non-finite closed form (validation bounds the depth so that none
+    should arise; this says where if one does)."""
+    for name, var in ds.data_vars.items():
+        bad = ~np.isfinite(var.values)
+        if bad.any():
+            y = float(ds.y.values[np.argmax(bad)])
+            raise NonFiniteError(f"{name}: not finite at depth y = {y:.6g} (closed form)")
     return ds
 
 
-MODEL = Model("janssen", False, prepare, closed_forms, finish)
+def n_levels(scene) -> tuple[int, int]:
+    """(steps, kept levels) of a Janssen grid, counted without building them."""
+    g = scene.grid
+    nsteps = round(g.depth / g.dy)
+    out = getattr(scene, "output", None)
+    if out is not None and out.y is not None:
+        return nsteps, len(out.y)
+    every = out.y_every if out is not None else 1
+    return nsteps, nsteps // every + 1
+
+
+def footprint(scene) -> Footprint:
+    _, kept = n_levels(scene)
+    return Footprint(steps=0, cells=0, kept=3 * kept, working=0)
+
+
+MODEL = Model("janssen", False, prepare, closed_forms, finish, footprint)

@@ -14,8 +14,8 @@ import xarray as xr
 from ..errors import UnboundedMomentWarning
 from ..provenance import provenance
 from ..sde import SdeProblem, simulate
-from .base import STRESS_UNITS, Model, realization_coord, y_coord
-from .janssen import alpha, depth_levels, parameter_coords
+from .base import STRESS_UNITS, Footprint, Model, realization_coord, y_coord
+from .janssen import alpha, depth_levels, n_levels, parameter_coords
 
 
 def prepare(scene) -> SdeProblem:
@@ -57,4 +57,10 @@ def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
     return ds
 
 
-MODEL = Model("janssen-sde", True, prepare, run_block, finish)
+def footprint(scene) -> Footprint:
+    nsteps, kept = n_levels(scene)
+    # the kernel's output, its transpose in the Dataset, the shard write's copy
+    return Footprint(steps=nsteps, cells=nsteps, kept=kept, working=2 * kept)
+
+
+MODEL = Model("janssen-sde", True, prepare, run_block, finish, footprint)

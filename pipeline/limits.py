@@ -1,0 +1,117 @@
+"""Limits checked before any work: what a run would write, hold and march, against the
+machine's free disk and memory and against soft limits a user can raise.
+
+A scene from a colleague can ask for 240 GB of output, 10^12 realizations or 10^18 steps
+while validating cleanly; :func:`check` refuses such a run with one line before a shard
+folder exists. The soft limits (``--allow-large`` lifts them) stop runs that are almost
+surely a mistake; the hard ones (free disk, available memory) stop runs that cannot finish.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import SceneError
+from .models.registry import model_of
+from .scene import Scene, sweep_points
+
+# soft limits, raised by --allow-large
+MAX_STEPS = 10_000_000  # depth steps of one realization
+MAX_CELLS = 10**13  # cell updates of the whole run (about a day on 2 cores)
+MAX_OUTPUT_BYTES = 50 * 10**9
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What a run costs: steps per realization, cell updates, output and task sizes [bytes]."""
+
+    steps: int
+    cells: int
+    output_bytes: int
+    task_bytes: int
+
+
+def estimate(scene: Scene, float32: bool = False) -> Estimate:
+    """The cost of every point of a scene, without allocating anything of the run's size."""
+    from .runs import effective_realizations
+
+    steps = cells = out = task = 0
+    for point in sweep_points(scene):
+        f = model_of(point).footprint(point)
+        n, _ = effective_realizations(point)
+        chunk = min(n, point.ensemble.chunk)
+        reduced = getattr(getattr(point, "output", None), "reduce", "none") == "moments"
+        item = 4 if float32 else 8
+        kept = 3 * f.kept * item + 24 * n if reduced else n * f.kept * item
+        steps = max(steps, f.steps)
+        cells += n * f.cells
+        out += kept
+        task = max(task, chunk * (f.kept + f.working) * 8)
+    return Estimate(steps, cells, out, task)
+
+
+def _available_memory() -> int | None:
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def _free_disk(out: Path) -> int:
+    anc = out.resolve().parent
+    while not anc.exists():
+        anc = anc.parent
+    return shutil.disk_usage(anc).free
+
+
+def _size(n: float) -> str:
+    for unit in ("bytes", "kB", "MB", "GB", "TB", "PB"):
+        if n < 1000:
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return f"{n:.3g} EB"
+
+
+def check(
+    scene: Scene, out: str | Path, float32: bool = False, allow_large: bool = False
+) -> Estimate:
+    """Refuse, with one line, a run that cannot fit or is almost surely a mistake."""
+    e = estimate(scene, float32)
+    if not allow_large:
+        if e.steps > MAX_STEPS:
+            raise SceneError(
+                f"grid: {e.steps:.3g} depth steps per realization, above the soft limit of "
+                f"{MAX_STEPS:.0e} (a depth step far below the grid, or delta at its bound); "
+                "--allow-large lifts it"
+            )
+        if e.cells > MAX_CELLS:
+            raise SceneError(
+                f"ensemble.realizations: {e.cells:.3g} cell updates in all, above the soft "
+                f"limit of {MAX_CELLS:.0e} (about a day on 2 cores); --allow-large lifts it"
+            )
+        if e.output_bytes > MAX_OUTPUT_BYTES:
+            raise SceneError(
+                f"output: the result would take {_size(e.output_bytes)}, above the soft limit "
+                f"of {_size(MAX_OUTPUT_BYTES)}; keep fewer fields, levels (output.y_every, "
+                "output.y) or nodes (output.x), reduce to moments, or --allow-large"
+            )
+    free = _free_disk(Path(out))
+    if e.output_bytes > free:
+        raise SceneError(
+            f"output: the result would take {_size(e.output_bytes)}, more than the "
+            f"{_size(free)} free where {str(out)!r} goes"
+        )
+    mem = _available_memory()
+    workers = os.cpu_count() or 1
+    if mem is not None and e.task_bytes * workers > mem:
+        raise SceneError(
+            f"ensemble.chunk: a task would hold {_size(e.task_bytes)} ({workers} at once), more "
+            f"than the {_size(mem)} of memory available; use a smaller chunk or keep less output"
+        )
+    return e
