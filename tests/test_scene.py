@@ -136,7 +136,7 @@ def test_cli_set_overrides_are_validated_too(tmp_path, capsys):
 
 
 def test_equilibrium_delta_beyond_the_wall_bound_is_refused_with_the_bound_and_alternatives():
-    with pytest.raises(SceneError, match=r"delta must be below 19\.1066 degrees.*wall: paper"):
+    with pytest.raises(SceneError, match=r"delta must be below 19\.10660535 degrees.*wall: paper"):
         validate(with_(EQ, "material.delta=19.2"))
     validate(with_(EQ, "material.delta=19.0"))
     validate(with_(with_(EQ, "material.delta=19.2"), "wall=paper"))
