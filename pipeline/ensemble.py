@@ -17,10 +17,11 @@ all of them: its random streams are keyed by (seed, r), never by the task that r
 from __future__ import annotations
 
 import hashlib
+import itertools
 import os
 import shutil
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import dask
@@ -140,8 +141,56 @@ def run_ensemble(
     folder.mkdir(parents=True, exist_ok=True)
     key = scene_key(scene, float32)
     n_real, _ = effective_realizations(scene)
-    todo = []
-    recomputed = {"foreign": [], "damaged": []}
+    recomputed = {"foreign": [0, []], "damaged": [0, []]}
+    # blocks are checked and scheduled lazily: the chunk list of a large run is never held
+    pending = _pending(scene, folder, key, n_real, progress, recomputed)
+    try:
+        if client is None:
+            # batches of one task per core, so progress advances as shards land
+            n = threads or max(1, os.cpu_count() or 1)
+            while batch := list(itertools.islice(pending, n)):
+                tasks = [
+                    dask.delayed(_compute_shard)(scene, b, str(p), key, float32) for b, p in batch
+                ]
+                dask.compute(*tasks, scheduler="threads", num_workers=n)
+                if progress is not None:
+                    progress(sum(len(b) for b, _ in batch))
+        else:
+            _run_distributed(client, scene, pending, key, float32, progress)
+    finally:
+        if client is not None:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None and workers:
+                cluster.close()
+        for status, (count, names) in recomputed.items():
+            if count:
+                what = (
+                    "made by another scene, seed, precision or code"
+                    if status == "foreign"
+                    else "unreadable or failing their checksum"
+                )
+                warnings.warn(
+                    f"{count} shard(s) in {str(folder)!r} {what}: recomputed them "
+                    f"({', '.join(names)}{', ...' if count > len(names) else ''})",
+                    ShardWarning,
+                    stacklevel=2,
+                )
+    if keep_shards:
+        return folder
+    paths = [shard_path(folder, b) for b in blocks(range(n_real), scene.ensemble.chunk)]
+    combined = combine_shards(paths, scene)
+    try:
+        write_atomic(combined, out, float32=float32, realization_chunk=scene.ensemble.chunk)
+    finally:
+        combined.close()
+    shutil.rmtree(folder)
+    return out
+
+
+def _pending(scene, folder, key, n_real, progress, recomputed) -> Iterator[tuple[range, Path]]:
+    """The blocks still to compute, in order: a valid shard is kept (and counted as done),
+    any other file under a block's name is deleted, never merged."""
     for block in blocks(range(n_real), scene.ensemble.chunk):
         path = shard_path(folder, block)
         if path.exists():
@@ -150,54 +199,35 @@ def run_ensemble(
                 if progress is not None:
                     progress(len(block))
                 continue
-            recomputed[status].append(path.name)
-            path.unlink()  # recompute, never merge
-        todo.append((block, path))
-    for status, names in recomputed.items():
-        if names:
-            what = (
-                "made by another scene, seed, precision or code"
-                if status == "foreign"
-                else "unreadable or failing their checksum"
-            )
-            warnings.warn(
-                f"{len(names)} shard(s) in {str(folder)!r} {what}: recomputing them "
-                f"({', '.join(names[:5])}{', ...' if len(names) > 5 else ''})",
-                ShardWarning,
-                stacklevel=2,
-            )
-    # anything in the folder that is not an expected shard is left out of the result
-    try:
-        tasks = [dask.delayed(_compute_shard)(scene, b, str(p), key, float32) for b, p in todo]
-        if client is None:
-            # batches of one task per core, so progress advances as shards land
-            n = threads or max(1, os.cpu_count() or 1)
-            for i in range(0, len(tasks), n):
-                dask.compute(*tasks[i : i + n], scheduler="threads", num_workers=n)
-                if progress is not None:
-                    progress(sum(len(b) for b, _ in todo[i : i + n]))
-        else:
-            from distributed import as_completed
+            count, names = recomputed[status]
+            recomputed[status][0] = count + 1
+            if len(names) < 5:
+                names.append(path.name)
+            path.unlink()
+        yield block, path
 
-            futures = client.compute(tasks)
-            sizes = {f.key: len(b) for f, (b, _) in zip(futures, todo, strict=True)}
-            for fut in as_completed(futures):
-                fut.result()
-                if progress is not None:
-                    progress(sizes[fut.key])
-    finally:
-        if client is not None:
-            cluster = getattr(client, "cluster", None)
-            client.close()
-            if cluster is not None and workers:
-                cluster.close()
-    if keep_shards:
-        return folder
-    paths = [shard_path(folder, b) for b in blocks(range(n_real), scene.ensemble.chunk)]
-    combined = combine_shards(paths, scene)
-    write_atomic(combined, out, float32=float32, realization_chunk=scene.ensemble.chunk)
-    shutil.rmtree(folder)
-    return out
+
+def _run_distributed(client, scene, pending, key, float32, progress) -> None:
+    """Keep about two tasks per worker thread in flight, submitting as they finish."""
+    from distributed import as_completed
+
+    window = 2 * max(1, sum(client.nthreads().values()))
+    sizes = {}
+
+    def submit(item):
+        block, path = item
+        fut = client.submit(_compute_shard, scene, block, str(path), key, float32, pure=False)
+        sizes[fut.key] = len(block)
+        return fut
+
+    running = as_completed([submit(item) for item in itertools.islice(pending, window)])
+    for fut in running:
+        fut.result()
+        if progress is not None:
+            progress(sizes.pop(fut.key))
+        nxt = next(pending, None)
+        if nxt is not None:
+            running.add(submit(nxt))
 
 
 def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
@@ -213,31 +243,38 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
     folder = out.with_name(out.name + ".points")
     points = sweep_points(scene)
     paths = [run_ensemble(p, folder / f"{p.name}.nc", **kwargs) for p in points]
-    results = []
-    for path in paths:
-        with xr.open_dataset(path, engine="netcdf4") as ds:
-            results.append(ds.load())
-    write_atomic(
-        combine_points(scene, points, results), out, realization_chunk=scene.ensemble.chunk
-    )
+    # lazily: the combined file is written point by point, not held whole
+    results = [xr.open_dataset(path, engine="netcdf4", chunks={}) for path in paths]
+    try:
+        write_atomic(
+            combine_points(scene, points, results), out, realization_chunk=scene.ensemble.chunk
+        )
+    finally:
+        for ds in results:
+            ds.close()
     return out
 
 
 def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
     """The finished result from a run's shards: realizations concatenated (or moments
     combined), then finished by the model, so totals cover every chunk whatever the output
-    mode; the provenance is the run's, not a shard's."""
-    parts = [xr.open_dataset(p, engine="netcdf4") for p in paths]
-    try:
-        loaded = [p.load() for p in parts]
-    finally:
-        for p in parts:
-            p.close()
+    mode; the provenance is the run's, not a shard's.
+
+    Raw results stay lazy (one dask chunk per shard), so writing the combined file streams
+    shard by shard instead of holding the whole ensemble; the caller writes it and then
+    closes the shards (``ds.close()``)."""
     if _reduced(scene):
+        loaded = []
+        for p in paths:
+            with xr.open_dataset(p, engine="netcdf4") as part:
+                loaded.append(part.load())
         ds = finish_moments(combine_moments(loaded))
         ds.attrs.pop("moment_count", None)
     else:
-        ds = concat_blocks(loaded)
-    for k in ("shard_key", "shard_start", "shard_stop"):
+        parts = [xr.open_dataset(p, engine="netcdf4", chunks={}) for p in paths]
+        ds = concat_blocks(parts)
+        if len(parts) > 1:  # one part is the dataset itself, which closes its own file
+            ds.set_close(lambda: [p.close() for p in parts])
+    for k in ("shard_key", "shard_start", "shard_stop", "data_sha256"):
         ds.attrs.pop(k, None)
     return model_of(scene).finish(scene, ds, True)

@@ -427,3 +427,69 @@ def test_reduced_runs_carry_the_diagnostics_of_every_chunk(tmp_path):
         ):
             assert r.attrs[key] == f.attrs[key], key
         assert r.attrs["realizations"] == 32
+
+
+def test_different_spreads_per_effect_give_no_common_zeta_not_nan():
+    from pipeline.runs import run
+
+    raw = apply_overrides(
+        EQ,
+        [
+            "effects={internal_friction: {zeta: 0.1}, wall_friction: {zeta: 0.2}}",
+            "ensemble.realizations=2",
+        ],
+    )
+    ds = run(validate(raw))
+    assert "zeta" not in ds.coords
+    assert float(ds.zeta_internal) == 0.1 and float(ds.zeta_wall) == 0.2
+    same = run(validate(apply_overrides(EQ, ["ensemble.realizations=2"])))
+    assert float(same.zeta) == 0.1
+
+
+def test_kills_at_random_points_of_shard_writing_and_combine_lose_nothing(tmp_path, capsys):
+    """SIGKILL a real run three times, at random points (while shards are written, and once
+    in the final combine); the fourth run finishes, equals an uninterrupted run, and leaves
+    no temporary file."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    raw = apply_overrides(EQ, ["ensemble.realizations=40", "ensemble.chunk=4", "grid.depth=4.0"])
+    scene = write(tmp_path / "s.yaml", raw)
+    out = tmp_path / "r.nc"
+    folder = shard_dir_for(out)
+    cmd = [
+        sys.executable,
+        "-m",
+        "pipeline.cli",
+        "run",
+        str(scene),
+        "--threads",
+        "1",
+        "-o",
+        str(out),
+    ]
+    clean = run_ensemble(validate(raw), tmp_path / "clean.nc")
+    with xr.open_dataset(clean) as c:
+        expected = c.sigma_yy.load()
+    rng = np.random.default_rng(1)
+    for target in (int(rng.integers(1, 5)), int(rng.integers(5, 9)), 10):
+        proc = subprocess.Popen(
+            cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+        )
+        deadline = time.time() + 120
+        while time.time() < deadline and len(list(folder.glob("r*.nc"))) < target:
+            time.sleep(0.01)
+        if target == 10:  # all shards are there: the run is combining
+            time.sleep(float(rng.uniform(0.0, 0.3)))
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        if out.exists():  # killed after the rename: a file that exists is complete
+            with xr.open_dataset(out) as a:
+                xr.testing.assert_identical(a.sigma_yy, expected)
+    assert cli(capsys, "run", str(scene), "-o", str(out))[0] == 0
+    with xr.open_dataset(out) as a, xr.open_dataset(clean) as b:
+        xr.testing.assert_identical(a.sigma_yy, b.sigma_yy)
+        assert a.attrs["cap_events_total"] == b.attrs["cap_events_total"]
+    assert not list(tmp_path.glob(".r.nc*")) and not folder.exists()

@@ -115,16 +115,17 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
             scene.material.delta,
             {"units": "degree", "long_name": "wall friction angle"},
         ),
-        "zeta": (
-            (),
-            listed.pop() if len(listed) == 1 else 0.0 if not listed else np.nan,
-            {"units": "1", "long_name": "common relative spread of the random effects"},
-        ),
         **{
             k: ((), v, {"units": "1", "long_name": f"relative spread, {k[5:]}"})
             for k, v in zetas.items()
         },
     }
+    if len(listed) <= 1:  # one spread common to the listed effects (none: 0); else no such thing
+        coords["zeta"] = (
+            (),
+            listed.pop() if listed else 0.0,
+            {"units": "1", "long_name": "common relative spread of the random effects"},
+        )
     ds = xr.Dataset(data, coords=coords)
     ds.attrs = provenance(
         scene,
