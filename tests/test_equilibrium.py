@@ -350,3 +350,27 @@ def test_the_field_of_a_level_is_lane_k_mod_4_of_philox_block_k_div_4(n_nodes):
     mapped = np.empty((n_nodes, n_real))
     fill_uniform(mapped, level, r0, STREAM_INTERNAL_FRICTION, *key, 0.3, 1.0)
     np.testing.assert_array_equal(mapped, 1.0 + 0.3 * got)
+
+
+@pytest.mark.parametrize("wall", ["coulomb", "paper", "periodic"])
+@pytest.mark.parametrize("zeta_phi,zeta_delta", [(0.1, 0.0), (0.0, 0.1), (0.1, 0.1)])
+def test_zero_wall_friction_stays_hydrostatic_to_rounding_under_random_friction(
+    wall, zeta_phi, zeta_delta
+):
+    """delta = 0: no weight reaches the walls, sigma_xy = 0 and sigma_yy = y exactly, whatever
+    the random internal or wall friction, with the coefficient coupling: every flux of an
+    update, the wall flux included, takes the destination's sin(phi). (With the wall flux
+    at the source's sin(phi) this was off by 0.24 at depth 5, with 14,318 return-map events.)
+    Tolerance: a few ulps of y per half step, accumulated over the march."""
+    p = build_problem(
+        30, 0, wall=wall, dx=0.02, depth=5.0, zeta_phi=zeta_phi, zeta_delta=zeta_delta
+    )
+    levels = np.arange(0, p.n_half + 1, 2)
+    tol = 8 * np.finfo(float).eps * p.n_half * 5.0
+    res = march(p, range(4), 3, levels, np.arange(p.nx + 1), ("sigma_xy", "sigma_yy"))
+    y = (levels * p.dy)[:, None, None]
+    assert np.max(np.abs(res["sigma_yy"] - y)) < tol
+    assert np.max(np.abs(res["sigma_xy"])) < tol
+    assert res["caps"].sum() == 0
+    ref = reference.march(p, 2, seed=3, keep=levels[:60])
+    assert np.max(np.abs(ref.sigma_yy - (levels[:60] * p.dy)[:, None, None])) < tol

@@ -159,12 +159,18 @@ def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, sp0, cp0):
 
 
 @_row
-def _wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br):
+def _wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br, sd, qd, tcd, kd, coef):
     """Flux (sigma_xx, sigma_xy), into row iw of (fa, fc), of the wall state made from row k
-    (see _wall_state)."""
+    (pointwise.wall_state). With the coefficient coupling (``coef``) sigma_xx is that of the
+    destination cell kd's law and capped cone (sd, qd, tcd), like every other flux of its
+    update: a wall flux taken with the source's sin(phi) broke delta = 0 hydrostatics."""
     for r in range(fa.shape[1]):
         cw, bw = pw.wall_state(c[k, r], b[k, r], s[k, r], q[k, r], r_w[r], side, br)
-        fa[iw, r] = pw.sigma_xx_q(cw, bw, s[k, r], q[k, r], br)
+        if coef:
+            cf = pw.clamp_shear(cw, bw, tcd[kd, r])
+            fa[iw, r] = pw.sigma_xx_q(cf, bw, sd[kd, r], qd[kd, r], br)
+        else:
+            fa[iw, r] = pw.sigma_xx_q(cw, bw, s[k, r], q[k, r], br)
         fc[iw, r] = cw
 
 
@@ -661,12 +667,19 @@ def _march_block(
                 wall,
                 caps_w,
             )
-            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -1.0, br)
-            _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, 1.0, br)
-            if diag:
-                wall_shear[n, :, :] = fw_c
 
         _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm)
+
+        if not per:
+            # after the next level's fields: the coefficient coupling takes the wall flux
+            # with the law of the cell it enters (row 0 and m_dst - 1 of the destination)
+            coef = not shared
+            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -1.0, br, s2, q2, tc2, 0, coef)
+            _wall_flux_row(
+                fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, 1.0, br, s2, q2, tc2, m_dst - 1, coef
+            )
+            if diag:
+                wall_shear[n, :, :] = fw_c
 
         # corrector: the interior rows, then the two beside the walls
         for j in range(m_dst):

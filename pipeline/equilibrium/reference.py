@@ -209,12 +209,22 @@ def march(
             r_l, r_r = np.minimum(r_l, t_cap[0]), np.minimum(r_r, t_cap[-1])
             cl, bl = wall_state(ch[0], bh[0], s[0], r_l, -1, br)
             cr, brr = wall_state(ch[-1], bh[-1], s[-1], r_r, +1, br)
-            fl = (flux(cl, bl, s[0], br), cl)
-            fr = (flux(cr, brr, s[-1], br), cr)
             if diagnostics:
                 wall_shear[n, 0], wall_shear[n, 1] = cl, cr
 
         s_new, w_new, t_cap_new = fields.level(n + 1, m_dst)
+
+        if not per:
+            if p.conservative or p.zeta_phi == 0:
+                fl = (flux(cl, bl, s[0], br), cl)
+                fr = (flux(cr, brr, s[-1], br), cr)
+            else:
+                # coefficient coupling: the wall flux with the law and capped cone of the
+                # cell it enters, like every other flux of that update
+                cl_cap, _ = mc.cap_shear(cl, bl, t_cap_new[0])
+                cr_cap, _ = mc.cap_shear(cr, brr, t_cap_new[-1])
+                fl = (flux(cl_cap, bl, s_new[0], br), cl)
+                fr = (flux(cr_cap, brr, s_new[-1], br), cr)
 
         # left/right src neighbours of every dst cell
         if per:
