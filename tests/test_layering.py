@@ -19,6 +19,14 @@ ORCHESTRATION = ("runs", "ensemble", "store", "cli", "models", "provenance", "pr
 ORCHESTRATION += ("figures", "studies", "scene")
 
 
+def fresh_python(code: str) -> str:
+    """What ``code`` prints in a new interpreter (so sys.modules starts empty)."""
+    res = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
+    )
+    return res.stdout.strip()
+
+
 def test_the_physics_modules_import_nothing_from_orchestration():
     assert len(PHYSICS) >= 8
     for m in PHYSICS:
@@ -49,10 +57,7 @@ def test_validating_an_equilibrium_scene_does_not_import_numba():
         "assert s.model == 'equilibrium'\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('numba', 'xarray', 'dask')))\n"
     )
-    res = subprocess.run(
-        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
-    )
-    assert res.stdout.strip() == "[]"
+    assert fresh_python(code) == "[]"
 
 
 def test_an_inadmissible_scene_is_still_refused_without_the_kernel():
@@ -66,10 +71,8 @@ def test_an_inadmissible_scene_is_still_refused_without_the_kernel():
         "    print('refused:', e)\n"
         "assert 'numba' not in sys.modules\n"
     )
-    res = subprocess.run(
-        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
-    )
-    assert res.stdout.startswith("refused:") and "delta" in res.stdout
+    out = fresh_python(code)
+    assert out.startswith("refused:") and "delta" in out
 
 
 def test_a_rule_depends_on_the_modules_it_runs_and_not_on_others():

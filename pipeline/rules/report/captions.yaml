@@ -10,11 +10,11 @@ fig2a:
   verdict: "Agrees."
 fig2b:
   claim: "Wall stress some 15% larger than centerline; oscillations dissipated by the randomness."
-  measured: "wall/center over 5 < y < 10: 1.187 (paper wall), 1.436 (Coulomb)."
+  measured: "wall/center over 5 < y < 10: 1.189 (paper wall), 1.429 (Coulomb)."
   verdict: "Paper wall agrees (19%); Coulomb does not."
 fig3:
   claim: "Janssen a good estimate of the centerline; centerline 15-20% below the wall maximum."
-  measured: "center/Janssen over 5 < y < 10: 1.53 (paper wall), 1.00-1.01 (Coulomb)."
+  measured: "center/Janssen over 5 < y < 10: 1.53 (paper wall), 1.00-1.02 (Coulomb)."
   verdict: "Only the Coulomb wall gives the Janssen claim, only the paper wall the 15-20%: no single reading gives both."
 fig4a:
   claim: "Lower phi: larger fluctuations; at phi = 15 the oscillations reappear."
@@ -30,19 +30,19 @@ fig4b:
   verdict: "Agrees qualitatively."
 fig5:
   claim: "Fluctuations about +-4% (delta 15) and +-2.5% (delta 5)."
-  measured: "Half range of the normalized centerline deviation over 20 < y < 50 at dy = 0.0007: paper wall 1.25% (delta 15), 0.40% (delta 5); Coulomb 1.68%, 0.45%."
+  measured: "Half range of the normalized centerline deviation over 20 < y < 50 at dy = 0.0007: paper wall 1.27% (delta 15), 0.39% (delta 5); Coulomb 1.60%, 0.44%."
   verdict: "Ordering agrees; amplitudes 3-6x smaller. The node-wise noise has no grid limit (docs/accuracy.md): these numbers describe the grid."
 fig5_zeta:
   claim: "A 15-20% variation in the friction coefficient is not unreasonable to reach the ~20% fluctuations of experiments."
-  measured: "Paper wall, delta 15: half range 0.61%, 1.25%, 2.52% at zeta = 0.05, 0.1, 0.2 (linear in zeta)."
+  measured: "Paper wall, delta 15: half range 0.61%, 1.27%, 2.65% at zeta = 0.05, 0.1, 0.2 (close to linear in zeta)."
   verdict: "At this dy, 20% fluctuations would need zeta ~ 1.6, far beyond the paper's estimate."
 fig6:
   claim: "The wall-only spectrum lies on the both-random one: the fluctuations are due to the wall friction."
-  measured: "rms distance in log10 power from the both-random spectrum, k <= 10 cycles/D: internal-only 0.08 (paper wall), 0.035 (Coulomb); wall-only 0.84, 0.70."
+  measured: "rms distance in log10 power from the both-random spectrum, k <= 10 cycles/D: internal-only 0.082 (paper wall), 0.026 (Coulomb); wall-only 0.85, 0.68."
   verdict: "Disagrees: here the internal friction carries the fluctuations; the wall-only spectrum lies a decade lower."
 fig7:
   claim: "Histogram of the centerline deviation at y = 50 over 10,000 realizations is Gaussian, not exponential."
-  measured: "std 1.08%, skewness -0.012, excess kurtosis -0.032, D'Agostino-Pearson p = 0.73."
+  measured: "std 1.08%, skewness -0.002, excess kurtosis -0.050, D'Agostino-Pearson p = 0.60."
   verdict: "Agrees: Gaussian."
 accuracy:
   claim: "(Beyond the paper) what accuracy costs in time for the deterministic solver."
