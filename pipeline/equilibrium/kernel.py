@@ -159,18 +159,16 @@ def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, sp0, cp0):
 
 
 @_row
-def _wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br, sd, qd, tcd, kd, coef):
-    """Flux (sigma_xx, sigma_xy), into row iw of (fa, fc), of the wall state made from row k
-    (pointwise.wall_state). With the coefficient coupling (``coef``) sigma_xx is that of the
-    destination cell kd's law and capped cone (sd, qd, tcd), like every other flux of its
-    update: a wall flux taken with the source's sin(phi) broke delta = 0 hydrostatics."""
+def _wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br, coef):
+    """The wall state made from row k (pointwise.wall_state) into row iw: its sigma_xy into
+    fc, and into fa its flux sigma_xx at the source's law, or with the coefficient coupling
+    (``coef``) its sigma_yy, from which _edge_row takes sigma_xx with the law and capped
+    cone of the cell the flux enters, like every other flux of that update (a wall flux at
+    the source's sin(phi) broke delta = 0 hydrostatics). Done there, where that cell's
+    coefficients are loaded anyway: a separate pass after the level's fields cost 3-7%."""
     for r in range(fa.shape[1]):
         cw, bw = pw.wall_state(c[k, r], b[k, r], s[k, r], q[k, r], r_w[r], side, br)
-        if coef:
-            cf = pw.clamp_shear(cw, bw, tcd[kd, r])
-            fa[iw, r] = pw.sigma_xx_q(cf, bw, sd[kd, r], qd[kd, r], br)
-        else:
-            fa[iw, r] = pw.sigma_xx_q(cw, bw, s[k, r], q[k, r], br)
+        fa[iw, r] = bw if coef else pw.sigma_xx_q(cw, bw, s[k, r], q[k, r], br)
         fc[iw, r] = cw
 
 
@@ -311,10 +309,14 @@ def _edge_row(
             rb = 0.5 * (b[kw, r] + rb)
         if shared:
             fin = fa[k, r]
+            fwall = fw_a[iw, r]
         else:
             cc_ = pw.clamp_shear(ch[k, r], bh[k, r], tc[j, r])
             fin = pw.sigma_xx_q(cc_, bh[k, r], s[j, r], q[j, r], br)
-        c2[j, r] = rc + side * lam_e * (fin - fw_a[iw, r])
+            # the wall state's (c, b) is (fw_c, fw_a) here: its flux with this cell's law
+            cw, bw = fw_c[iw, r], fw_a[iw, r]
+            fwall = pw.sigma_xx_q(pw.clamp_shear(cw, bw, tc[j, r]), bw, s[j, r], q[j, r], br)
+        c2[j, r] = rc + side * lam_e * (fin - fwall)
         b2[j, r] = rb + side * lam_e * (ch[k, r] - fw_c[iw, r]) + dy * w[j, r]
 
 
@@ -667,19 +669,13 @@ def _march_block(
                 wall,
                 caps_w,
             )
-
-        _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm)
-
-        if not per:
-            # after the next level's fields: the coefficient coupling takes the wall flux
-            # with the law of the cell it enters (row 0 and m_dst - 1 of the destination)
             coef = not shared
-            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -1.0, br, s2, q2, tc2, 0, coef)
-            _wall_flux_row(
-                fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, 1.0, br, s2, q2, tc2, m_dst - 1, coef
-            )
+            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -1.0, br, coef)
+            _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, 1.0, br, coef)
             if diag:
                 wall_shear[n, :, :] = fw_c
+
+        _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm)
 
         # corrector: the interior rows, then the two beside the walls
         for j in range(m_dst):
