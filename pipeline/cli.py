@@ -323,6 +323,7 @@ def main(argv: list[str] | None = None) -> int:
         "plot": _cmd_plot,
         "study": _cmd_study,
     }
+    saved = warnings.formatwarning
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
@@ -332,6 +333,8 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(str(exc))
     except LockedError as exc:
         return _fail(str(exc), status=1)
+    finally:
+        warnings.formatwarning = saved
 
 
 if __name__ == "__main__":  # pragma: no cover
