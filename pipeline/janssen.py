@@ -263,3 +263,89 @@ def saturated_std(
             "grows without bound and there is no saturated standard deviation"
         )
     return eps * rho_g / a / np.sqrt(2 * a - eps**2)
+
+
+# --- correlated (Ornstein-Uhlenbeck) noise ---------------------------------------------------
+
+
+def ou_integrated_variance(t: ArrayLike, ell: float) -> NDArray[np.float64]:
+    """V(t) = Var int_0^t eta = t - ell (1 - exp(-t / ell)) for the Ornstein-Uhlenbeck eta of
+    :mod:`pipeline.sde_ou` (covariance exp(-|dy| / ell) / (2 ell)); V -> t as ell -> 0."""
+    t = np.asarray(t, dtype=float)
+    return t + ell * np.expm1(-t / ell)
+
+
+def _gauss(a: float, b: float, n: int, scale: float) -> tuple[NDArray, NDArray]:
+    """Gauss-Legendre nodes and weights on [a, b], graded: the first 12 scale lengths get
+    their own panel (the integrands vary on the scale ell there)."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    cut = min(b, a + 12.0 * scale)
+    nodes, weights = [], []
+    for lo, hi in ((a, cut), (cut, b)):
+        if hi > lo:
+            nodes.append(0.5 * (hi - lo) * x + 0.5 * (hi + lo))
+            weights.append(0.5 * (hi - lo) * w)
+    return np.concatenate(nodes), np.concatenate(weights)
+
+
+def correlated_moments(
+    y: ArrayLike,
+    a: float,
+    eps_friction: float = 0.0,
+    ell_friction: float = 1.0,
+    eps_density: float = 0.0,
+    ell_density: float = 1.0,
+    rho_g: float = 1.0,
+    n: int = 64,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Exact mean and std of sigma_bar(y) for Ornstein-Uhlenbeck noise (docs/janssen.md).
+
+    With X(t) = int_(y - t)^y eta_f (Gaussian, variance V_f(t)) the solution is
+    s(y) = rho g int_0^y exp(-alpha t - eps_f X(t)) (1 + eps_d eta_d(y - t)) dt, so
+
+        E s   = rho g int_0^y exp(-alpha t + eps_f^2 V_f(t) / 2) dt,
+        E s^2 = 2 (rho g)^2 int_0^y dt1 int_0^t1 dtau exp(-alpha (2 t1 - tau)
+                 + eps_f^2 [2 V_f(t1) + 2 V_f(t1 - tau) - V_f(tau)] / 2)
+                 (1 + eps_d^2 exp(-tau / ell_d) / (2 ell_d)),
+
+    Gaussian integrals of the lognormal factor; evaluated by graded Gauss-Legendre
+    quadrature (n nodes a panel; accurate to ~1e-12 relative for the scenes admitted,
+    checked against adaptive quadrature in the tests).
+    """
+    yy = np.atleast_1d(np.asarray(y, dtype=float))
+    ef2, ed2 = eps_friction**2, eps_density**2
+    scale = min(ell_friction if eps_friction else np.inf, ell_density if eps_density else np.inf)
+    scale = scale if np.isfinite(scale) else 1.0
+
+    def vf(t):
+        return ou_integrated_variance(t, ell_friction) if ef2 else 0.0 * t
+
+    mean = np.empty_like(yy)
+    second = np.empty_like(yy)
+    for i, yi in enumerate(yy):
+        if yi <= 0:
+            mean[i], second[i] = 0.0, 0.0
+            continue
+        t, w = _gauss(0.0, yi, n, scale)
+        mean[i] = rho_g * np.sum(w * np.exp(-a * t + 0.5 * ef2 * vf(t)))
+        # the inner integral over tau in [0, t1] for every outer node at once: two panels
+        # [0, c] and [c, t1], c = min(t1, 12 scale), n Gauss-Legendre nodes each
+        x, wx = np.polynomial.legendre.leggauss(n)
+        t1 = t[:, None]
+        c = np.minimum(t1, 12.0 * scale)
+        tau = np.concatenate([0.5 * c * (x + 1.0), c + 0.5 * (t1 - c) * (x + 1.0)], axis=1)
+        wt = np.concatenate([0.5 * c * wx + 0.0 * t1, 0.5 * (t1 - c) * wx], axis=1)
+        expo = -a * (2.0 * t1 - tau) + 0.5 * ef2 * (2.0 * vf(t1) + 2.0 * vf(t1 - tau) - vf(tau))
+        dens = 1.0 + ed2 * np.exp(-tau / ell_density) / (2.0 * ell_density) if ed2 else 1.0
+        total = float(np.sum(w * np.sum(wt * np.exp(expo) * dens, axis=1)))
+        second[i] = 2.0 * rho_g**2 * total
+    var = np.maximum(second - mean**2, 0.0)
+    return mean, np.sqrt(var)
+
+
+def stratonovich_mean(y: ArrayLike, a: float, eps_friction: float, rho_g: float = 1.0):
+    """Mean of the Stratonovich friction-noise SDE ds = (rho g - alpha s) dy - eps s o dW: the
+    Wong-Zakai limit ell -> 0 of the correlated model. Its Ito form has drift
+    -(alpha - eps^2/2) s, so the mean is Janssen's with alpha - eps^2 / 2 (larger, and it
+    saturates at rho g / (alpha - eps^2 / 2) instead of rho g / alpha)."""
+    return _mean(np.asarray(y, dtype=float), a - 0.5 * eps_friction**2, rho_g)

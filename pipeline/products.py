@@ -48,10 +48,14 @@ def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
     )
     if {"alpha", "eps_friction", "eps_density"} <= set(ds.coords):
         a, ef, ed = (float(ds[k]) for k in ("alpha", "eps_friction", "eps_density"))
-        em, es = janssen.moments(ds.y.values, a, ef, ed)
+        lf, ld = (float(ds[k]) if k in ds.coords else 0.0 for k in ("ell_friction", "ell_density"))
+        if lf or ld:  # Ornstein-Uhlenbeck noise (pipeline.sde_ou)
+            em, es = janssen.correlated_moments(ds.y.values, a, ef, lf or 1.0, ed, ld or 1.0)
+        else:
+            em, es = janssen.moments(ds.y.values, a, ef, ed)
         out["exact_mean"] = ("y", em, {"units": units, "long_name": "exact mean (Janssen)"})
         out["exact_std"] = ("y", es, {"units": units, "long_name": "exact standard deviation"})
-        if ef > 0 and ed == 0:
+        if ef > 0 and ed == 0 and not (lf or ld):
             phi, delta = float(ds.phi), float(ds.delta)
             sat = janssen.saturation_approximation_std(ds.y.values, phi, delta, ef)
             out["saturation_std"] = (

@@ -122,6 +122,12 @@ class Zeta(_Strict):
 
 class Eps(_Strict):
     eps: Num = Field(ge=0, description="noise intensity epsilon of the Janssen SDE")
+    correlation_length: Num | None = Field(
+        default=None,
+        gt=0,
+        description="ell [D] of Ornstein-Uhlenbeck noise (pipeline.sde_ou); absent: white "
+        "noise, the paper's Ito SDE",
+    )
 
 
 # --- model-specific parts -------------------------------------------------------------------
@@ -142,6 +148,23 @@ class SdeEffects(_Strict):
     def eps_density(self) -> float:
         """epsilon of the density noise (0 when not listed)."""
         return self.density_noise.eps if self.density_noise else 0.0
+
+    @property
+    def correlated(self) -> bool:
+        """Whether a listed noise term has a correlation length (Ornstein-Uhlenbeck noise);
+        then every listed term must have one (white and coloured noise are not mixed)."""
+        return any(
+            e is not None and e.correlation_length
+            for e in (self.friction_noise, self.density_noise)
+        )
+
+    @property
+    def ell_friction(self) -> float:
+        return (self.friction_noise.correlation_length or 0.0) if self.friction_noise else 0.0
+
+    @property
+    def ell_density(self) -> float:
+        return (self.density_noise.correlation_length or 0.0) if self.density_noise else 0.0
 
 
 class EquilibriumEffects(_Strict):
@@ -396,6 +419,17 @@ def _check_consistency(scene: Scene) -> None:
             raise SceneError(str(exc)) from None
     else:
         g = scene.grid
+        e = scene.effects
+        if e.correlated:
+            for name, eff in (
+                ("friction_noise", e.friction_noise),
+                ("density_noise", e.density_noise),
+            ):
+                if eff is not None and eff.eps > 0 and eff.correlation_length is None:
+                    raise SceneError(
+                        f"effects.{name}: give correlation_length too (the other noise term has "
+                        "one; white and correlated noise are not mixed in one scene)"
+                    )
         if isinstance(scene, JanssenScene):
             _check_closed_forms_finite(scene)
         n = g.depth / g.dy
@@ -435,7 +469,15 @@ def _check_closed_forms_finite(scene: JanssenScene) -> None:
     try:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            mean, std = moments(np.array([depth]), a, e.eps_friction, e.eps_density)
+            if e.correlated:
+                from .janssen import correlated_moments
+
+                mean, std = correlated_moments(
+                    np.array([depth]), a, e.eps_friction, e.ell_friction or 1.0,
+                    e.eps_density, e.ell_density or 1.0, n=16,
+                )  # fmt: skip
+            else:
+                mean, std = moments(np.array([depth]), a, e.eps_friction, e.eps_density)
         if np.all(np.isfinite(mean)) and np.all(np.isfinite(std)):
             return
     except (OverflowError, FloatingPointError):

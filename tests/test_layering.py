@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PHYSICS = [
     m
     for m in sources.modules()
-    if m in ("pipeline.janssen", "pipeline.sde", "pipeline.streams")
+    if m in ("pipeline.janssen", "pipeline.sde", "pipeline.sde_ou", "pipeline.streams")
     or m.startswith("pipeline.equilibrium.")
 ]
 ORCHESTRATION = ("runs", "ensemble", "store", "cli", "models", "provenance", "products")

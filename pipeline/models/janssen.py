@@ -50,6 +50,22 @@ def parameter_coords(scene, a: float) -> dict[str, xr.Variable]:
             {"units": "1", "long_name": "density noise intensity (eq. randomdensity)"},
         ),
         "alpha": xr.Variable((), a, {"units": "1/D", "long_name": "Janssen rate 2 tan(delta) K/D"}),
+        **correlation_coords(scene),
+    }
+
+
+def correlation_coords(scene) -> dict[str, xr.Variable]:
+    """ell of each listed Ornstein-Uhlenbeck noise term (only for correlated scenes, so that
+    white-noise results are as before)."""
+    e = scene.effects
+    if not e.correlated:
+        return {}
+    return {
+        f"ell_{k}": xr.Variable(
+            (), v, {"units": "D", "long_name": f"correlation length of the {k} noise"}
+        )
+        for k, v in (("friction", e.ell_friction), ("density", e.ell_density))
+        if v
     }
 
 
@@ -61,8 +77,14 @@ def closed_forms(scene, a: float, realizations: range | None = None) -> xr.Datas
     """The Janssen mean and, for listed noise, the exact std (no simulation)."""
     _nsteps, keep = depth_levels(scene)
     y = keep * scene.grid.dy
-    eps_f, eps_d = scene.effects.eps_friction, scene.effects.eps_density
-    mean, std = janssen.moments(y, a, eps_f, eps_d)
+    e = scene.effects
+    eps_f, eps_d = e.eps_friction, e.eps_density
+    if e.correlated:
+        mean, std = janssen.correlated_moments(
+            y, a, eps_f, e.ell_friction or 1.0, eps_d, e.ell_density or 1.0
+        )
+    else:
+        mean, std = janssen.moments(y, a, eps_f, eps_d)
     data = {
         "sigma_bar_mean": (
             "y",
@@ -76,7 +98,7 @@ def closed_forms(scene, a: float, realizations: range | None = None) -> xr.Datas
             std,
             {"units": STRESS_UNITS, "long_name": "exact standard deviation of sigma_bar"},
         )
-    if eps_f and not eps_d:
+    if eps_f and not eps_d and not e.correlated:
         m = scene.material
         data["sigma_bar_std_saturation"] = (
             "y",

@@ -14,19 +14,39 @@ import xarray as xr
 from ..errors import UnboundedMomentWarning
 from ..provenance import provenance
 from ..sde import SdeProblem, simulate
+from ..sde_ou import OuProblem, simulate_ou
 from .base import STRESS_UNITS, Footprint, Model, realization_coord, y_coord
 from .janssen import alpha, depth_levels, n_levels, parameter_coords
 
 
-def prepare(scene) -> SdeProblem:
+def prepare(scene) -> SdeProblem | OuProblem:
     e = scene.effects
+    if e.correlated:
+        return OuProblem(
+            alpha=alpha(scene),
+            eps_friction=e.eps_friction,
+            eps_density=e.eps_density,
+            ell_friction=e.ell_friction or 1.0,
+            ell_density=e.ell_density or 1.0,
+        )
     return SdeProblem(alpha=alpha(scene), eps_friction=e.eps_friction, eps_density=e.eps_density)
 
 
-def run_block(scene, problem: SdeProblem, realizations: range) -> xr.Dataset:
+def run_block(scene, problem: SdeProblem | OuProblem, realizations: range) -> xr.Dataset:
     nsteps, keep = depth_levels(scene)
     g = scene.grid
-    values = simulate(problem, g.dy, nsteps, realizations, scene.ensemble.seed, g.scheme, keep).T
+    seed = scene.ensemble.seed
+    if isinstance(problem, OuProblem):
+        values = simulate_ou(problem, g.dy, nsteps, realizations, seed, keep).T
+        extra = {
+            "noise": "ornstein-uhlenbeck",
+            "ode_scheme": "heun",
+            "grid_dy": g.dy,
+            "calculus": "ODE with random coefficients (its ell -> 0 limit is Stratonovich)",
+        }
+    else:
+        values = simulate(problem, g.dy, nsteps, realizations, seed, g.scheme, keep).T
+        extra = {"sde_scheme": g.scheme, "grid_dy": g.dy, "ito": "yes"}
     ds = xr.Dataset(
         {
             "sigma_bar": (
@@ -41,13 +61,13 @@ def run_block(scene, problem: SdeProblem, realizations: range) -> xr.Dataset:
             **parameter_coords(scene, problem.alpha),
         },
     )
-    ds.attrs = provenance(scene, {"sde_scheme": g.scheme, "grid_dy": g.dy, "ito": "yes"})
+    ds.attrs = provenance(scene, extra)
     return ds
 
 
 def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
     p = prepare(scene)
-    if whole and p.eps_friction**2 >= 2 * p.alpha:
+    if whole and isinstance(p, SdeProblem) and p.eps_friction**2 >= 2 * p.alpha:
         warnings.warn(
             f"eps = {p.eps_friction} with eps^2 >= 2 alpha = {2 * p.alpha:.4g}: the ensemble "
             "variance grows without bound with depth",

@@ -1,0 +1,144 @@
+"""The stochastic Janssen equations with correlated noise: Ornstein-Uhlenbeck in depth.
+
+The white noise dW of eqs. (randomjansen) and (randomdensity) is replaced by eta dy, with eta
+the stationary Ornstein-Uhlenbeck process of correlation length ell [D],
+
+    E[eta(y) eta(y')] = exp(-|y - y'| / ell) / (2 ell),     so that  int eta -> W  as ell -> 0,
+
+one independent process per noise term. The equation is then an ODE with random
+coefficients,
+
+    d s / dy = rho g (1 + eps_d eta_d) - (alpha + eps_f eta_f) s,
+
+integrated by Heun's method (the explicit trapezoid rule) on the exact values of eta at the
+step ends: eta is sampled exactly on any spacing by its AR(1) recursion
+eta_(n+1) = a eta_n + sqrt((1 - a^2) / (2 ell)) z, a = exp(-h / ell), from a stationary
+eta_0 ~ N(0, 1 / (2 ell)). The trapezoid rule on a path that is only Hoelder-1/2 makes the
+scheme strong order 1 (measured, tests/test_sde_ou.py). As ell -> 0 the solutions converge
+to the Stratonovich SDE (Wong-Zakai), not to the paper's Ito one: see
+:func:`pipeline.janssen.correlated_moments` and docs/janssen.md.
+
+Random numbers: z_k of fine step k (k = 0 is eta_0) is lane k % 2 of the normal pair with
+counter (k // 2, 1, r, stream), streams STREAM_FRICTION_NOISE and STREAM_DENSITY_NOISE (the
+white-noise kernel uses counter word 1 = 0), so realization r is the same path whatever the
+batch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .errors import NonFiniteError
+from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair, split_seed
+
+
+@dataclass(frozen=True)
+class OuProblem:
+    """One Janssen problem with Ornstein-Uhlenbeck noise, non-dimensional.
+
+    Attributes
+    ----------
+    alpha : float
+        Wall-transfer rate 2 tan(delta) K / D [1/D].
+    eps_friction, eps_density : float
+        Noise intensities (0: that term is off and draws nothing).
+    ell_friction, ell_density : float
+        Correlation lengths [D] (ignored for a term that is off).
+    rho_g, s0 : float
+        Weight per unit volume (1) and sigma_bar at y = 0.
+    """
+
+    alpha: float
+    eps_friction: float = 0.0
+    eps_density: float = 0.0
+    ell_friction: float = 1.0
+    ell_density: float = 1.0
+    rho_g: float = 1.0
+    s0: float = 0.0
+
+
+@numba.njit(nogil=True, cache=True)
+def _z(k, r, stream, k0, k1):
+    z0, z1 = normal_pair(k // 2, 1, r, stream, k0, k1)
+    return z0 if k % 2 == 0 else z1
+
+
+@numba.njit(nogil=True, cache=True)
+def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0):
+    """Advance paths r0 .. r0+R-1 by Heun steps of dy on eta sampled every dy / substeps;
+    out[j, r] = s at level keep[j]. Returns (r, step) of a non-finite value, or (-1, -1)."""
+    a, eps_f, eps_d, ell_f, ell_d, rho_g, s0 = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    n_real = out.shape[1]
+    h = dy / substeps
+    af, ad = np.exp(-h / ell_f), np.exp(-h / ell_d)
+    cf, cd = np.sqrt((1.0 - af * af) / (2.0 * ell_f)), np.sqrt((1.0 - ad * ad) / (2.0 * ell_d))
+    j = 0
+    if keep[0] == 0:
+        out[0, :] = s0
+        j = 1
+    for r in range(n_real):
+        rr = r0 + r
+        s = s0
+        ef = _z(0, rr, STREAM_FRICTION_NOISE, k0, k1) / np.sqrt(2.0 * ell_f) if eps_f > 0 else 0.0
+        ed = _z(0, rr, STREAM_DENSITY_NOISE, k0, k1) / np.sqrt(2.0 * ell_d) if eps_d > 0 else 0.0
+        jr = j
+        for n in range(nsteps):
+            ef1, ed1 = ef, ed
+            for m in range(substeps):
+                k = n * substeps + m + 1
+                if eps_f > 0:
+                    ef1 = af * ef1 + cf * _z(k, rr, STREAM_FRICTION_NOISE, k0, k1)
+                if eps_d > 0:
+                    ed1 = ad * ed1 + cd * _z(k, rr, STREAM_DENSITY_NOISE, k0, k1)
+            k1s = rho_g * (1.0 + eps_d * ed) - (a + eps_f * ef) * s
+            pred = s + dy * k1s
+            k2s = rho_g * (1.0 + eps_d * ed1) - (a + eps_f * ef1) * pred
+            s = s + 0.5 * dy * (k1s + k2s)
+            ef, ed = ef1, ed1
+            if not np.isfinite(s):
+                return rr, n + 1
+            if jr < keep.shape[0] and keep[jr] == n + 1:
+                out[jr, r] = s
+                jr += 1
+    return -1, -1
+
+
+def simulate_ou(
+    problem: OuProblem,
+    dy: float,
+    nsteps: int,
+    realizations: range,
+    seed: int,
+    keep: np.ndarray | None = None,
+    substeps: int = 1,
+) -> np.ndarray:
+    """Integrate a batch of paths; returns s at the kept levels, shape (len(keep), R).
+
+    ``substeps``: eta is sampled every dy / substeps and the step uses its values at the
+    step ends, so runs with different dy see the same eta path (convergence studies).
+
+    Raises
+    ------
+    NonFiniteError
+        Naming the realization and depth where the first NaN or inf appeared.
+    """
+    if keep is None:
+        keep = np.arange(nsteps + 1)
+    keep = np.ascontiguousarray(keep, dtype=np.int64)
+    k0, k1 = split_seed(seed)
+    out = np.empty((keep.size, len(realizations)))
+    pr = problem
+    p = np.array(
+        [pr.alpha, pr.eps_friction, pr.eps_density, pr.ell_friction, pr.ell_density,
+         pr.rho_g, pr.s0]
+    )  # fmt: skip
+    r_bad, n_bad = _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, realizations.start)
+    if r_bad >= 0:
+        raise NonFiniteError(
+            f"non-finite sigma_bar in realization {r_bad} at depth y = {n_bad * dy:.6g} "
+            f"(step {n_bad}); reduce grid.dy or the noise intensity"
+        )
+    return out
