@@ -16,6 +16,7 @@ all of them: its random streams are keyed by (seed, r), never by the task that r
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import os
@@ -157,6 +158,11 @@ def run_ensemble(
                     progress(sum(len(b) for b, _ in batch))
         else:
             _run_distributed(client, scene, pending, key, float32, progress)
+    except BaseException:
+        # a failure keeps the finished shards for a rerun; a folder with none goes
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+        raise
     finally:
         if client is not None:
             cluster = getattr(client, "cluster", None)

@@ -493,3 +493,20 @@ def test_kills_at_random_points_of_shard_writing_and_combine_lose_nothing(tmp_pa
         xr.testing.assert_identical(a.sigma_yy, b.sigma_yy)
         assert a.attrs["cap_events_total"] == b.attrs["cap_events_total"]
     assert not list(tmp_path.glob(".r.nc*")) and not folder.exists()
+
+
+def test_a_run_that_fails_numerically_is_one_line_exit_1_and_leaves_no_folder(tmp_path, capsys):
+    raw = {
+        "name": "blowup",
+        "model": "janssen-sde",
+        "material": {"phi": 30, "delta": 15},
+        "effects": {"friction_noise": {"eps": 1e300}},
+        "grid": {"depth": 1.0, "dy": 0.01},
+        "ensemble": {"realizations": 8, "chunk": 4},
+    }
+    scene = write(tmp_path / "s.yaml", raw)
+    before = listing(tmp_path)
+    status, err = cli(capsys, "run", str(scene), "-o", str(tmp_path / "r.nc"))
+    assert status == 1 and err.count("\n") == 1 and "non-finite sigma_bar in realization" in err
+    assert "at depth y = 0.01 (step 1)" in err
+    assert listing(tmp_path) == before
