@@ -34,7 +34,7 @@ from .products import chunk_moments, combine_moments, finish_moments
 from .runs import blocks, concat_blocks, effective_realizations, run_block
 from .scene import Scene, scene_yaml
 from .sources import source_hash
-from .store import data_checksum, write_atomic
+from .store import COMPLEVEL, data_checksum, write_atomic
 
 SCHEDULER_TIMEOUT_S = 5
 
@@ -88,13 +88,23 @@ def _reduced(scene: Scene) -> bool:
     return out is not None and getattr(out, "reduce", "none") == "moments"
 
 
-def _compute_shard(scene: Scene, block: range, path: str, key: str, float32: bool) -> str:
+def _compute_shard(
+    scene: Scene, block: range, path: str, key: str, float32: bool, keep: bool = False
+) -> str:
     ds = run_block(scene, block)
     if _reduced(scene):
         ds = chunk_moments(ds)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
     ds.attrs["data_sha256"] = data_checksum(ds, float32)
-    write_atomic(ds, Path(path), float32=float32, realization_chunk=len(block))
+    # a shard that is combined and deleted is written uncompressed (zlib was half the run
+    # path's overhead); one kept as the result is compressed like any result
+    write_atomic(
+        ds,
+        Path(path),
+        float32=float32,
+        realization_chunk=len(block),
+        complevel=COMPLEVEL if keep else 0,
+    )
     return path
 
 
@@ -151,13 +161,14 @@ def run_ensemble(
             n = threads or max(1, os.cpu_count() or 1)
             while batch := list(itertools.islice(pending, n)):
                 tasks = [
-                    dask.delayed(_compute_shard)(scene, b, str(p), key, float32) for b, p in batch
+                    dask.delayed(_compute_shard)(scene, b, str(p), key, float32, keep_shards)
+                    for b, p in batch
                 ]
                 dask.compute(*tasks, scheduler="threads", num_workers=n)
                 if progress is not None:
                     progress(sum(len(b) for b, _ in batch))
         else:
-            _run_distributed(client, scene, pending, key, float32, progress)
+            _run_distributed(client, scene, pending, key, float32, keep_shards, progress)
     except BaseException:
         # a failure keeps the finished shards for a rerun; a folder with none goes
         with contextlib.suppress(OSError):
@@ -213,7 +224,7 @@ def _pending(scene, folder, key, n_real, progress, recomputed) -> Iterator[tuple
         yield block, path
 
 
-def _run_distributed(client, scene, pending, key, float32, progress) -> None:
+def _run_distributed(client, scene, pending, key, float32, keep, progress) -> None:
     """Keep about two tasks per worker thread in flight, submitting as they finish."""
     from distributed import as_completed
 
@@ -222,7 +233,7 @@ def _run_distributed(client, scene, pending, key, float32, progress) -> None:
 
     def submit(item):
         block, path = item
-        fut = client.submit(_compute_shard, scene, block, str(path), key, float32, pure=False)
+        fut = client.submit(_compute_shard, scene, block, str(path), key, float32, keep, pure=False)
         sizes[fut.key] = len(block)
         return fut
 

@@ -169,13 +169,19 @@ def data_checksum(ds: xr.Dataset, float32: bool = False) -> str:
     return h.hexdigest()
 
 
+# zlib level of result files: on stress fields level 1 is within 1% of level 4 in size and
+# 40% faster to write (measured, docs/performance.md); 0 writes uncompressed
+COMPLEVEL = 1
+
+
 def encoding_for(
-    ds: xr.Dataset, float32: bool = False, realization_chunk: int = 256
+    ds: xr.Dataset, float32: bool = False, realization_chunk: int = 256, complevel: int = COMPLEVEL
 ) -> dict[str, dict[str, Any]]:
-    """zlib-compressed variables, chunked along realization as the ensemble was."""
+    """zlib-compressed variables (``complevel`` 0: none), chunked along realization as the
+    ensemble was."""
     enc: dict[str, dict[str, Any]] = {}
     for name, var in ds.data_vars.items():
-        e: dict[str, Any] = {"zlib": True, "complevel": 4}
+        e: dict[str, Any] = {"zlib": True, "complevel": complevel} if complevel else {"zlib": False}
         if float32 and var.dtype == np.float64:
             e["dtype"] = "float32"
         if var.ndim:
@@ -188,7 +194,11 @@ def encoding_for(
 
 
 def write_atomic(
-    ds: xr.Dataset, path: str | Path, float32: bool = False, realization_chunk: int = 256
+    ds: xr.Dataset,
+    path: str | Path,
+    float32: bool = False,
+    realization_chunk: int = 256,
+    complevel: int = COMPLEVEL,
 ) -> Path:
     """Write ``ds`` to NetCDF (netCDF4 engine) via a temporary file and an atomic rename."""
     path = Path(path)
@@ -197,7 +207,9 @@ def write_atomic(
     try:
         with _HDF5_WRITE_LOCK:
             ds.to_netcdf(
-                tmp, engine="netcdf4", encoding=encoding_for(ds, float32, realization_chunk)
+                tmp,
+                engine="netcdf4",
+                encoding=encoding_for(ds, float32, realization_chunk, complevel),
             )
         os.replace(tmp, path)
     finally:

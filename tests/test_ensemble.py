@@ -125,9 +125,9 @@ def test_a_killed_run_resumes_from_its_finished_shards(tmp_path):
 
     real = ens._compute_shard
 
-    def spy(scene, block, path, key, float32):
+    def spy(scene, block, path, key, float32, keep=False):
         written.append(os.path.basename(path))
-        return real(scene, block, path, key, float32)
+        return real(scene, block, path, key, float32, keep)
 
     ens._compute_shard = spy
     try:
