@@ -119,7 +119,8 @@ def main() -> None:
                 }
             )
             print(
-                f"run {run_rate:.3g}/s  kernel {kernel_rate:.3g}/s  ratio {run_rate / kernel_rate:.3f}"
+                f"run {run_rate:.3g}/s  kernel {kernel_rate:.3g}/s  "
+                f"ratio {run_rate / kernel_rate:.3f}"
                 f"  (R={large}: {t_large:.2f} s, shard writes {parts.shard_write:.2f} s, "
                 f"combine+write {parts.combine:.2f} s)"
             )
