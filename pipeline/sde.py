@@ -141,22 +141,32 @@ def simulate(
     """
     if scheme not in ("euler", "milstein"):
         raise ValueError(f"scheme = {scheme!r}: must be 'euler' or 'milstein'")
-    if keep is None:
-        keep = np.arange(nsteps + 1)
-    keep = np.ascontiguousarray(keep, dtype=np.int64)
-    if realizations.step != 1:
-        raise ValueError("realizations must be a contiguous range")
+    keep, out = kept_levels(keep, nsteps, realizations)
     k0, k1 = split_seed(seed)
-    out = np.empty((keep.size, len(realizations)))
     p = np.array(
         [problem.alpha, problem.eps_friction, problem.eps_density, problem.rho_g, problem.s0]
     )
     r_bad, n_bad = _sde_kernel(
         out, keep, p, dy, nsteps, substeps, scheme == "milstein", k0, k1, realizations.start
     )
+    check_finite(r_bad, n_bad, dy)
+    return out
+
+
+def kept_levels(keep, nsteps: int, realizations: range) -> tuple[np.ndarray, np.ndarray]:
+    """The sorted level indices to keep (default: all) and the output array for them."""
+    if keep is None:
+        keep = np.arange(nsteps + 1)
+    keep = np.ascontiguousarray(keep, dtype=np.int64)
+    if realizations.step != 1:
+        raise ValueError("realizations must be a contiguous range")
+    return keep, np.empty((keep.size, len(realizations)))
+
+
+def check_finite(r_bad: int, n_bad: int, dy: float) -> None:
+    """Raise where a kernel found its first non-finite value ((-1, -1): none)."""
     if r_bad >= 0:
         raise NonFiniteError(
             f"non-finite sigma_bar in realization {r_bad} at depth y = {n_bad * dy:.6g} "
             f"(step {n_bad}); reduce grid.dy or the noise intensity"
         )
-    return out

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .errors import NonFiniteError
+from .sde import check_finite, kept_levels
 from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair, split_seed
 
 
@@ -125,20 +125,13 @@ def simulate_ou(
     NonFiniteError
         Naming the realization and depth where the first NaN or inf appeared.
     """
-    if keep is None:
-        keep = np.arange(nsteps + 1)
-    keep = np.ascontiguousarray(keep, dtype=np.int64)
+    keep, out = kept_levels(keep, nsteps, realizations)
     k0, k1 = split_seed(seed)
-    out = np.empty((keep.size, len(realizations)))
     pr = problem
     p = np.array(
         [pr.alpha, pr.eps_friction, pr.eps_density, pr.ell_friction, pr.ell_density,
          pr.rho_g, pr.s0]
     )  # fmt: skip
     r_bad, n_bad = _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, realizations.start)
-    if r_bad >= 0:
-        raise NonFiniteError(
-            f"non-finite sigma_bar in realization {r_bad} at depth y = {n_bad * dy:.6g} "
-            f"(step {n_bad}); reduce grid.dy or the noise intensity"
-        )
+    check_finite(r_bad, n_bad, dy)
     return out
