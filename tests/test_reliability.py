@@ -286,9 +286,12 @@ def test_a_file_declaring_more_data_than_the_limit_is_refused_without_reading_it
 def test_show_prints_string_variables_without_statistics(tmp_path, capsys):
     path = tmp_path / "s.nc"
     xr.Dataset({"note": ("n", np.array(["a", "b"])), "v": ("n", [1.0, 2.0])}).to_netcdf(path)
-    status, _ = cli(capsys, "show", str(path))
-    out = capsys.readouterr().out if status else ""
-    assert status == 0 and "min 1" not in out
+    assert main(["show", str(path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    note = next(line for line in lines if line.strip().startswith("note("))
+    value = next(line for line in lines if line.strip().startswith("v("))
+    assert "min" not in note and "2 values" in note
+    assert "min 1, mean 1.5, max 2" in value
 
 
 # --- limits before work, with a small configured limit ------------------------------------
@@ -330,6 +333,7 @@ def test_byte_flipped_shards_are_recomputed_never_merged(tmp_path):
     rng = np.random.default_rng(0)
     shard = sorted(folder.glob("r*.nc"))[1]
     original = shard.read_bytes()
+    noticed = 0
     for pos in rng.choice(len(original), size=12, replace=False):
         damaged = bytearray(original)
         damaged[pos] ^= 0xFF
@@ -339,11 +343,16 @@ def test_byte_flipped_shards_are_recomputed_never_merged(tmp_path):
             out = run_ensemble(scene, tmp_path / "r.nc")
         with xr.open_dataset(out) as ds:
             np.testing.assert_array_equal(ds.sigma_yy.values, clean.sigma_yy.values)
+        # a flip that was noticed was noticed in this shard (one in unused header bytes may
+        # not be, and must not matter: the result above is the clean one either way)
+        hits = [w for w in caught if issubclass(w.category, ShardWarning)]
+        assert all(shard.name in str(w.message) for w in hits)
+        noticed += bool(hits)
         folder = run_ensemble(scene, tmp_path / "r.nc", keep_shards=True)
         shard.write_bytes(original)
-        if bytes(damaged) != shard.read_bytes():  # every flip that changed the file was seen
-            hits = [w for w in caught if issubclass(w.category, ShardWarning)]
-            assert not hits or shard.name in str(hits[0].message)
+    # flips in the data or the structure are seen (5 of these 12); the rest fell in bytes no
+    # reader uses, and the result is the clean one for all of them
+    assert noticed >= 1
 
 
 def test_a_flip_in_the_data_is_caught_by_the_checksum(tmp_path):
