@@ -79,10 +79,6 @@ def shard_status(path: Path, key: str, block: range) -> str:
         return "damaged"
 
 
-def shard_is_valid(path: Path, key: str, block: range) -> bool:
-    return shard_status(path, key, block) == "valid"
-
-
 def _reduced(scene: Scene) -> bool:
     out = getattr(scene, "output", None)
     return out is not None and getattr(out, "reduce", "none") == "moments"

@@ -275,17 +275,15 @@ def ou_integrated_variance(t: ArrayLike, ell: float) -> NDArray[np.float64]:
     return t + ell * np.expm1(-t / ell)
 
 
-def _gauss(a: float, b: float, n: int, scale: float) -> tuple[NDArray, NDArray]:
-    """Gauss-Legendre nodes and weights on [a, b], graded: the first 12 scale lengths get
-    their own panel (the integrands vary on the scale ell there)."""
-    x, w = np.polynomial.legendre.leggauss(n)
-    cut = min(b, a + 12.0 * scale)
-    nodes, weights = [], []
-    for lo, hi in ((a, cut), (cut, b)):
-        if hi > lo:
-            nodes.append(0.5 * (hi - lo) * x + 0.5 * (hi + lo))
-            weights.append(0.5 * (hi - lo) * w)
-    return np.concatenate(nodes), np.concatenate(weights)
+def _gauss(b: NDArray, x: NDArray, w: NDArray, scale: float) -> tuple[NDArray, NDArray]:
+    """Gauss-Legendre nodes and weights (reference nodes x, w) on [0, b] for every b at
+    once, shape (len(b), 2 len(x)): graded, the first 12 scale lengths get their own panel
+    (the integrands vary on the scale ell there); an empty panel gets zero weights."""
+    b = np.asarray(b, dtype=float)[:, None]
+    c = np.minimum(b, 12.0 * scale)
+    nodes = np.concatenate([0.5 * c * (x + 1.0), c + 0.5 * (b - c) * (x + 1.0)], axis=1)
+    weights = np.concatenate([0.5 * c * w + 0.0 * b, 0.5 * (b - c) * w], axis=1)
+    return nodes, weights
 
 
 def correlated_moments(
@@ -320,21 +318,18 @@ def correlated_moments(
     def vf(t):
         return ou_integrated_variance(t, ell_friction) if ef2 else 0.0 * t
 
+    x, wx = np.polynomial.legendre.leggauss(n)
     mean = np.empty_like(yy)
     second = np.empty_like(yy)
     for i, yi in enumerate(yy):
         if yi <= 0:
             mean[i], second[i] = 0.0, 0.0
             continue
-        t, w = _gauss(0.0, yi, n, scale)
+        t, w = (v[0] for v in _gauss(np.array([yi]), x, wx, scale))
         mean[i] = rho_g * np.sum(w * np.exp(-a * t + 0.5 * ef2 * vf(t)))
-        # the inner integral over tau in [0, t1] for every outer node at once: two panels
-        # [0, c] and [c, t1], c = min(t1, 12 scale), n Gauss-Legendre nodes each
-        x, wx = np.polynomial.legendre.leggauss(n)
+        # the inner integral over tau in [0, t1], for every outer node t1 at once
         t1 = t[:, None]
-        c = np.minimum(t1, 12.0 * scale)
-        tau = np.concatenate([0.5 * c * (x + 1.0), c + 0.5 * (t1 - c) * (x + 1.0)], axis=1)
-        wt = np.concatenate([0.5 * c * wx + 0.0 * t1, 0.5 * (t1 - c) * wx], axis=1)
+        tau, wt = _gauss(t, x, wx, scale)
         expo = -a * (2.0 * t1 - tau) + 0.5 * ef2 * (2.0 * vf(t1) + 2.0 * vf(t1 - tau) - vf(tau))
         dens = 1.0 + ed2 * np.exp(-tau / ell_density) / (2.0 * ell_density) if ed2 else 1.0
         total = float(np.sum(w * np.sum(wt * np.exp(expo) * dens, axis=1)))

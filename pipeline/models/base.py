@@ -6,6 +6,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 import xarray as xr
 
 STRESS_UNITS = "rho g D"
@@ -71,9 +72,8 @@ def y_coord(values) -> xr.Variable:
     )
 
 
-def realization_coord(start: int, n: int):
-    import numpy as np
-
+def realization_coord(start: int, n: int) -> tuple:
+    """The realization coordinate of a block: its random-stream keys."""
     return (
         "realization",
         np.arange(start, start + n),
