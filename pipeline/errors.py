@@ -48,6 +48,10 @@ class CapWarning(UserWarning):
     """Many states needed the return map onto the capped cone."""
 
 
+class ResolutionWarning(UserWarning):
+    """A correlation length below the grid spacing: the field is not resolved by the grid."""
+
+
 class UnboundedMomentWarning(RuntimeWarning):
     """eps^2 >= 2 alpha: the second moment of the friction-noise SDE grows without bound."""
 

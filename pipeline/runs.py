@@ -91,16 +91,19 @@ def combine_points(scene: Scene, points: list[Scene], results: list[xr.Dataset])
     ``ds.sigma_yy.sel(phi=30, delta=15)`` then selects a point; parameters derived from the
     swept ones (alpha, the per-effect spreads) become coordinates along the sweep.
     """
-    axes = [a for a in ("phi", "delta", "eps", "zeta") if getattr(scene.sweep, a)]
+    axes = [a for a in ("phi", "delta", "eps", "zeta", "ell") if getattr(scene.sweep, a)]
     parts = []
     for point, ds in zip(points, results, strict=True):
         if "eps" in axes:
             ds = ds.assign_coords(eps=next(e.eps for _, e in point.effects if e is not None))
         if "zeta" in axes:
             ds = ds.assign_coords(zeta=next(e.zeta for _, e in point.effects if e is not None))
+        if "ell" in axes:
+            ell = next(e.correlation_length for _, e in point.effects if e is not None)
+            ds = ds.assign_coords(ell=((), ell, {"units": "D", "long_name": "correlation length"}))
         ds = ds.expand_dims(axes)
         derived = [c for c in ds.coords if ds[c].ndim == 0 and c not in axes]
-        varying = [c for c in derived if c == "alpha" or c.startswith(("eps_", "zeta_"))]
+        varying = [c for c in derived if c == "alpha" or c.startswith(("eps_", "zeta_", "ell_"))]
         parts.append(ds.assign_coords({c: ds[c].expand_dims(axes) for c in varying}))
     combined = xr.combine_by_coords(
         parts,

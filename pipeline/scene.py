@@ -36,7 +36,7 @@ from . import sweeps
 from .errors import InadmissibleSceneError, SceneError
 
 MODELS = ("janssen", "janssen-sde", "equilibrium")
-SWEEP_AXES = ("phi", "delta", "zeta", "eps")
+SWEEP_AXES = ("phi", "delta", "zeta", "eps", "ell")
 
 
 # Limits on untrusted scene files (a scene is a few hundred bytes to a few kB)
@@ -116,8 +116,55 @@ class Ensemble(_Strict):
     seed: Int = Field(default=1, ge=0, lt=2**64)
 
 
+Length = Annotated[float, BeforeValidator(_number), Field(gt=0)]
+
+
+def _positive_length(v: Any, axis: str = "") -> float:
+    where = f"{axis}: " if axis else ""
+    try:
+        x = _number(v)
+    except ValueError as exc:
+        raise ValueError(f"{where}{exc} (a length in D)") from None
+    if not x > 0:
+        raise ValueError(f"{where}must be a length > 0 [D], got {x!r}")
+    return x
+
+
+class Ell(_Strict):
+    """An anisotropic correlation length [D]: across (x) and down (y) the bin."""
+
+    x: Length
+    y: Length
+
+
 class Zeta(_Strict):
-    zeta: Num = Field(ge=0, description="relative spread: value*(1 + zeta*xi), xi~U[-1/2,1/2]")
+    zeta: Num = Field(ge=0, description="relative spread: value*(1 + zeta*u), u~U[-1/2,1/2]")
+    correlation_length: Length | Ell | None = Field(
+        default=None,
+        description="ell [D], one number or {x, y}: u = Phi(g) - 1/2 of a Gaussian field g with "
+        "correlation exp(-|dx|/ell_x - |dy|/ell_y) (pipeline.equilibrium.fields); absent: a "
+        "new value at every node of every level, the paper's noise",
+    )
+
+    @field_validator("correlation_length", mode="before")
+    @classmethod
+    def _length(cls, v: Any) -> Any:
+        # checked here, so that a bad value gets one message rather than one per union member
+        if v is None:
+            return v
+        if isinstance(v, Mapping):
+            if set(v) != {"x", "y"}:
+                raise ValueError(f"give one length or {{x: ..., y: ...}}, got keys {sorted(v)}")
+            return {k: _positive_length(v[k], k) for k in ("x", "y")}
+        return _positive_length(v)
+
+    @property
+    def ell(self) -> tuple[float, float] | None:
+        """(ell_x, ell_y) [D], or None for the node-wise noise."""
+        c = self.correlation_length
+        if c is None:
+            return None
+        return (c.x, c.y) if isinstance(c, Ell) else (c, c)
 
 
 class Eps(_Strict):
@@ -189,6 +236,29 @@ class EquilibriumEffects(_Strict):
         """Relative spread of the density (0 when not listed)."""
         return self.density.zeta if self.density else 0.0
 
+    @property
+    def ell_phi(self) -> tuple[float, float] | None:
+        """(ell_x, ell_y) of the internal friction field; None: node-wise or not random."""
+        return self.internal_friction.ell if self.internal_friction else None
+
+    @property
+    def ell_delta(self) -> float | None:
+        """ell_y of the wall friction along each wall (its x is not used)."""
+        ell = self.wall_friction.ell if self.wall_friction else None
+        return ell[1] if ell else None
+
+    @property
+    def ell_rho(self) -> tuple[float, float] | None:
+        return self.density.ell if self.density else None
+
+    @property
+    def correlated(self) -> bool:
+        """Whether a listed effect is a correlated field."""
+        return any(
+            e is not None and e.ell
+            for e in (self.internal_friction, self.wall_friction, self.density)
+        )
+
 
 class SdeGrid(_Strict):
     depth: Num = Field(default=10.0, gt=0, description="bin depth H [D]")
@@ -229,7 +299,9 @@ class SdeOutput(_Strict):
 
 
 class EquilibriumOutput(_Strict):
-    fields: tuple[Literal["sigma_xx", "sigma_xy", "sigma_yy"], ...] = ("sigma_yy",)
+    fields: tuple[
+        Literal["sigma_xx", "sigma_xy", "sigma_yy", "phi_field", "delta_field", "rho_field"], ...
+    ] = ("sigma_yy",)
     x: Literal["all"] | tuple[Num, ...] = "all"
     y_every: Int = Field(default=1, ge=1)
     y: tuple[Num, ...] | None = None
@@ -243,6 +315,9 @@ class Sweep(_Strict):
     delta: tuple[Num, ...] | None = None
     zeta: tuple[Num, ...] | None = None
     eps: tuple[Num, ...] | None = None
+    ell: tuple[Length, ...] | None = Field(
+        default=None, description="correlation_length of every listed effect"
+    )
 
 
 class _SceneBase(_Strict):
@@ -308,6 +383,9 @@ class EquilibriumScene(_SceneBase):
             "zeta_rho": e.zeta_rho,
             "surcharge": self.surcharge,
             "cap_speed": g.cap_speed,
+            "ell_phi": e.ell_phi,
+            "ell_delta": e.ell_delta,
+            "ell_rho": e.ell_rho,
         }
 
 
@@ -717,8 +795,9 @@ def sweep_points(scene: Scene) -> list[Scene]:
                 effects = raw.get("effects", {})
                 if not effects:
                     raise SceneError(f"sweep.{axis}: the scene lists no effect to apply it to")
+                key = "correlation_length" if axis == "ell" else axis
                 for eff in effects.values():
-                    eff[axis] = value
+                    eff[key] = value
         raw["name"] = f"{scene.name}_{sweeps.label(point)}"
         points.append(validate(raw))
     return points

@@ -15,7 +15,15 @@ import numba
 import numpy as np
 from numba.extending import overload, register_jitable
 
-from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRICTION
+from ..streams import (
+    STREAM_DENSITY,
+    STREAM_DENSITY_FIELD,
+    STREAM_INTERNAL_FRICTION,
+    STREAM_INTERNAL_FRICTION_FIELD,
+    STREAM_WALL_FRICTION,
+    STREAM_WALL_FRICTION_FIELD,
+)
+from . import fields as fld
 from . import pointwise as pw
 from .noise import fill_uniform, short_offsets, sin_sincos_offset, sincos_offset_jit
 
@@ -70,6 +78,21 @@ class Grid(NamedTuple):
     wall: int  # pointwise.WALL_COULOMB, WALL_PAPER or WALL_PERIODIC
 
 
+class Correlation(NamedTuple):
+    """Which random effects are correlated fields (pipeline.equilibrium.fields), and their
+    AR(1) coefficients (rho, sqrt(1 - rho^2)) across (x: between half-node points) and down
+    (y: between half levels)."""
+
+    phi: bool
+    phi_x: tuple[float, float]
+    phi_y: tuple[float, float]
+    rho: bool
+    rho_x: tuple[float, float]
+    rho_y: tuple[float, float]
+    delta: bool
+    delta_y: tuple[float, float]
+
+
 class Streams(NamedTuple):
     """Where the block's random numbers come from (pipeline.streams)."""
 
@@ -79,14 +102,32 @@ class Streams(NamedTuple):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
+def _advance_field(G, wrow, level, r0, stream, k0, k1, ax, ay):
+    """The field state G to half level ``level`` (level 0: drawn afresh, so a repeat is
+    harmless; any other level is called once, in order)."""
+    if level == 0:
+        G[:] = 0.0
+        fld.advance(G, wrow, 0, r0, stream, k0, k1, ax[0], ax[1], 0.0, 1.0)
+    else:
+        fld.advance(G, wrow, level, r0, stream, k0, k1, ax[0], ax[1], ay[0], ay[1])
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm, cor, gphi, grho, wrow):
     """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level
-    (prm: Physics)."""
+    (prm: Physics; cor: Correlation, with gphi, grho the fields' states)."""
     phi, zphi, zrho, g2 = prm.phi, prm.zeta_phi, prm.zeta_rho, prm.g2
     s0, c0 = np.sin(phi), np.cos(phi)
     cg, sg = np.cos(g2), np.sin(g2)
+    parity = level % 2
     if zphi > 0.0:
-        fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
+        if cor.phi:
+            _advance_field(
+                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x, cor.phi_y
+            )
+            fld.read(xi, gphi, parity, m, 1.0, 0.0)
+        else:
+            fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
         sp0, cp0 = np.sin(phi + g2), np.cos(phi + g2)
         for k in range(m):
             _friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, sp0, cp0)
@@ -97,19 +138,38 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm):
         tc[:] = t0
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
-        fill_uniform(w[:m], level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
+        if cor.rho:
+            _advance_field(
+                grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y
+            )
+            fld.read(w, grho, parity, m, zrho, 1.0)
+        else:
+            fill_uniform(w[:m], level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
     elif level == 0:
         w[:] = 1.0
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_w):
-    """Wall shear ratios of the wall nodes kl, kr (rows of s, tc), capped, counting caps."""
+def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_w, cor, gw, wl):
+    """Wall shear ratios of the wall nodes kl, kr (rows of s, tc), capped, counting caps.
+
+    A correlated wall field (cor.delta) is a state, gw, at half level wl[0]: it is moved on
+    to ``level`` here (the store of a level and the step from it both ask for it)."""
     delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
     n_real = rl.shape[0]
     sd0, cd0 = np.sin(delta), np.cos(delta)
     if zdel > 0.0:
-        fill_uniform(xiw, level, r0, STREAM_WALL_FRICTION, k0, k1)
+        if cor.delta:
+            ay = cor.delta_y
+            if wl[0] < 0:
+                fld.advance_walls(gw, 0, r0, STREAM_WALL_FRICTION_FIELD, k0, k1, 0.0, 1.0)
+                wl[0] = 0
+            while wl[0] < level:
+                wl[0] += 1
+                fld.advance_walls(gw, wl[0], r0, STREAM_WALL_FRICTION_FIELD, k0, k1, ay[0], ay[1])
+            fld.read_walls(xiw, gw)
+        else:
+            fill_uniform(xiw, level, r0, STREAM_WALL_FRICTION, k0, k1)
     short = short_offsets(delta * zdel)
     for r in range(n_real):
         if zdel > 0.0:
@@ -426,6 +486,7 @@ def block_size(n_rows):
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def march_kernel(
     prm,
+    cor,
     grid,
     streams,
     init_c,
@@ -435,6 +496,8 @@ def march_kernel(
     out_xy,
     out_yy,
     out_xx,
+    out_f,
+    out_fw,
     caps,
     caps_w,
     cfl_max,
@@ -452,6 +515,7 @@ def march_kernel(
         e = min(a + block, n_real)
         res = _march_block(
             prm,
+            cor,
             grid,
             streams,
             a,
@@ -462,6 +526,8 @@ def march_kernel(
             out_xy[:, :, a:e],
             out_yy[:, :, a:e],
             out_xx[:, :, a:e],
+            out_f[:, :, :, a:e],
+            out_fw[:, :, a:e],
             caps[a:e],
             caps_w[a:e],
             cfl_max[a:e],
@@ -476,6 +542,7 @@ def march_kernel(
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _march_block(
     prm,
+    cor,
     grid,
     streams,
     r_off,
@@ -486,6 +553,8 @@ def _march_block(
     out_xy,
     out_yy,
     out_xx,
+    out_f,
+    out_fw,
     caps,
     caps_w,
     cfl_max,
@@ -501,7 +570,7 @@ def _march_block(
 
     Arguments
     ---------
-    prm : Physics; grid : Grid
+    prm : Physics; cor : Correlation; grid : Grid
         The scalars of the problem.
     streams : Streams; r_off : int
         Column r is realization streams.r0 + r_off + r.
@@ -511,6 +580,10 @@ def _march_block(
         Even half steps to store, ascending; x_idx : (n_x,) int, the nodes to store.
     out_xy, out_yy, out_xx : (n_keep, n_x, R), or (0, n_x, R) when not kept
         The stored fields.
+    out_f : (2, n_keep, n_x, R), or (0, ...)
+        The random fields that made them: phi [rad] and the density factor, at the same places.
+    out_fw : (n_keep, 2, R), or (0, 2, R)
+        The wall friction angle delta [rad] at the left and right wall.
     caps, caps_w : (R,)
         Return-map events (interior cells, wall states), added to.
     cfl_max : (R,)
@@ -527,6 +600,7 @@ def _march_block(
     ch, bh        predicted (half-step) c and b; fa: sigma_xx of the predicted state
     ta, tb        Jacobian entries (a_c, a_b) of the row being predicted (1-D)
     xi, xiw       uniforms of a level's nodes and of its two wall nodes
+    gphi, grho, gw   states of correlated fields (half-node points; the two walls)
     rl, rr        wall shear ratios r_w of the left and right wall (1-D)
     fw_a, fw_c    flux (sigma_xx, sigma_xy) of the wall states; row 0 left, 1 right
     nf            per realization: nonzero once a value is nan or inf
@@ -575,13 +649,19 @@ def _march_block(
     fw_a = np.empty((2, n_real))
     fw_c = np.empty((2, n_real))
     nf = np.zeros(n_real)
+    n_pts = 4 * ((2 * nx + 1 + 3) // 4)
+    gphi = np.zeros((n_pts if cor.phi else 0, n_real))
+    grho = np.zeros((n_pts if cor.rho else 0, n_real))
+    wrow = np.zeros((5, n_real))
+    gw = np.zeros((2, n_real))
+    wl = np.full(1, -1, dtype=np.int64)
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
     # the depth-constant fields are filled once, into both buffers; random ones every level
-    _fill_level(s2, w2, tc2, q2, xi, mmax, 0, r0, k0, k1, prm)
-    _fill_level(s, w, tc, q, xi, m_nodes, 0, r0, k0, k1, prm)
+    _fill_level(s2, w2, tc2, q2, xi, mmax, 0, r0, k0, k1, prm, cor, gphi, grho, wrow)
+    _fill_level(s, w, tc, q, xi, m_nodes, 0, r0, k0, k1, prm, cor, gphi, grho, wrow)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
         _store(
@@ -598,6 +678,9 @@ def _march_block(
             out_xy,
             out_yy,
             out_xx,
+            out_f,
+            out_fw,
+            w,
             rl,
             rr,
             xiw,
@@ -608,6 +691,9 @@ def _march_block(
             wall,
             caps_w,
             br,
+            cor,
+            gw,
+            wl,
         )
         j_keep = 1
     if diag:
@@ -668,6 +754,9 @@ def _march_block(
                 prm,
                 wall,
                 caps_w,
+                cor,
+                gw,
+                wl,
             )
             coef = not shared
             _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -1.0, br, coef)
@@ -675,7 +764,7 @@ def _march_block(
             if diag:
                 wall_shear[n, :, :] = fw_c
 
-        _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm)
+        _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm, cor, gphi, grho, wrow)
 
         # corrector: the interior rows, then the two beside the walls
         for j in range(m_dst):
@@ -741,6 +830,9 @@ def _march_block(
                 out_xy,
                 out_yy,
                 out_xx,
+                out_f,
+                out_fw,
+                w,
                 rl,
                 rr,
                 xiw,
@@ -751,6 +843,9 @@ def _march_block(
                 wall,
                 caps_w,
                 br,
+                cor,
+                gw,
+                wl,
             )
             j_keep += 1
     return -1, -1, -1
@@ -783,6 +878,9 @@ def _store(
     out_xy,
     out_yy,
     out_xx,
+    out_f,
+    out_fw,
+    w,
     rl,
     rr,
     xiw,
@@ -793,6 +891,9 @@ def _store(
     wall,
     caps_w,
     br,
+    cor,
+    gw,
+    wl,
 ):
     n_real = c.shape[1]
     if not per:
@@ -812,7 +913,15 @@ def _store(
             prm,
             wall,
             dummy,
+            cor,
+            gw,
+            wl,
         )
+        if out_fw.shape[0] > 0:
+            for r in range(n_real):
+                for side in range(2):
+                    dz = prm.zeta_delta * xiw[side, r] if prm.zeta_delta > 0.0 else 0.0
+                    out_fw[j, side, r] = prm.delta * (1.0 + dz)
     for iq in range(x_idx.shape[0]):
         k = x_idx[iq]
         if per and k == m_nodes:
@@ -829,3 +938,6 @@ def _store(
                 out_yy[j, iq, r] = bb
             if out_xx.shape[0] > 0:
                 out_xx[j, iq, r] = pw.sigma_xx_q(cc, bb, s[k, r], q[k, r], br)
+            if out_f.shape[0] > 0:
+                out_f[0, j, iq, r] = np.arcsin(s[k, r])
+                out_f[1, j, iq, r] = w[k, r]

@@ -52,6 +52,11 @@ class BinProblem:
         False ("coefficient"), each update uses the new node's sin(phi) for every flux.
     zeta_phi, zeta_delta, zeta_rho : float
         Relative spreads of the random effects (0: not simulated).
+    ell_phi, ell_rho : (float, float)
+        Correlation lengths (ell_x, ell_y) [D] of the internal friction and density fields
+        (:mod:`.fields`); (0, 0): the paper's node-wise noise.
+    ell_delta : float
+        Correlation length ell_y [D] of the wall friction along each wall; 0: node-wise.
     gamma : float
         Cap angle [rad] of the return map (see module docstring).
     lambda_bound : float
@@ -75,6 +80,9 @@ class BinProblem:
     gamma: float
     lambda_bound: float
     surcharge: float = 0.0
+    ell_phi: tuple[float, float] = (0.0, 0.0)
+    ell_delta: float = 0.0
+    ell_rho: tuple[float, float] = (0.0, 0.0)
 
     @property
     def dx(self) -> float:
@@ -162,6 +170,9 @@ def build_problem(
     zeta_rho: float = 0.0,
     surcharge: float = 0.0,
     cap_speed: float | None = None,
+    ell_phi: tuple[float, float] | None = None,
+    ell_delta: float | None = None,
+    ell_rho: tuple[float, float] | None = None,
 ) -> BinProblem:
     """Derive the discrete problem; refuse what cannot be marched stably.
 
@@ -215,4 +226,7 @@ def build_problem(
         gamma=gamma,
         lambda_bound=float(lam),
         surcharge=surcharge,
+        ell_phi=tuple(float(v) for v in ell_phi) if ell_phi and zeta_phi > 0 else (0.0, 0.0),
+        ell_delta=float(ell_delta) if ell_delta and zeta_delta > 0 and wall != "periodic" else 0.0,
+        ell_rho=tuple(float(v) for v in ell_rho) if ell_rho and zeta_rho > 0 else (0.0, 0.0),
     )

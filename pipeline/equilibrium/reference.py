@@ -27,11 +27,69 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..streams import STREAM_DENSITY, STREAM_INTERNAL_FRICTION, STREAM_WALL_FRICTION, split_seed
+from scipy.special import ndtr
+
+from ..streams import (
+    STREAM_DENSITY,
+    STREAM_DENSITY_FIELD,
+    STREAM_INTERNAL_FRICTION,
+    STREAM_INTERNAL_FRICTION_FIELD,
+    STREAM_WALL_FRICTION,
+    STREAM_WALL_FRICTION_FIELD,
+    split_seed,
+)
 from . import constitutive as mc
 from . import pointwise as pw
+from .fields import ar1, n_points
 from .noise import sincos_offset, uniform_field
 from .problem import BinProblem
+
+
+def normals(key, lev: int, n: int, r0: int, n_real: int, stream: int) -> np.ndarray:
+    """The standard normals z of :mod:`.fields` (Box-Muller with libm), shape (n, R)."""
+    xi = uniform_field(key, lev, n, r0, n_real, stream)
+    rad = np.sqrt(-2.0 * np.log(xi[0::2] + 0.5))
+    ang = 2.0 * np.pi * xi[1::2]
+    z = np.empty_like(xi)
+    z[0::2], z[1::2] = rad * np.cos(ang), rad * np.sin(ang)
+    return z
+
+
+class GaussianField:
+    """The exact AR(1) recursions of :mod:`.fields`, in numpy: the field g on the half-node
+    points (``across`` > 0) or on the two walls (``across`` = 0), one half level at a time."""
+
+    def __init__(self, key, r0, n_real, stream, nx, dx, dy, ell_x, ell_y):
+        self.key, self.r0, self.n, self.stream = key, r0, n_real, stream
+        self.rows = n_points(nx) if ell_x > 0 else 4
+        self.ax = ar1(0.5 * dx, ell_x) if ell_x > 0 else None
+        self.ay = ar1(dy, ell_y)
+        self.level, self.g = -1, None
+
+    def _innovation(self, lev):
+        z = normals(self.key, lev, self.rows, self.r0, self.n, self.stream)
+        if self.ax is None:
+            return z[:2]
+        rho, s = self.ax
+        w = np.empty_like(z)
+        w[0] = z[0]
+        for i in range(1, len(z)):
+            w[i] = rho * w[i - 1] + s * z[i]
+        return w
+
+    def at(self, lev: int) -> np.ndarray:
+        """g at half level lev (levels are visited in order; a repeat returns the same)."""
+        if self.level < 0:
+            self.g, self.level = self._innovation(0), 0
+        while self.level < lev:
+            self.level += 1
+            self.g = self.ay[0] * self.g + self.ay[1] * self._innovation(self.level)
+        return self.g
+
+    def offsets(self, lev: int, m: int | None = None) -> np.ndarray:
+        """u = Phi(g) - 1/2 at the m points the level reads (nodes even, cells odd)."""
+        g = self.at(lev)
+        return ndtr(g if m is None else g[lev % 2 :: 2][:m]) - 0.5
 
 
 def limited_slope(v: np.ndarray, theta: float, periodic: bool) -> np.ndarray:
@@ -86,17 +144,41 @@ class _Fields:
     def __init__(self, p: BinProblem, key, r0, n_real):
         self.p, self.key, self.r0, self.n = p, key, r0, n_real
         self.s0, self.c0 = np.sin(p.phi), np.cos(p.phi)
+        args = (key, r0, n_real)
+        grid = (p.nx, p.dx, p.dy)
+        self.g_phi = (
+            GaussianField(*args, STREAM_INTERNAL_FRICTION_FIELD, *grid, *p.ell_phi)
+            if p.ell_phi[0] > 0
+            else None
+        )
+        self.g_rho = (
+            GaussianField(*args, STREAM_DENSITY_FIELD, *grid, *p.ell_rho)
+            if p.ell_rho[0] > 0
+            else None
+        )
+        self.g_delta = (
+            GaussianField(*args, STREAM_WALL_FRICTION_FIELD, *grid, 0.0, p.ell_delta)
+            if p.ell_delta > 0
+            else None
+        )
 
     def level(self, lev, m):
         p = self.p
         if p.zeta_phi > 0:
-            xi = uniform_field(self.key, lev, m, self.r0, self.n, STREAM_INTERNAL_FRICTION)
+            if self.g_phi is not None:
+                xi = self.g_phi.offsets(lev, m)
+            else:
+                xi = uniform_field(self.key, lev, m, self.r0, self.n, STREAM_INTERNAL_FRICTION)
             s, c = sincos_offset(self.s0, self.c0, p.phi * p.zeta_phi * xi)
         else:
             s = np.full((m, self.n), self.s0)
             c = np.full((m, self.n), self.c0)
         if p.zeta_rho > 0:
-            w = 1.0 + p.zeta_rho * uniform_field(self.key, lev, m, self.r0, self.n, STREAM_DENSITY)
+            if self.g_rho is not None:
+                xi = self.g_rho.offsets(lev, m)
+            else:
+                xi = uniform_field(self.key, lev, m, self.r0, self.n, STREAM_DENSITY)
+            w = 1.0 + p.zeta_rho * xi
         else:
             w = np.ones((m, self.n))
         g2 = p.branch * 2.0 * p.gamma
@@ -107,7 +189,10 @@ class _Fields:
         """r_w at both walls of one level (random wall friction drawn here)."""
         p = self.p
         if p.zeta_delta > 0:
-            xi = uniform_field(self.key, lev, 2, self.r0, self.n, STREAM_WALL_FRICTION)
+            if self.g_delta is not None:
+                xi = self.g_delta.offsets(lev)
+            else:
+                xi = uniform_field(self.key, lev, 2, self.r0, self.n, STREAM_WALL_FRICTION)
             delta = p.delta * (1.0 + p.zeta_delta * xi)
         else:
             delta = np.full((2, self.n), p.delta)

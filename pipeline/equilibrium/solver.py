@@ -14,6 +14,7 @@ import numpy as np
 from ..errors import NonFiniteStressError
 from ..streams import split_seed
 from . import kernel
+from .fields import ar1
 from .pointwise import WALL_KINDS
 from .problem import BinProblem
 
@@ -36,6 +37,28 @@ def kept_nodes(p: BinProblem, x="all") -> np.ndarray:
     return np.unique(np.rint((np.asarray(x) + 0.5) * p.nx).astype(np.int64))
 
 
+FIELD_OUTPUTS = ("phi_field", "delta_field", "rho_field")
+
+
+def correlation(p: BinProblem) -> kernel.Correlation:
+    """The kernel's view of the correlated fields: AR(1) coefficients between half-node
+    points (dx/2) across and between half levels (dy) down."""
+
+    def pair(h, ell):
+        return ar1(h, ell) if ell > 0 else (0.0, 1.0)
+
+    return kernel.Correlation(
+        phi=p.ell_phi[0] > 0,
+        phi_x=pair(0.5 * p.dx, p.ell_phi[0]),
+        phi_y=pair(p.dy, p.ell_phi[1]),
+        rho=p.ell_rho[0] > 0,
+        rho_x=pair(0.5 * p.dx, p.ell_rho[0]),
+        rho_y=pair(p.dy, p.ell_rho[1]),
+        delta=p.ell_delta > 0,
+        delta_y=pair(p.dy, p.ell_delta),
+    )
+
+
 def march(
     p: BinProblem,
     realizations: range,
@@ -48,7 +71,8 @@ def march(
 ) -> dict[str, np.ndarray]:
     """Run the kernel for one contiguous block of realizations.
 
-    Returns arrays with the realization axis last: fields (n_levels, n_nodes, R), counters
+    Returns arrays with the realization axis last: fields (n_levels, n_nodes, R) (of
+    ``delta_field``: (n_levels, 2, R), the left and right wall; angles in degrees), counters
     (R,), and with ``diagnostics`` the load per half step (n_half + 1, R) and the wall shear of
     the wall fluxes (n_half, 2, R). ``initial`` = (sigma_xy, sigma_yy) at the nodes of y = 0
     replaces the uniform surcharge (for constructed test problems).
@@ -62,6 +86,9 @@ def march(
     out = {
         f: (np.empty(shape) if f in fields else empty) for f in ("sigma_xx", "sigma_xy", "sigma_yy")
     }
+    want_f = "phi_field" in fields or "rho_field" in fields
+    out_f = np.empty((2, *shape) if want_f else (0, *shape))
+    out_fw = np.empty((len(levels) if "delta_field" in fields else 0, 2, n_real))
     caps, caps_w, cfl = np.zeros(n_real), np.zeros(n_real), np.zeros(n_real)
     load = np.empty((p.n_half + 1, n_real)) if diagnostics else np.empty((0, n_real))
     shear = np.zeros((p.n_half, 2, n_real)) if diagnostics else np.empty((0, 2, n_real))
@@ -85,6 +112,7 @@ def march(
     k0, k1 = split_seed(seed)
     r_bad, n_bad, j_bad = kernel.march_kernel(
         prm,
+        correlation(p),
         grid,
         kernel.Streams(realizations.start, k0, k1),
         np.ascontiguousarray(initial[0], dtype=float),
@@ -94,6 +122,8 @@ def march(
         out["sigma_xy"],
         out["sigma_yy"],
         out["sigma_xx"],
+        out_f,
+        out_fw,
         caps,
         caps_w,
         cfl,
@@ -106,6 +136,10 @@ def march(
             f"non-finite stress in realization {r_bad} at depth y = {n_bad * p.dy:.6g} "
             f"(half step {n_bad}), {grid} {j_bad}"
         )
+    if want_f:
+        out["phi_field"], out["rho_field"] = np.degrees(out_f[0]), out_f[1]
+    if "delta_field" in fields:
+        out["delta_field"] = np.degrees(out_fw)
     res = {f: out[f] for f in fields}
     res.update(caps=caps, wall_caps=caps_w, cfl_max=cfl)
     if diagnostics:

@@ -16,7 +16,7 @@ import xarray as xr
 
 from ..equilibrium.problem import BinProblem, build_problem
 from ..equilibrium.solver import kept_levels, kept_nodes, march, node_positions
-from ..errors import CapWarning
+from ..errors import CapWarning, ResolutionWarning
 from ..provenance import provenance
 from .base import STRESS_UNITS, Footprint, Model, realization_coord, y_coord
 
@@ -28,7 +28,11 @@ _LONG = {
     "sigma_xx": "horizontal normal stress sigma_xx",
     "sigma_xy": "shear stress sigma_xy",
     "sigma_yy": "vertical normal stress sigma_yy",
+    "phi_field": "internal friction angle phi(x, y) of the realization",
+    "rho_field": "density factor rho(x, y)/rho of the realization",
+    "delta_field": "wall friction angle delta(y) of the realization at each wall",
 }
+_UNITS = {"phi_field": "degree", "rho_field": "1", "delta_field": "degree"}
 PHI, DELTA = "internal friction angle", "wall friction angle"
 
 
@@ -46,8 +50,30 @@ def problem_from_scene(scene) -> BinProblem:
     return build_problem(**scene.problem_kwargs())
 
 
+def check_resolution(scene, p: BinProblem) -> None:
+    """Warn for a correlation length below its grid spacing (dx across; the node-level step
+    2 dy down): such a field is sampled exactly, but the scheme does not resolve it."""
+    e = scene.effects
+    short = []
+    for name, ell in (("internal_friction", e.ell_phi), ("density", e.ell_rho)):
+        if ell:
+            short += [(f"{name} x", ell[0], p.dx)] if ell[0] < p.dx else []
+            short += [(f"{name} y", ell[1], 2 * p.dy)] if ell[1] < 2 * p.dy else []
+    if e.ell_delta and not p.periodic and e.ell_delta < 2 * p.dy:
+        short.append(("wall_friction y", e.ell_delta, 2 * p.dy))
+    for what, ell, h in short:
+        warnings.warn(
+            f"scene {scene.name!r}: effects.{what.split()[0]}.correlation_length "
+            f"({what.split()[1]}) = {ell:g} is {ell / h:.3g} of the grid spacing {h:.4g}: "
+            "the field is not resolved",
+            ResolutionWarning,
+            stacklevel=3,
+        )
+
+
 def prepare(scene) -> Prepared:
     p = problem_from_scene(scene)
+    check_resolution(scene, p)
     out = scene.output
     return Prepared(p, kept_levels(p, out.y_every, out.y), kept_nodes(p, out.x))
 
@@ -70,9 +96,9 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
     y = levels * p.dy
     data = {
         f: (
-            ("realization", "y", "x"),
+            ("realization", "y", "wall" if f == "delta_field" else "x"),
             np.ascontiguousarray(res[f].transpose(2, 0, 1)),
-            {"units": STRESS_UNITS, "long_name": _LONG[f]},
+            {"units": _UNITS.get(f, STRESS_UNITS), "long_name": _LONG[f]},
         )
         for f in scene.output.fields
     }
@@ -126,6 +152,9 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
             listed.pop() if listed else 0.0,
             {"units": "1", "long_name": "common relative spread of the random effects"},
         )
+    coords.update(correlation_coords(scene, p))
+    if "delta_field" in scene.output.fields:
+        coords["wall"] = ("wall", ["left", "right"], {"long_name": "wall (x = -1/2, +1/2)"})
     ds = xr.Dataset(data, coords=coords)
     ds.attrs = provenance(
         scene,
@@ -149,6 +178,36 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
         },
     )
     return ds
+
+
+def correlation_coords(scene, p: BinProblem) -> dict:
+    """The correlation lengths of the correlated fields, as scalar coordinates (none for the
+    node-wise noise, so that its results are as before); ``ell`` when all share one."""
+    e = scene.effects
+    out, common = {}, set()
+    for name, ell in (("internal", e.ell_phi), ("density", e.ell_rho)):
+        if ell:
+            for axis, v in zip("xy", ell, strict=True):
+                out[f"ell_{name}_{axis}"] = (
+                    (),
+                    v,
+                    {"units": "D", "long_name": f"correlation length of the {name} field, {axis}"},
+                )
+            common.update(ell)
+    if e.ell_delta and not p.periodic:
+        out["ell_wall"] = (
+            (),
+            e.ell_delta,
+            {"units": "D", "long_name": "correlation length of the wall friction along a wall"},
+        )
+        common.add(e.ell_delta)
+    if len(common) == 1:
+        out["ell"] = (
+            (),
+            common.pop(),
+            {"units": "D", "long_name": "common correlation length of the random fields"},
+        )
+    return out
 
 
 def summarize_caps(ds: xr.Dataset, warn: bool = True) -> xr.Dataset:

@@ -1,0 +1,303 @@
+"""Correlated random fields of the equilibrium problem, sampled exactly, level by level.
+
+A random effect with a correlation length ell = (ell_x, ell_y) [D] has the relative offset
+
+    u(x, y) = Phi(g(x, y)) - 1/2,    E[g(x, y) g(x', y')] = exp(-|x - x'|/ell_x - |y - y'|/ell_y)
+
+with g a unit-variance Gaussian field and Phi the standard normal CDF, so that u keeps the
+paper's uniform marginal on (-1/2, 1/2) and ``zeta`` its meaning, phi (1 + zeta u).
+
+Exact sampling. The scheme reads a level's nodes (x = k dx) on even half steps and its cell
+centres (x = (k + 1/2) dx) on odd ones, so g is kept on the 2 nx + 1 half-node points
+x_i = i dx/2 of every half level y_n = n dy. The separable exponential field is Markov in each
+direction, so
+
+    G_0 = W_0,    G_n = rho_y G_(n-1) + sqrt(1 - rho_y^2) W_n,    rho_y = exp(-dy/ell_y)
+    W_n(0) = z_0,  W_n(i) = rho_x W_n(i-1) + sqrt(1 - rho_x^2) z_i,  rho_x = exp(-dx/(2 ell_x))
+
+(z independent standard normals) has exactly the field's joint law at every point it visits,
+whatever dx and dy: no interpolation, O(nodes) memory. ell_y far beyond the depth gives
+rho_y -> 1, one value per realization, with no special case. A wall's friction is the 1-D
+field in y, G_n = rho_y G_(n-1) + sqrt(1 - rho_y^2) z_n, one per wall, the two independent.
+
+Random numbers. z_i of level n, realization r, comes from the Philox block with counter
+(i // 4, n, r, stream), Box-Muller on its words (0, 1) and (2, 3): lanes 4b .. 4b+3 are
+(rad0 cos a0, rad0 sin a0, rad1 cos a1, rad1 sin a1) with rad = sqrt(-2 log u),
+u = (word + 1/2) 2^-32, a = 2 pi ((word + 1/2) 2^-32 - 1/2). 32-bit words bound |z| by
+sqrt(66 ln 2) = 6.76 (a normal beyond that has probability 1.4e-11). The wall field uses
+block 0: lane 0 the left wall, lane 1 the right.
+
+Everything here vectorizes over realizations: log, sin, cos, exp and Phi are polynomials
+(libm calls would be scalar), each checked against numpy/scipy in the tests (the numpy
+oracle :mod:`pipeline.equilibrium.reference` uses libm and scipy's ndtr).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..streams import centered_uniform, philox4x32
+
+_jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
+_loop = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+
+LN2 = 0.6931471805599453
+SQRT_HALF = 0.7071067811865476
+# erfc is taken with z = |g|/sqrt 2 clamped here: erfc(6) = 2e-17 is below the resolution
+# of 1/2, so Phi(g) - 1/2 is exact to rounding beyond it.
+Z_CLAMP = 6.0
+_ATANH = tuple(1.0 / (2 * j + 1) for j in range(11))  # atanh t / t = sum t^2j / (2j + 1)
+_EXP = tuple(1.0 / math.factorial(j) for j in range(16))
+# log(erfcx(z) (1 + z/2)) as a polynomial of s = (8t - 5)/3, t = 1/(1 + z/2) in [1/4, 1]
+# (z in [0, 6]): the degree-14 Chebyshev interpolant of scipy.special.erfcx on 4001
+# Chebyshev points, in monomial form; relative error of erfc below 5e-12 (tests).
+_ERFC_POLY = (
+    -0.5014367259208952,
+    0.5153126870893354,
+    0.005570761935672582,
+    -0.021523645026494356,
+    0.0004935325688800864,
+    0.0020287920005862977,
+    -0.0003302270582757643,
+    -0.00019508066179393357,
+    8.14994189183995e-05,
+    9.360724455162181e-06,
+    -1.3668794684632024e-05,
+    1.659887389576261e-06,
+    1.4995320163439283e-06,
+    -3.6796600757250925e-07,
+    -7.773313394683183e-08,
+)
+
+
+@_jit
+def log_unit(u):
+    """log u for u in [2^-63, 1], by exact scaling into [sqrt(1/2), sqrt 2) and the atanh
+    series (11 terms: truncation below 1e-17)."""
+    k = 0.0
+    if u < 2.3283064365386963e-10:  # 2^-32
+        u = u * 4294967296.0
+        k = k + 32.0
+    if u < 1.52587890625e-05:  # 2^-16
+        u = u * 65536.0
+        k = k + 16.0
+    if u < 0.00390625:
+        u = u * 256.0
+        k = k + 8.0
+    if u < 0.0625:
+        u = u * 16.0
+        k = k + 4.0
+    if u < 0.25:
+        u = u * 4.0
+        k = k + 2.0
+    if u < 0.5:
+        u = u * 2.0
+        k = k + 1.0
+    if u < SQRT_HALF:
+        u = u * 2.0
+        k = k + 1.0
+    t = (u - 1.0) / (u + 1.0)
+    t2 = t * t
+    c = _ATANH  # unrolled: a tuple indexed by a loop variable is a call per element
+    p = c[10]
+    p = p * t2 + c[9]
+    p = p * t2 + c[8]
+    p = p * t2 + c[7]
+    p = p * t2 + c[6]
+    p = p * t2 + c[5]
+    p = p * t2 + c[4]
+    p = p * t2 + c[3]
+    p = p * t2 + c[2]
+    p = p * t2 + c[1]
+    p = p * t2 + c[0]
+    return 2.0 * t * p - k * LN2
+
+
+@_jit
+def sincos_2pi(v):
+    """(sin 2 pi v, cos 2 pi v) for |v| <= 1/2: Taylor polynomials at a quarter of the angle
+    (|x| <= pi/4, truncation below 1e-16), then the double-angle formulas twice."""
+    x = 1.5707963267948966 * v
+    x2 = x * x
+    sn = x * (
+        1.0
+        + x2
+        * (
+            -1.0 / 6
+            + x2
+            * (
+                1.0 / 120
+                + x2
+                * (
+                    -1.0 / 5040
+                    + x2
+                    * (
+                        1.0 / 362880
+                        + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800 - x2 / 1307674368000))
+                    )
+                )
+            )
+        )
+    )
+    cs = 1.0 + x2 * (
+        -0.5
+        + x2
+        * (
+            1.0 / 24
+            + x2
+            * (
+                -1.0 / 720
+                + x2
+                * (
+                    1.0 / 40320
+                    + x2
+                    * (
+                        -1.0 / 3628800
+                        + x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200 + x2 / 20922789888000))
+                    )
+                )
+            )
+        )
+    )
+    sn, cs = 2.0 * sn * cs, (cs - sn) * (cs + sn)
+    return 2.0 * sn * cs, (cs - sn) * (cs + sn)
+
+
+@_jit
+def exp_neg(x):
+    """exp x for x in [-40, 0]: Taylor (degree 15) of exp(x/64), squared six times."""
+    y = x * 0.015625
+    c = _EXP
+    y2 = y * y
+    y4 = y2 * y2
+    d0 = (c[0] + c[1] * y) + (c[2] + c[3] * y) * y2
+    d1 = (c[4] + c[5] * y) + (c[6] + c[7] * y) * y2
+    d2 = (c[8] + c[9] * y) + (c[10] + c[11] * y) * y2
+    d3 = (c[12] + c[13] * y) + (c[14] + c[15] * y) * y2
+    p = (d0 + d1 * y4) + (d2 + d3 * y4) * (y4 * y4)
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    return p * p
+
+
+@_jit
+def centered_cdf(g):
+    """Phi(g) - 1/2 = sign(g) (1 - erfc(|g|/sqrt 2)) / 2, with erfc(z) = t exp(-z^2 + P(s)),
+    t = 1/(1 + z/2), P the fit of log(erfcx(z)/t) (absolute error below 3e-12)."""
+    z = min(abs(g) * SQRT_HALF, Z_CLAMP)
+    t = 1.0 / (1.0 + 0.5 * z)
+    s = (8.0 * t - 5.0) * (1.0 / 3.0)
+    # Estrin's scheme: a shallower dependency chain than Horner (15% faster here)
+    c = _ERFC_POLY
+    s2 = s * s
+    s4 = s2 * s2
+    b0 = (c[0] + c[1] * s) + (c[2] + c[3] * s) * s2
+    b1 = (c[4] + c[5] * s) + (c[6] + c[7] * s) * s2
+    b2 = (c[8] + c[9] * s) + (c[10] + c[11] * s) * s2
+    b3 = (c[12] + c[13] * s) + c[14] * s2
+    p = (b0 + b1 * s4) + (b2 + b3 * s4) * (s4 * s4)
+    half = 0.5 - 0.5 * t * exp_neg(p - z * z)
+    return half if g >= 0.0 else -half
+
+
+@_jit
+def normal4(block, level, rr, stream, k0, k1):
+    """Four independent standard normals of Philox block (block, level, rr, stream)."""
+    x0, x1, x2, x3 = philox4x32(block, level, rr, stream, k0, k1)
+    rad0 = np.sqrt(-2.0 * log_unit(centered_uniform(x0) + 0.5))
+    rad1 = np.sqrt(-2.0 * log_unit(centered_uniform(x2) + 0.5))
+    s0, c0 = sincos_2pi(centered_uniform(x1))
+    s1, c1 = sincos_2pi(centered_uniform(x3))
+    return rad0 * c0, rad0 * s0, rad1 * c1, rad1 * s1
+
+
+def ar1(spacing: float, ell: float) -> tuple[float, float]:
+    """(rho, sqrt(1 - rho^2)) of an exponential correlation exp(-h/ell) at spacing h; the
+    second by expm1, so that ell far beyond h keeps its digits."""
+    return math.exp(-spacing / ell), math.sqrt(-math.expm1(-2.0 * spacing / ell))
+
+
+def n_points(nx: int) -> int:
+    """Rows of the field state: the 2 nx + 1 half-node points, rounded up to whole blocks."""
+    return 4 * ((2 * nx + 1 + 3) // 4)
+
+
+@_loop
+def advance(G, Z, level, r0, stream, k0, k1, rx, sx, ry, sy):
+    """G <- ry G + sy W of one half level (ry = 0, sy = 1 with G zero: the first level).
+
+    G : (n_points, R), rows the half-node points; Z : (5, R) scratch, the block's normals
+    and (row 4) the row's AR(1) W. The normals are made in a loop of their own: fused with
+    the recursion the loop ran 3x slower (measured, docs/performance.md).
+    """
+    n_real = G.shape[1]
+    for b in range(G.shape[0] // 4):
+        i = 4 * b
+        for r in range(n_real):
+            Z[0, r], Z[1, r], Z[2, r], Z[3, r] = normal4(b, level, r0 + r, stream, k0, k1)
+        if b == 0:
+            for r in range(n_real):
+                Z[4, r] = Z[0, r]
+                G[0, r] = ry * G[0, r] + sy * Z[0, r]
+        else:
+            for r in range(n_real):
+                w = rx * Z[4, r] + sx * Z[0, r]
+                Z[4, r] = w
+                G[i, r] = ry * G[i, r] + sy * w
+        for r in range(n_real):
+            w = rx * Z[4, r] + sx * Z[1, r]
+            G[i + 1, r] = ry * G[i + 1, r] + sy * w
+            w = rx * w + sx * Z[2, r]
+            G[i + 2, r] = ry * G[i + 2, r] + sy * w
+            w = rx * w + sx * Z[3, r]
+            G[i + 3, r] = ry * G[i + 3, r] + sy * w
+            Z[4, r] = w
+
+
+@_loop
+def read(out, G, parity, m, scale, offset):
+    """out[k, r] = offset + scale (Phi(G[2k + parity, r]) - 1/2) for the m rows of a level
+    (parity 0: nodes, 1: cell centres)."""
+    for k in range(m):
+        i = 2 * k + parity
+        for r in range(out.shape[1]):
+            out[k, r] = offset + scale * centered_cdf(G[i, r])
+
+
+@_loop
+def advance_walls(gw, level, r0, stream, k0, k1, ry, sy):
+    """The two walls' fields, gw (2, R): one half level on (ry = 0, sy = 1: the first)."""
+    for r in range(gw.shape[1]):
+        z0, z1, _, _ = normal4(0, level, r0 + r, stream, k0, k1)
+        gw[0, r] = ry * gw[0, r] + sy * z0
+        gw[1, r] = ry * gw[1, r] + sy * z1
+
+
+@_loop
+def read_walls(xiw, gw):
+    for r in range(gw.shape[1]):
+        xiw[0, r] = centered_cdf(gw[0, r])
+        xiw[1, r] = centered_cdf(gw[1, r])
+
+
+# --- numpy forms, for the oracle and the tests --------------------------------------------
+
+
+@numba.njit(cache=True)
+def _cdf_array(g, out):
+    for i in range(g.size):
+        out.flat[i] = centered_cdf(g.flat[i])
+
+
+def centered_cdf_array(g: np.ndarray) -> np.ndarray:
+    """:func:`centered_cdf` of an array (for tests)."""
+    g = np.ascontiguousarray(g, dtype=float)
+    out = np.empty_like(g)
+    _cdf_array(g, out)
+    return out
