@@ -354,16 +354,18 @@ def test_the_field_of_a_level_is_lane_k_mod_4_of_philox_block_k_div_4(n_nodes):
 
 @pytest.mark.parametrize("wall", ["coulomb", "paper", "periodic"])
 @pytest.mark.parametrize("zeta_phi,zeta_delta", [(0.1, 0.0), (0.0, 0.1), (0.1, 0.1)])
+@pytest.mark.parametrize("field", ["node-wise", "correlated"])
 def test_zero_wall_friction_stays_hydrostatic_to_rounding_under_random_friction(
-    wall, zeta_phi, zeta_delta
+    wall, zeta_phi, zeta_delta, field
 ):
     """delta = 0: no weight reaches the walls, sigma_xy = 0 and sigma_yy = y exactly, whatever
     the random internal or wall friction, with the coefficient coupling: every flux of an
     update, the wall flux included, takes the destination's sin(phi). (With the wall flux
     at the source's sin(phi) this was off by 0.24 at depth 5, with 14,318 return-map events.)
     Tolerance: a few ulps of y per half step, accumulated over the march."""
+    ell = {"ell_phi": (0.1, 0.2), "ell_delta": 0.1} if field == "correlated" else {}
     p = build_problem(
-        30, 0, wall=wall, dx=0.02, depth=5.0, zeta_phi=zeta_phi, zeta_delta=zeta_delta
+        30, 0, wall=wall, dx=0.02, depth=5.0, zeta_phi=zeta_phi, zeta_delta=zeta_delta, **ell
     )
     levels = np.arange(0, p.n_half + 1, 2)
     tol = 8 * np.finfo(float).eps * p.n_half * 5.0

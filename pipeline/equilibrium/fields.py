@@ -42,7 +42,7 @@ import numpy as np
 from ..streams import centered_uniform, philox4x32
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
-_loop = numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+_loop = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 LN2 = 0.6931471805599453
 SQRT_HALF = 0.7071067811865476
@@ -53,9 +53,10 @@ _ATANH = tuple(1.0 / (2 * j + 1) for j in range(11))  # atanh t / t = sum t^2j /
 _EXP = tuple(1.0 / math.factorial(j) for j in range(16))
 # log(erfcx(z) (1 + z/2)) as a polynomial of s = (8t - 5)/3, t = 1/(1 + z/2) in [1/4, 1]
 # (z in [0, 6]): the degree-14 Chebyshev interpolant of scipy.special.erfcx on 4001
-# Chebyshev points, in monomial form; relative error of erfc below 5e-12 (tests).
+# Chebyshev points, in monomial form, its constant shifted so that P(1) = 0 (Phi(0) = 1/2);
+# relative error of erfc below 1e-11 (tests).
 _ERFC_POLY = (
-    -0.5014367259208952,
+    -0.5014367259168636,  # shifted by -P(1): erfc(0) = 1 exactly (the fit gave 1 - 4e-12)
     0.5153126870893354,
     0.005570761935672582,
     -0.021523645026494356,
@@ -189,7 +190,7 @@ def exp_neg(x):
 @_jit
 def centered_cdf(g):
     """Phi(g) - 1/2 = sign(g) (1 - erfc(|g|/sqrt 2)) / 2, with erfc(z) = t exp(-z^2 + P(s)),
-    t = 1/(1 + z/2), P the fit of log(erfcx(z)/t) (absolute error below 3e-12)."""
+    t = 1/(1 + z/2), P the fit of log(erfcx(z)/t) (absolute error below 5e-12)."""
     z = min(abs(g) * SQRT_HALF, Z_CLAMP)
     t = 1.0 / (1.0 + 0.5 * z)
     s = (8.0 * t - 5.0) * (1.0 / 3.0)

@@ -1,0 +1,280 @@
+"""Correlated random fields of the equilibrium problem (pipeline.equilibrium.fields).
+
+The law is the specification: u = Phi(g) - 1/2 with g Gaussian, unit variance, correlation
+exp(-|dx|/ell_x - |dy|/ell_y). Through the Gaussian copula the correlation of u at a lag
+where g has correlation rho is (6/pi) arcsin(rho/2) (Pearson's formula for ranks), and u is
+uniform on (-1/2, 1/2). Monte Carlo checks use 4 standard errors of per-realization means
+(realizations are independent; points within one are not).
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+import scipy.special as sp
+from scipy import stats
+
+from pipeline.equilibrium import fields as fld
+from pipeline.equilibrium import reference
+from pipeline.equilibrium.problem import build_problem
+from pipeline.equilibrium.solver import march
+from pipeline.errors import ResolutionWarning
+from pipeline.runs import run as solve
+from pipeline.scene import apply_overrides, sweep_points, validate
+
+ELL = 0.1
+
+
+def u_correlation(rho_g):
+    return 6.0 / np.pi * np.arcsin(rho_g / 2.0)
+
+
+# --- the polynomial building blocks against libm and scipy ----------------------------------
+
+
+def test_phi_matches_scipy_to_5e_12_over_the_whole_line():
+    g = np.linspace(-9.0, 9.0, 180_001)
+    err = np.abs(fld.centered_cdf_array(g) - (sp.ndtr(g) - 0.5))
+    assert err.max() < 5e-12
+    assert fld.centered_cdf_array(np.array([0.0]))[0] == 0.0
+
+
+def test_box_muller_parts_match_libm():
+    import numba
+
+    @numba.njit
+    def parts(u, v, x):
+        a, b, c, d = np.empty_like(u), np.empty_like(u), np.empty_like(u), np.empty_like(u)
+        for i in range(u.size):
+            a[i] = fld.log_unit(u[i])
+            b[i], c[i] = fld.sincos_2pi(v[i])
+            d[i] = fld.exp_neg(x[i])
+        return a, b, c, d
+
+    u = np.geomspace(2.0**-33, 1.0, 50_001)
+    v = np.linspace(-0.5, 0.5, 50_001)
+    x = np.linspace(-40.0, 0.0, 50_001)
+    lg, sn, cs, ex = parts(u, v, x)
+    np.testing.assert_allclose(lg, np.log(u), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(sn, np.sin(2 * np.pi * v), rtol=0, atol=2e-15)
+    np.testing.assert_allclose(cs, np.cos(2 * np.pi * v), rtol=0, atol=2e-15)
+    np.testing.assert_allclose(ex, np.exp(x), rtol=1e-13, atol=0)
+
+
+# --- the kernel against the numpy oracle -----------------------------------------------------
+
+
+@pytest.mark.parametrize("wall", ["coulomb", "paper", "periodic"])
+@pytest.mark.parametrize("coupling", ["coefficient", "conservative"])
+def test_kernel_agrees_with_the_numpy_reference_for_correlated_fields(wall, coupling):
+    """The oracle draws the same normals with libm and takes Phi from scipy; the kernel's Phi
+    differs by at most 5e-12 (above), which moves the stresses by the same order: 1e-10."""
+    p = build_problem(
+        30,
+        15 if wall != "periodic" else 0,
+        wall=wall,
+        dx=0.05,
+        depth=1.5,
+        coupling=coupling,
+        zeta_phi=0.2,
+        zeta_delta=0.2,
+        zeta_rho=0.1,
+        ell_phi=(0.1, 0.2),
+        ell_delta=0.1,
+        ell_rho=(0.3, 0.05),
+    )
+    levels = np.arange(0, p.n_half + 1, 2)
+    k = march(p, range(3, 9), 4, levels, np.arange(p.nx + 1), ("sigma_xx", "sigma_xy", "sigma_yy"))
+    r = reference.march(p, 6, seed=4, r0=3, keep=levels)
+    m = r.sigma_yy.shape[1]
+    for f in ("sigma_xx", "sigma_xy", "sigma_yy"):
+        np.testing.assert_allclose(k[f][:, :m], getattr(r, f), rtol=0, atol=1e-10)
+    np.testing.assert_array_equal(k["caps"], r.caps)
+
+
+# --- the law of the field ------------------------------------------------------------------
+
+
+def _fields(dx, dy, n_real=2000, seed=11):
+    p = build_problem(
+        30,
+        15,
+        wall="coulomb",
+        dx=dx,
+        dy=dy,
+        depth=0.3,
+        zeta_phi=0.01,
+        zeta_delta=0.01,
+        ell_phi=(ELL, ELL),
+        ell_delta=ELL,
+    )
+    levels = np.rint(np.array([0.0, ELL, 2 * ELL]) / p.dy).astype(np.int64)
+    assert np.allclose(levels * p.dy, [0.0, ELL, 2 * ELL]) and (levels % 2 == 0).all()
+    res = march(p, range(n_real), seed, levels, np.arange(p.nx + 1), ("phi_field", "delta_field"))
+    u = (res["phi_field"] / 30.0 - 1.0) / 0.01  # (level, node, R)
+    uw = (res["delta_field"] / 15.0 - 1.0) / 0.01  # (level, wall, R)
+    return p, u, uw
+
+
+def _check_lag(a, b, rho_g):
+    """a, b: (pairs, R) values of u at the two ends of each pair."""
+    per_real = np.mean(a * b, axis=0)
+    est, se = per_real.mean(), per_real.std(ddof=1) / np.sqrt(per_real.size)
+    expected = u_correlation(rho_g) / 12.0
+    assert abs(est - expected) < 4 * se, (est, expected, se)
+
+
+@pytest.mark.parametrize("dx,dy", [(0.05, 0.0025), (0.025, 0.00125)])
+def test_field_correlation_at_lags_is_the_continuum_one_on_any_grid(dx, dy):
+    p, u, uw = _fields(dx, dy)
+    s = round(ELL / p.dx)  # nodes per ell
+    # (0, ell), (0, 2 ell), (ell, 0), (ell, ell)
+    _check_lag(u[0], u[1], np.exp(-1.0))
+    _check_lag(u[0], u[2], np.exp(-2.0))
+    _check_lag(u[1, :-s], u[1, s:], np.exp(-1.0))
+    _check_lag(u[0, :-s], u[1, s:], np.exp(-2.0))
+    # the walls: exp(-dy/ell) along each, the two independent
+    _check_lag(uw[0], uw[1], np.exp(-1.0))
+    _check_lag(uw[:, :1], uw[:, 1:], 0.0)
+
+
+def test_field_marginal_is_uniform():
+    _, u, uw = _fields(0.05, 0.0025)
+    mid = u.shape[1] // 2
+    assert stats.kstest(u[2, mid] + 0.5, "uniform").pvalue > 1e-3
+    assert stats.kstest(uw[2, 0] + 0.5, "uniform").pvalue > 1e-3
+
+
+def test_cell_centres_of_half_levels_have_the_continuum_law():
+    """Odd half levels read the cell centres: node (n - 1, k) and cell (n, k) are dx/2 and dy
+    apart. Checked on the numpy form of the recursion (the kernel equals it, above)."""
+    nx, dx, dy, n_real = 10, 0.1, 0.02, 4000
+    f = reference.GaussianField((5, 6), 0, n_real, 9, nx, dx, dy, 0.15, 0.05)
+    nodes = f.offsets(8, nx + 1)
+    cells = f.offsets(9, nx)
+    assert stats.kstest(cells[4] + 0.5, "uniform").pvalue > 1e-3
+    _check_lag(nodes[:-1], cells, np.exp(-0.5 * dx / 0.15 - dy / 0.05))
+    _check_lag(nodes[1:], cells, np.exp(-0.5 * dx / 0.15 - dy / 0.05))
+
+
+def test_a_correlation_length_far_beyond_the_depth_gives_one_value_per_realization():
+    p = build_problem(30, 15, dx=0.05, depth=2.0, zeta_phi=0.2, ell_phi=(1e12, 1e12))
+    res = march(p, range(200), 3, np.array([0, p.n_half]), np.arange(p.nx + 1), ("phi_field",))
+    phi = res["phi_field"]
+    spread = phi.max(axis=(0, 1)) - phi.min(axis=(0, 1))
+    assert spread.max() < 1e-4  # sqrt(2 * 2 / 1e12) of a unit-variance g
+    # and across realizations the values are the paper's uniform spread
+    assert stats.kstest((phi[0, 0] / 30 - 1) / 0.2 + 0.5, "uniform").pvalue > 1e-3
+
+
+def test_large_ell_limit_each_realization_is_a_deterministic_bin_at_its_own_phi():
+    """ell >> depth on a Coulomb wall: realization r is the deterministic bin at phi_r, its
+    own field value (tested at every kept depth, the saturated end included). Tolerance: the
+    field's own spread within the realization times the sensitivity d sigma / d phi."""
+    kw = dict(wall="coulomb", dx=0.05, depth=6.0, dy=0.001)
+    p = build_problem(30, 15, zeta_phi=0.2, ell_phi=(1e12, 1e12), **kw)
+    levels = np.arange(0, p.n_half + 1, 500)
+    centre = np.array([p.nx // 2])
+    res = march(p, range(4), 8, levels, centre, ("sigma_yy", "phi_field"))
+    for r in range(4):
+        phi_r = float(res["phi_field"][0, 0, r])
+        det = build_problem(phi_r, 15, **kw)
+        assert det.n_half == p.n_half and abs(det.dy - p.dy) < 1e-15
+        d = march(det, range(1), 0, levels, centre, ("sigma_yy",))["sigma_yy"][:, 0, 0]
+        got = res["sigma_yy"][:, 0, r]
+        deep = got[-1]
+        assert 0.0 < deep < 0.5 * p.depth  # saturated, far below the hydrostatic y
+        np.testing.assert_allclose(got, d, rtol=1e-6, atol=1e-9)
+
+
+# --- promises that hold for correlated fields too --------------------------------------------
+
+SCENE = {
+    "name": "corr",
+    "model": "equilibrium",
+    "material": {"phi": 30, "delta": 15},
+    "wall": "paper",
+    "effects": {
+        "internal_friction": {"zeta": 0.1, "correlation_length": 0.1},
+        "wall_friction": {"zeta": 0.1, "correlation_length": 0.2},
+    },
+    "grid": {"dx": 0.05, "depth": 1.0},
+    "ensemble": {"realizations": 12, "chunk": 12, "seed": 5},
+    "output": {"fields": ["sigma_yy", "phi_field", "delta_field"]},
+}
+
+
+@pytest.mark.parametrize("chunk", [1, 5])
+def test_correlated_realizations_do_not_depend_on_the_chunking(chunk):
+    whole = solve(validate(SCENE))
+    other = solve(validate(apply_overrides(SCENE, [f"ensemble.chunk={chunk}"])))
+    for f in ("sigma_yy", "phi_field", "delta_field"):
+        np.testing.assert_array_equal(whole[f].values, other[f].values)
+
+
+def test_correlated_realizations_do_not_depend_on_the_outputs_kept():
+    full = solve(validate(SCENE))
+    few = solve(validate(apply_overrides(SCENE, ["output.fields=[sigma_yy]", "output.y=[0.5]"])))
+    np.testing.assert_array_equal(
+        full.sigma_yy.sel(y=[0.5], method="nearest").values, few.sigma_yy.values
+    )
+
+
+def test_a_switched_off_effect_draws_nothing_beside_a_correlated_one():
+    base = solve(validate(SCENE))
+    plus = solve(
+        validate(apply_overrides(SCENE, ["effects.density={zeta: 0.0, correlation_length: 0.1}"]))
+    )
+    np.testing.assert_array_equal(base.sigma_yy.values, plus.sigma_yy.values)
+
+
+def test_field_outputs_are_labelled():
+    ds = solve(validate(SCENE))
+    assert ds.phi_field.dims == ("realization", "y", "x")
+    assert ds.phi_field.attrs["units"] == "degree"
+    assert ds.delta_field.dims == ("realization", "y", "wall")
+    assert list(ds.wall.values) == ["left", "right"]
+    assert float(ds.ell_internal_x) == 0.1 and float(ds.ell_wall) == 0.2
+    assert "ell" not in ds.coords  # two different lengths: no common one
+    # node-wise noise keeps no ell coordinate (its files are as before)
+    plain = solve(validate(apply_overrides(SCENE, ["effects={internal_friction: {zeta: 0.1}}"])))
+    assert not any(c.startswith("ell") for c in plain.coords)
+
+
+def test_a_correlation_length_below_the_grid_spacing_warns_with_the_ratio():
+    scene = validate(apply_overrides(SCENE, ["effects.internal_friction.correlation_length=0.01"]))
+    with pytest.warns(ResolutionWarning, match=r"correlation_length \(x\) = 0.01 is 0.2 of"):
+        solve(scene)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResolutionWarning)
+        solve(validate(SCENE))
+
+
+@pytest.mark.parametrize(
+    "value,message",
+    [
+        (0, "must be a length > 0"),
+        (-0.1, "must be a length > 0"),
+        (".nan", "must be a finite number"),
+        (".inf", "must be a finite number"),
+        ("{x: 0.1}", "give one length or {x: ..., y: ...}"),
+        ("{x: 0.1, y: 0}", "y: must be a length > 0"),
+    ],
+)
+def test_bad_correlation_lengths_are_refused_in_one_line(value, message):
+    from pipeline.errors import SceneError
+
+    with pytest.raises(SceneError, match=r"^effects\.internal_friction\.correlation_length") as e:
+        validate(apply_overrides(SCENE, [f"effects.internal_friction.correlation_length={value}"]))
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+def test_sweep_over_ell_names_points_and_combines_along_ell():
+    from pipeline.runs import run_all
+
+    raw = apply_overrides(SCENE, ["sweep={ell: [0.1, 0.3]}", "ensemble.realizations=2"])
+    points = sweep_points(validate(raw))
+    assert [p.name for p in points] == ["corr_ell0.1", "corr_ell0.3"]
+    assert points[1].effects.ell_delta == 0.3 and points[1].effects.ell_phi == (0.3, 0.3)
+    ds = run_all(validate(raw))
+    assert ds.sigma_yy.dims[0] == "ell" and list(ds.ell.values) == [0.1, 0.3]
