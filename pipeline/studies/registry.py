@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from . import (
     ensemble_cost,
+    field_grid,
     figure_numbers,
     noise_grid,
     paper_claims,
@@ -17,6 +18,7 @@ STUDIES = {
     for m in (
         work_precision,
         noise_grid,
+        field_grid,
         sde_accuracy,
         ensemble_cost,
         paper_claims,

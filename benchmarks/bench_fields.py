@@ -1,0 +1,102 @@
+"""Cost of correlated random fields against the paper's node-wise noise, in the same run.
+
+    python benchmarks/bench_fields.py [--quick]
+
+Fully random (internal friction, wall friction, density; zeta 0.1), paper wall, phi 30 /
+delta 15, dx 0.02, 10,000 realizations on two threads: cell updates per second with
+node-wise noise and with ell = 0.1 on all three effects, alternated, best of 3 each; the
+ratio is the cost per cell update (issue #12 asks for at most 1.3). Then where the field's
+time goes, per point of one level and realization: the normals of the AR(1) recursion
+(two half-node points per node), Phi at the points read, against the uniforms of the
+node-wise noise. Writes data/benchmarks/correlated_fields.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.equilibrium import fields as fld
+from pipeline.equilibrium.noise import fill_uniform
+from pipeline.equilibrium.problem import build_problem
+from pipeline.equilibrium.solver import march
+from pipeline.provenance import machine_line
+from pipeline.studies.timing import march_threads
+
+OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "correlated_fields.json"
+REPEAT = 3
+
+
+def problem(ell: float | None, depth: float):
+    kw = {"ell_phi": (ell, ell), "ell_delta": ell, "ell_rho": (ell, ell)} if ell else {}
+    return build_problem(
+        30, 15, wall="paper", dx=0.02, depth=depth, zeta_phi=0.1, zeta_delta=0.1, zeta_rho=0.1, **kw
+    )
+
+
+def rate(p, n_real: int) -> float:
+    levels, nodes = np.array([p.n_half]), np.array([p.nx // 2])
+    march(p, range(4), 1, levels, nodes, ("sigma_yy",))
+    seconds = march_threads(p, n_real, 1, levels, nodes, ("sigma_yy",), 2)[1]
+    return n_real * (p.nx + 1) * p.n_half / seconds
+
+
+def per_point(fn, args, points: int, n: int = 50) -> float:
+    fn(*args)
+    t = time.perf_counter()
+    for _ in range(n):
+        fn(*args)
+    return (time.perf_counter() - t) / (n * points) * 1e9
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    n_real, depth = (2000, 0.05) if args.quick else (10000, 0.1)
+    node, corr = problem(None, depth), problem(0.1, depth)
+    best = {"node-wise": 0.0, "correlated": 0.0}
+    for _ in range(REPEAT):
+        best["node-wise"] = max(best["node-wise"], rate(node, n_real))
+        best["correlated"] = max(best["correlated"], rate(corr, n_real))
+    ratio = best["node-wise"] / best["correlated"]
+    print(
+        f"R={n_real}: node-wise {best['node-wise']:.3g}/s, ell 0.1 {best['correlated']:.3g}/s, "
+        f"cost per cell update x{ratio:.2f}"
+    )
+    r, nx = 512, corr.nx
+    G, Z = np.zeros((fld.n_points(nx), r)), np.zeros((5, r))
+    out = np.empty((nx + 1, r))
+    parts = {
+        "normals_and_ar1_ns_per_half_node_point": per_point(
+            fld.advance, (G, Z, 3, 0, 7, 1, 2, 0.9, 0.4, 0.9, 0.4), G.shape[0] * r
+        ),
+        "phi_ns_per_point_read": per_point(fld.read, (out, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r),
+        "uniform_ns_per_node_nodewise": per_point(
+            fill_uniform, (out, 3, 0, 2, 1, 2), (nx + 1) * r
+        ),
+    }
+    for k, v in parts.items():
+        print(f"  {k}: {v:.2f} ns (one thread)")
+    record = {
+        "benchmark": "correlated random fields: cost per cell update against node-wise noise",
+        "date": datetime.now(UTC).strftime("%Y-%m-%d"),
+        "machine": machine_line(),
+        "problem": "phi 30, delta 15, paper wall, dx 0.02, zeta 0.1 on all three effects, "
+        f"{n_real} realizations, 2 threads, best of {REPEAT} alternated",
+        "cell_updates_per_s": best,
+        "cost_ratio": ratio,
+        "parts_one_thread": parts,
+    }
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(json.dumps(record, indent=2))
+    print(f"wrote {OUT}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,105 @@
+"""Grid convergence of the fluctuation amplitude with correlated random friction.
+
+    binstress study field-grid [-o data/benchmarks/field_grid.nc] [--realizations N]
+
+The counterpart of :mod:`.noise_grid` for friction that is a random field with correlation
+length ell (pipeline.equilibrium.fields) instead of a new value per node per level: the
+same amplitude (std over 20 < y < 50 of the centreline sigma_yy normalized by its ensemble
+mean, per realization; mean and standard error over realizations), phi 30 / delta 15,
+zeta 0.1 on internal and wall friction, both wall readings, cfl 0.45, nx = 12 ... 192, for
+ell = 0.05, 0.1, 0.25. The field is a property of the continuum, so the amplitude must
+converge as dx -> 0 where the node-wise noise's does not. Writes NetCDF.
+"""
+
+from __future__ import annotations
+
+import argparse
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..equilibrium.problem import build_problem
+from ..provenance import code_version, machine_line
+from ..store import write_atomic
+from .noise_grid import CFL, WALLS, Y1, amplitude
+
+NAME = "field-grid"
+DATA = Path("data")
+ELLS = (0.05, 0.1, 0.25)
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/field_grid.nc"))
+    ap.add_argument("--realizations", type=int, default=64)
+    ap.add_argument("--max-nx", type=int, default=192, help="finest grid (12 * 2^k)")
+    ap.add_argument("--ell", type=float, nargs="+", default=list(ELLS))
+    ap.add_argument("--walls", nargs="+", default=list(WALLS), choices=WALLS)
+    ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
+    args = ap.parse_args(argv)
+    nxs = [12, 24] if args.quick else [n for n in (12, 24, 48, 96, 192, 384) if n <= args.max_nx]
+    depth = 24.0 if args.quick else Y1
+    if args.quick:
+        args.realizations = min(args.realizations, 8)
+    ells, walls = tuple(args.ell), tuple(args.walls)
+    shape = (len(ells), len(walls), len(nxs))
+    std, se, dys, capped, secs = (np.full(shape, np.nan) for _ in range(5))
+    for ie, ell in enumerate(ells):
+        for iw, wall in enumerate(walls):
+            for kn, nx in enumerate(nxs):
+                p = build_problem(
+                    30,
+                    15,
+                    wall=wall,
+                    dx=1 / nx,
+                    cfl=CFL,
+                    depth=depth,
+                    zeta_phi=0.1,
+                    zeta_delta=0.1,
+                    ell_phi=(ell, ell),
+                    ell_delta=ell,
+                )
+                a, frac, sec = amplitude(p, args.realizations, seed=5)
+                std[ie, iw, kn] = a.mean()
+                se[ie, iw, kn] = a.std(ddof=1) / np.sqrt(a.size)
+                dys[ie, iw, kn], capped[ie, iw, kn], secs[ie, iw, kn] = p.dy, frac, sec
+                print(
+                    f"ell {ell:5.3f} {wall:7s} nx {nx:3d}: std {a.mean():.5f} ± "
+                    f"{se[ie, iw, kn]:.5f}  capped {frac:.2%}  {sec:.1f} s",
+                    flush=True,
+                )
+    dims = ("ell", "wall", "dx")
+    ds = xr.Dataset(
+        {
+            "fluctuation_std": (
+                dims,
+                std,
+                {"long_name": "std of the normalized centerline sigma_yy, 20 < y < 50"},
+            ),
+            "fluctuation_se": (dims, se, {"long_name": "Monte Carlo standard error of that"}),
+            "dy": (dims, dys, {"units": "D"}),
+            "capped_fraction": (dims, capped, {"long_name": "cell updates moved by the cap"}),
+            "seconds": (dims, secs, {"units": "s", "long_name": "wall-clock, 2 threads"}),
+        },
+        coords={
+            "ell": ("ell", np.array(ells), {"units": "D", "long_name": "correlation length"}),
+            "wall": list(walls),
+            "dx": ("dx", 1.0 / np.array(nxs), {"units": "D"}),
+            "nx": ("dx", np.array(nxs)),
+        },
+        attrs={
+            "title": "binstress: grid convergence of the fluctuation amplitude, correlated friction",
+            "date": datetime.now(UTC).strftime("%Y-%m-%d"),
+            "machine": machine_line(),
+            "scene": "phi 30, delta 15, zeta 0.1 internal + wall friction as random fields "
+            "(ell on both, isotropic), coefficient coupling",
+            "realizations": args.realizations,
+            "seed": 5,
+            "cfl": CFL,
+        },
+    )
+    out = Path(args.output)
+    write_atomic(ds.assign_attrs(code_version()), out)
+    print(f"wrote {out}")
