@@ -17,6 +17,7 @@ validate(config, "params/config.schema.yaml")
 include: "pipeline/rules/common.smk"
 include: "pipeline/rules/janssen.smk"
 include: "pipeline/rules/figures.smk"
+include: "pipeline/rules/loads.smk"
 
 
 rule all:

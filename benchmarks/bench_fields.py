@@ -77,9 +77,7 @@ def main() -> None:
             fld.advance, (G, Z, 3, 0, 7, 1, 2, 0.9, 0.4, 0.9, 0.4), G.shape[0] * r
         ),
         "phi_ns_per_point_read": per_point(fld.read, (out, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r),
-        "uniform_ns_per_node_nodewise": per_point(
-            fill_uniform, (out, 3, 0, 2, 1, 2), (nx + 1) * r
-        ),
+        "uniform_ns_per_node_nodewise": per_point(fill_uniform, (out, 3, 0, 2, 1, 2), (nx + 1) * r),
     }
     for k, v in parts.items():
         print(f"  {k}: {v:.2f} ns (one thread)")

@@ -14,6 +14,14 @@ properties:
     properties:
       accuracy: {type: object, additionalProperties: false}
       noise_grid: {type: object, additionalProperties: false}
+      field_grid: {type: object, additionalProperties: false}
+      field_beyond: {type: object, additionalProperties: false}
+      loads:
+        type: object
+        additionalProperties: false
+        required: [scene]
+        properties:
+          scene: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
       sde_accuracy: {type: object, additionalProperties: false}
       janssen_moments:
         type: object

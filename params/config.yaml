@@ -26,8 +26,14 @@ figures:
   fig5_zeta: {scene: fluct, effects: both, walls: [paper], phi: [30], delta: [15], zeta: [0.05, 0.1, 0.2]}
   fig6: {scene: fluct, effects: [none, both, internal, wall], walls: [paper, coulomb], phi: [30], delta: [15]}
   fig7: {scene: fig7, walls: [paper]}   # the run is params/scenes/fig7.yaml as it stands
+  # silo design loads in kPa (binstress loads, docs/loads.md): the EN 1991-4 load cases
+  # and the stochastic wall pressure of a wheat silo with random wall friction
+  loads: {scene: wheat_stochastic}
+  # beyond the paper: correlated friction (binstress study field-beyond, committed result)
+  field_beyond: {}
   # what accuracy costs (docs/accuracy.md), drawn from the committed study results under
   # data/benchmarks/; `snakemake --cores 2 studies` reruns the studies (binstress study NAME)
   accuracy: {}       # work-precision: error vs seconds, deterministic solver
   noise_grid: {}     # noise-grid: fluctuation amplitude vs dx
+  field_grid: {}     # field-grid: the same with correlated friction, beside the node-wise
   sde_accuracy: {}   # sde-accuracy: EM / Milstein errors, Monte Carlo error

@@ -39,6 +39,9 @@ FIGURES = {
     "janssen-moments": ("janssen_moments", 2),
     "work-precision": ("work_precision", 1),
     "noise-grid": ("noise_grid", 1),
+    "field-grid": ("field_grid", 2),
+    "field-beyond": ("field_beyond", 1),
+    "loads": ("loads", 1),
     "sde-accuracy": ("sde_accuracy", 1),
     "profiles": ("depth_profiles", None),
     "centerlines": ("depth_profiles", None),
@@ -101,6 +104,16 @@ def _parser() -> argparse.ArgumentParser:
     val = sub.add_parser("validate", help="check a scene without running it")
     val.add_argument("scene")
     val.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+
+    loads = sub.add_parser(
+        "loads",
+        help="silo design loads (EN 1991-4) of a scene with silo and bulk, in kPa",
+        description="Prints the load cases' filling pressures and writes them (and, for "
+        "model janssen-sde, the stochastic loads beside them) to NetCDF.",
+    )
+    loads.add_argument("scene", help="scene YAML file with silo and bulk sections")
+    loads.add_argument("-o", "--output", help="NetCDF file (default data/runs/NAME.loads.nc)")
+    loads.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
 
     show = sub.add_parser("show", help="print a summary of a result file")
     show.add_argument("file")
@@ -216,7 +229,81 @@ def _kept_shards(out: Path) -> int:
     return sum(len(list(f.rglob("r*.nc"))) for f in folders if f.is_dir())
 
 
+def _load_loads_scene(path, overrides):
+    from .scene import apply_overrides, read_yaml
+    from .silo import is_loads_scene, validate_loads
+
+    raw = apply_overrides(read_yaml(path), overrides)
+    return validate_loads(raw) if is_loads_scene(raw) else None
+
+
+def _cmd_loads(args: argparse.Namespace) -> int:
+    from .loads import design_loads, stochastic_loads
+
+    scene = _load_loads_scene(args.scene, args.overrides)
+    if scene is None:
+        return _fail(f"{args.scene}: has no silo and bulk sections (binstress loads needs both)")
+    out = (
+        Path(args.output)
+        if args.output
+        else safe_output_path(f"{scene.name}.loads.nc", root=DEFAULT_RUNS)
+    )
+    out = check_output_path(out)
+    design = design_loads(scene)  # validates the depth grid before any ensemble
+    ds = design
+    if scene.silo.shape == "plane":
+        from .loads import plane_equilibrium
+
+        ds = ds.merge(plane_equilibrium(scene, design), combine_attrs="no_conflicts")
+    if scene.stochastic:
+        import xarray as xr
+
+        ds = xr.merge([stochastic_loads(scene, design), ds], combine_attrs="override")
+    print(_loads_table(ds))
+    with output_lock(out):
+        clean_stale_temps(out)
+        print(str(write_atomic(ds, out)))
+    return 0
+
+
+def _loads_table(ds) -> str:
+    import numpy as np
+
+    z = ds.z.values
+    rows = np.unique(np.r_[np.linspace(0, len(z) - 1, 9).round().astype(int)])
+    a = ds.attrs
+    head = (
+        f"{a['title']}\n  {a['slenderness']} (h_c/d_c = {a['aspect_ratio_h_c_d_c']:.4g}), "
+        f"A/U = {a['hydraulic_radius_m']:.4g} m, C_pf = {a['C_pf']:.4g}"
+        + (f", C_h = {a['C_h']}, C_w = {a['C_w']}, C_pe = {a['C_pe']:.4g}" if "C_h" in a else "")
+    )
+    cases = list(ds.load_case.values)
+    lines = [head, "  z [m]  " + "  ".join(f"{c:>26s}" for c in cases)]
+    lines.append("         " + "  ".join(f"{'p_hf  p_wf  p_vf [kPa]':>26s}" for _ in cases))
+    for i in rows:
+        cells = [
+            f"{float(ds.p_hf[j, i]):8.4g} {float(ds.p_wf[j, i]):8.4g} {float(ds.p_vf[j, i]):8.4g}"
+            for j in range(len(cases))
+        ]
+        lines.append(f"  {z[i]:6.3g}  " + "  ".join(f"{c:>26s}" for c in cells))
+    if "p_h_mean" in ds:
+        lines.append(
+            f"  stochastic (cov {a['cov']:g}, ell {a['correlation_length_m']:g} m, "
+            f"{a['realizations']} realizations): at z = {z[-1]:g} m mean "
+            f"{float(ds.p_h_mean[-1]):.4g} kPa, 95% {float(ds.p_h_q95[-1]):.4g}, "
+            f"q95/mean {float(ds.q95_over_mean[-1]):.4g} vs 1 + C_pf = {a['one_plus_C_pf']:.4g}, "
+            f"P(p_h > p_hf) = {float(ds.exceed_filling[-1]):.3g}, "
+            f"P(p_h > (1 + C_pf) p_hf) = {float(ds.exceed_patch[-1]):.3g}; "
+            f"clipped friction steps {a['clipped_rate_steps']}"
+        )
+    return "\n".join(lines)
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
+    loads = _load_loads_scene(args.scene, args.overrides)
+    if loads is not None:
+        print(f"{args.scene}: valid design-load scene {loads.name!r} ({loads.model})")
+        return 0
     scene = load_scene(args.scene, args.overrides)
     points = sweep_points(scene)
     extra = f", {len(points)} sweep points" if len(points) > 1 else ""
@@ -319,6 +406,7 @@ def main(argv: list[str] | None = None) -> int:
         "run": _cmd_run,
         "validate": _cmd_validate,
         "show": _cmd_show,
+        "loads": _cmd_loads,
         "reduce": _cmd_reduce,
         "plot": _cmd_plot,
         "study": _cmd_study,

@@ -288,6 +288,178 @@ def noise_grid(ds: xr.Dataset, out) -> list[Path]:
     return _save(fig, out)
 
 
+def field_grid(fields: xr.Dataset, nodewise: xr.Dataset, out) -> list[Path]:
+    """Fluctuation amplitude against dx with correlated friction (one line per ell, study
+    field-grid) beside the paper's node-wise noise at the same cfl (study noise-grid): one
+    panel per wall reading, bars 2 SE."""
+    walls = [w for w in fields.wall.values if w in nodewise.wall.values]
+    fig, axes = plt.subplots(1, len(walls), figsize=(6 * len(walls), 4.5), squeeze=False)
+    for ax, wall in zip(axes[0], walls, strict=True):
+        d = nodewise.sel(wall=wall, sweep="fixed_cfl")
+        ax.errorbar(
+            d.dx, d.fluctuation_std, yerr=2 * d.fluctuation_se, fmt="x--", color="0.4",
+            capsize=3, label="node-wise (the paper's noise)",
+        )  # fmt: skip
+        for i, ell in enumerate(fields.ell.values):
+            f = fields.sel(wall=wall, ell=ell)
+            ax.errorbar(
+                f.dx, f.fluctuation_std, yerr=2 * f.fluctuation_se, fmt="o-", color=f"C{i}",
+                capsize=3, label=f"field, ell = {ell:g} D",
+            )  # fmt: skip
+        ax.set_xscale("log")
+        nx = sorted(set(fields.nx.values) | set(nodewise.nx.values))
+        ax.set_xticks([1 / n for n in nx], [f"1/{int(n)}" for n in nx])
+        ax.minorticks_off()
+        ax.invert_xaxis()
+        ax.set_xlabel("dx  [D]")
+        ax.set_ylabel("std of normalized centerline $\\sigma_{yy}$, 20 < y < 50")
+        ax.set_title(f"wall: {wall}, cfl {fields.attrs.get('cfl', '')}")
+        ax.legend(fontsize=8)
+    fig.suptitle(
+        "Correlated friction: the amplitude rises towards a limit as dx -> 0 (slowly); "
+        "node-wise noise shows none "
+        f"(zeta 0.1 on both frictions, {int(fields.attrs['realizations'])} realizations)"
+    )
+    fig.tight_layout()
+    return _save(fig, out)
+
+
+def field_beyond(ds: xr.Dataset, out) -> list[Path]:
+    """The correlated-friction model beyond the paper (study field-beyond): amplitude against
+    ell and against zeta, the spectra of Figure 6 at ell 0.1, the histogram of Figure 7 at
+    ell 0.1, and the (zeta, ell) contour of the fluctuations the paper quotes."""
+    import numpy as np
+
+    fig, axes = plt.subplots(2, 3, figsize=(17, 9.5))
+    ax = axes[0, 0]
+    finite = ds.ell.values < 100
+    for i, wall in enumerate(ds.wall.values):
+        d = ds.sel(wall=wall)
+        ax.errorbar(
+            d.ell[finite], d.amp_ell[finite], yerr=2 * d.amp_ell_se[finite], fmt="o-",
+            color=f"C{i}", capsize=3, label=f"{wall} wall",
+        )  # fmt: skip
+        inf = d.amp_ell[~finite]
+        if inf.size:
+            ax.axhline(float(inf[0]), color=f"C{i}", ls=":", lw=1)
+    ax.set_xscale("log")
+    ax.set_xlabel("correlation length ell  [D]")
+    ax.set_ylabel("fluctuation amplitude (std)")
+    ax.set_title("zeta 0.1 on both frictions (dotted: ell = 1e6)")
+    ax.legend(fontsize=8)
+
+    ax = axes[0, 1]
+    for i, wall in enumerate(ds.wall.values):
+        d = ds.sel(wall=wall)
+        ax.errorbar(
+            d.zeta, d.amp_zeta, yerr=2 * d.amp_zeta_se, fmt="o", color=f"C{i}", capsize=3,
+            label=f"{wall} wall",
+        )  # fmt: skip
+        # the linear response through the smallest spread
+        z0 = float(d.zeta[0])
+        slope = float(d.amp_zeta[0]) / z0
+        zz = np.linspace(0, float(d.zeta.max()), 20)
+        ax.plot(zz, slope * zz, color=f"C{i}", ls="--", lw=1)
+    ax.set_xlabel("zeta")
+    ax.set_ylabel("fluctuation amplitude (std)")
+    ax.set_title("ell 0.1; dashed: linear from the smallest zeta")
+    ax.legend(fontsize=8)
+
+    ax = axes[0, 2]
+    for i, case in enumerate(ds.case.values):
+        d = ds.sel(case=case, wall="paper")
+        k = d.wavenumber.values[1:]
+        m, se = d.spectrum.values[1:], d.spectrum_se.values[1:]
+        ax.plot(k, m, color=f"C{i}", label=f"{case}: amplitude {float(d.amp_case):.4f}")
+        ax.fill_between(k, np.maximum(m - 2 * se, 1e-30), m + 2 * se, color=f"C{i}", alpha=0.25)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wavenumber  [cycles / D]")
+    ax.set_ylabel("Welch power of the normalized deviation")
+    ax.set_title("Fig. 6 again, ell 0.1, paper wall (bands 2 SE)")
+    ax.legend(fontsize=8)
+
+    ax = axes[1, 0]
+    d = ds.deviation.values
+    ax.hist(d, bins=50, density=True, color="C0", alpha=0.6)
+    xs = np.linspace(d.min(), d.max(), 200)
+    sd = d.std()
+    ax.plot(xs, np.exp(-0.5 * (xs / sd) ** 2) / (sd * np.sqrt(2 * np.pi)), "k--")
+    ax.set_xlabel(f"normalized deviation of centerline sigma_yy at y = {ds.deviation_depth:g}")
+    ax.set_title(
+        f"Fig. 7 again, ell 0.1: {d.size} realizations, skew {ds.deviation_skewness:.2f}, "
+        f"kurt {ds.deviation_excess_kurtosis:.2f}, p = {ds.normaltest_pvalue:.2g}",
+        fontsize=9,
+    )
+
+    ax = axes[1, 1]
+    z, e = ds.cal_zeta.values, ds.cal_ell.values
+    cs = ax.contourf(e, z, ds.calibration.values, levels=12, cmap="viridis")
+    fig.colorbar(cs, ax=ax, label="amplitude (std)")
+    for lev, st, lab in (
+        ((0.15, 0.20), "-", "std 15-20%"),
+        ((0.075, 0.10), "--", "+-2 std = 15-20%"),
+    ):
+        c = ax.contour(e, z, ds.calibration.values, levels=list(lev), colors="w", linestyles=st)
+        ax.clabel(c, fmt=lambda v, lab=lab: f"{v:.3g}", fontsize=7)
+    ax.set_xscale("log")
+    ax.set_xlabel("ell  [D]")
+    ax.set_ylabel("zeta")
+    ax.set_title("paper wall: solid std 0.15/0.20, dashed std 0.075/0.10", fontsize=9)
+    axes[1, 2].axis("off")
+    axes[1, 2].text(
+        0.0, 0.9,
+        "zeta = 0.1 is the paper's phi +- 1.5 deg, delta +- 0.75 deg\n"
+        "(tan phi +- 6%, its '5% variation in the friction coefficient');\n"
+        "its '15-20% variation' is zeta 0.25-0.33.\n"
+        "Paper: experiments show fluctuations 'up to about 20%'.",
+        fontsize=9, va="top",
+    )  # fmt: skip
+    fig.suptitle(
+        f"Beyond the paper: correlated friction ({ds.attrs['scene']}, "
+        f"{int(ds.attrs['realizations'])} realizations per point)",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    return _save(fig, out)
+
+
+def loads(ds: xr.Dataset, out) -> list[Path]:
+    """Silo wall pressures in kPa against depth (binstress loads): the code's three load
+    cases, the patch-inclusive design pressure, the stochastic ensemble's mean with its
+    5-95% band, and on a second axis the probability of exceeding the design pressures."""
+    fig, ax = plt.subplots(figsize=(7.5, 6))
+    z = ds.z.values
+    styles = {"max_normal_pressure": "-", "max_wall_friction": "--", "max_vertical_load": ":"}
+    for case, st in styles.items():
+        ax.plot(ds.p_hf.sel(load_case=case), z, "k" + st, lw=1.2, label=f"p_hf, {case}")
+    design = ds.p_hf.sel(load_case="max_normal_pressure")
+    c_pf = float(ds.attrs["C_pf"])
+    ax.plot((1 + c_pf) * design, z, color="C3", lw=1.5, label=f"(1 + C_pf) p_hf, C_pf = {c_pf:.3f}")
+    if "p_h_mean" in ds:
+        ax.fill_betweenx(z, ds.p_h_q05, ds.p_h_q95, color="C0", alpha=0.3, label="ensemble 5-95%")
+        ax.plot(ds.p_h_mean, z, color="C0", lw=1.5, label="ensemble mean p_h")
+        ax2 = ax.twiny()
+        ax2.plot(ds.exceed_filling, z, color="C1", lw=1, label="P(p_h > p_hf)")
+        ax2.plot(ds.exceed_patch, z, color="C2", lw=1, label="P(p_h > (1 + C_pf) p_hf)")
+        ax2.set_xlabel("exceedance probability", color="C1")
+        ax2.set_xlim(0, max(0.01, 1.5 * float(ds.exceed_filling.max())))
+        ax2.legend(loc="lower left", fontsize=8)
+        sub = (
+            f"wall friction cov {ds.attrs['cov']:g}, correlation length "
+            f"{ds.attrs['correlation_length_m']:g} m, {int(ds.attrs['realizations'])} realizations"
+        )
+    else:
+        sub = "deterministic"
+    ax.invert_yaxis()
+    ax.set_xlabel("horizontal wall pressure  [kPa]")
+    ax.set_ylabel("depth z  [m]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"{ds.attrs['scene_name']}: EN 1991-4 filling loads; {sub}", fontsize=9)
+    fig.tight_layout()
+    return _save(fig, out)
+
+
 def sde_accuracy(ds: xr.Dataset, out) -> list[Path]:
     """Stochastic Janssen equation (benchmarks/sde_accuracy.py): strong and weak errors of
     EM and Milstein against dy and against seconds, and the Monte Carlo standard error

@@ -582,6 +582,10 @@ def validate(raw: Mapping[str, Any]) -> Scene:
     """
     if not isinstance(raw, Mapping):
         raise SceneError(f"scene: must be a mapping of keys, got {type(raw).__name__}")
+    if "silo" in raw or "bulk" in raw:
+        raise SceneError(
+            "scene: has silo/bulk sections, a design-load scene: run it with binstress loads"
+        )
     model = raw.get("model")
     if model not in _BY_MODEL:
         hint = difflib.get_close_matches(str(model), MODELS, n=1)

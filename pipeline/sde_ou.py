@@ -49,6 +49,10 @@ class OuProblem:
         Correlation lengths [D] (ignored for a term that is off).
     rho_g, s0 : float
         Weight per unit volume (1) and sigma_bar at y = 0.
+    clip_friction : bool
+        Keep the wall-transfer rate alpha + eps_f eta_f at or above 0 (a friction
+        coefficient cannot be negative); each step that needed it is counted. Off: the
+        linear equation of the exact moments.
     """
 
     alpha: float
@@ -58,6 +62,7 @@ class OuProblem:
     ell_density: float = 1.0
     rho_g: float = 1.0
     s0: float = 0.0
+    clip_friction: bool = False
 
 
 @numba.njit(nogil=True, cache=True)
@@ -67,10 +72,12 @@ def _z(k, r, stream, k0, k1):
 
 
 @numba.njit(nogil=True, cache=True)
-def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0):
+def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0, clips):
     """Advance paths r0 .. r0+R-1 by Heun steps of dy on eta sampled every dy / substeps;
-    out[j, r] = s at level keep[j]. Returns (r, step) of a non-finite value, or (-1, -1)."""
+    out[j, r] = s at level keep[j]; clips[r] counts the clipped rates (p[7] > 0: clip).
+    Returns (r, step) of a non-finite value, or (-1, -1)."""
     a, eps_f, eps_d, ell_f, ell_d, rho_g, s0 = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    clip = p[7] > 0.0
     n_real = out.shape[1]
     h = dy / substeps
     af, ad = np.exp(-h / ell_f), np.exp(-h / ell_d)
@@ -93,9 +100,13 @@ def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0):
                     ef1 = af * ef1 + cf * _z(k, rr, STREAM_FRICTION_NOISE, k0, k1)
                 if eps_d > 0:
                     ed1 = ad * ed1 + cd * _z(k, rr, STREAM_DENSITY_NOISE, k0, k1)
-            k1s = rho_g * (1.0 + eps_d * ed) - (a + eps_f * ef) * s
+            ra, rb = a + eps_f * ef, a + eps_f * ef1
+            if clip:
+                clips[r] += (1.0 if ra < 0.0 else 0.0) + (1.0 if rb < 0.0 else 0.0)
+                ra, rb = max(ra, 0.0), max(rb, 0.0)
+            k1s = rho_g * (1.0 + eps_d * ed) - ra * s
             pred = s + dy * k1s
-            k2s = rho_g * (1.0 + eps_d * ed1) - (a + eps_f * ef1) * pred
+            k2s = rho_g * (1.0 + eps_d * ed1) - rb * pred
             s = s + 0.5 * dy * (k1s + k2s)
             ef, ed = ef1, ed1
             if not np.isfinite(s):
@@ -114,8 +125,12 @@ def simulate_ou(
     seed: int,
     keep: np.ndarray | None = None,
     substeps: int = 1,
+    clips: np.ndarray | None = None,
 ) -> np.ndarray:
     """Integrate a batch of paths; returns s at the kept levels, shape (len(keep), R).
+
+    ``clips`` (R,), if given, receives the number of step ends whose friction rate was
+    clipped at 0 (``problem.clip_friction``).
 
     ``substeps``: eta is sampled every dy / substeps and the step uses its values at the
     step ends, so runs with different dy see the same eta path (convergence studies).
@@ -130,8 +145,10 @@ def simulate_ou(
     pr = problem
     p = np.array(
         [pr.alpha, pr.eps_friction, pr.eps_density, pr.ell_friction, pr.ell_density,
-         pr.rho_g, pr.s0]
+         pr.rho_g, pr.s0, 1.0 if pr.clip_friction else 0.0]
     )  # fmt: skip
-    r_bad, n_bad = _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, realizations.start)
+    if clips is None:
+        clips = np.zeros(len(realizations))
+    r_bad, n_bad = _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, realizations.start, clips)
     check_finite(r_bad, n_bad, dy)
     return out

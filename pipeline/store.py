@@ -193,6 +193,30 @@ def encoding_for(
     return enc
 
 
+# Non-dimensional units as the models label them -> (attribute naming the scale, long name)
+# in the files: UDUNITS has no 'rho g D', so a file says units "1" and names its scale in an
+# attribute a program can read and in long_name a person reads (CF 1.11, section 3.1).
+_SCALES = {
+    "rho g D": ("stress_scale", "in units of rho g D"),
+    "D": ("length_scale", "in units of the bin width D"),
+    "1/D": ("wavenumber_scale", "in units of 1/D"),
+    "(rho g D)^2": ("stress_scale", "in units of (rho g D)^2"),
+}
+
+
+def cf_attributes(ds: xr.Dataset) -> xr.Dataset:
+    """The dataset as it goes into a file: non-dimensional units as CF wants them ("1",
+    with ``stress_scale``/``length_scale``/``wavenumber_scale`` naming the scale)."""
+    out = ds.copy()
+    for name, var in ds.variables.items():
+        unit = var.attrs.get("units")
+        if unit in _SCALES:
+            key, words = _SCALES[unit]
+            long = var.attrs.get("long_name", name)
+            out[name].attrs.update({"units": "1", key: unit, "long_name": f"{long} ({words})"})
+    return out
+
+
 def write_atomic(
     ds: xr.Dataset,
     path: str | Path,
@@ -200,7 +224,9 @@ def write_atomic(
     realization_chunk: int = 256,
     complevel: int = COMPLEVEL,
 ) -> Path:
-    """Write ``ds`` to NetCDF (netCDF4 engine) via a temporary file and an atomic rename."""
+    """Write ``ds`` to NetCDF (netCDF4 engine) via a temporary file and an atomic rename,
+    with CF units (:func:`cf_attributes`) and no _FillValue on coordinates (CF forbids it)."""
+    ds = cf_attributes(ds)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -209,7 +235,10 @@ def write_atomic(
             ds.to_netcdf(
                 tmp,
                 engine="netcdf4",
-                encoding=encoding_for(ds, float32, realization_chunk, complevel),
+                encoding={
+                    **{c: {"_FillValue": None} for c in ds.coords if ds[c].dtype.kind == "f"},
+                    **encoding_for(ds, float32, realization_chunk, complevel),
+                },
             )
         os.replace(tmp, path)
     finally:
@@ -221,19 +250,35 @@ def write_atomic(
 def to_physical(ds: xr.Dataset) -> xr.Dataset:
     """Convert a non-dimensional result to SI units using its recorded scales.
 
-    Stresses (units 'rho g D') are multiplied by ``stress_scale_Pa`` and lengths (units 'D')
-    by ``length_scale_m``; the file must come from a scene that gave ``bin``.
+    Stresses (``stress_scale`` 'rho g D', or units 'rho g D' in memory and in files
+    written before CF units) are multiplied by ``stress_scale_Pa``, lengths (scale 'D') by
+    ``length_scale_m``; the file must come from a scene that gave ``bin``.
     """
     if "stress_scale_Pa" not in ds.attrs:
         raise ValueError("this result has no bin dimensions (scene key 'bin'): cannot convert")
     s, L = float(ds.attrs["stress_scale_Pa"]), float(ds.attrs["length_scale_m"])
-    scale = {"rho g D": (s, "Pa"), "D": (L, "m"), "1/D": (1 / L, "1/m")}
+    scale = {
+        "rho g D": (s, "Pa"),
+        "D": (L, "m"),
+        "1/D": (1 / L, "1/m"),
+        "(rho g D)^2": (s * s, "Pa2"),
+    }
     out = ds.copy()
     for name in ds.variables:
         var = ds[name]
-        if var.attrs.get("units") in scale:
-            factor, units = scale[var.attrs["units"]]
-            new = (var * factor).assign_attrs({**var.attrs, "units": units}).variable
+        unit = next(
+            (var.attrs[k] for k, _ in _SCALES.values() if k in var.attrs), var.attrs.get("units")
+        )
+        if unit in scale:
+            factor, units = scale[unit]
+            attrs = {
+                k: v for k, v in var.attrs.items() if k not in {a for a, _ in _SCALES.values()}
+            }
+            if "long_name" in attrs:
+                for _, words in _SCALES.values():
+                    attrs["long_name"] = attrs["long_name"].replace(f" ({words})", "")
+            new = (var * factor).variable
+            new.attrs = {**attrs, "units": units}
             if name in ds.coords:
                 out = out.assign_coords({name: new})
             else:

@@ -81,10 +81,13 @@ def test_the_default_target_runs_no_study_and_the_studies_target_runs_them(tmp_p
     assert default.returncode == 0, default.stderr[-3000:]
     out = default.stdout + default.stderr
     assert "run_point" in out and "figure_accuracy" in out and "figure_fig7" in out
+    assert "figure_field_grid" in out
     assert "study_" not in out
     studies = snakemake(tmp_path, "studies", "-n", "--quiet", "rules")
     out = studies.stdout + studies.stderr
-    assert all(f"study_{s}" in out for s in ("work_precision", "noise_grid", "sde_accuracy"))
+    assert all(
+        f"study_{s}" in out for s in ("work_precision", "noise_grid", "field_grid", "sde_accuracy")
+    )
 
 
 def test_a_second_dry_run_has_nothing_to_do(built):

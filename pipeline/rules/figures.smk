@@ -82,11 +82,13 @@ if "fig7" in config["figures"]:
 # under data/benchmarks/ (no rule makes those files, so `snakemake --cores 2` runs no study);
 # `snakemake --cores 2 studies` reruns them through `binstress study` into data/studies/ and
 # draws data/figures/studies/. Each study times the solver, so it has the machine to itself.
-# figure name -> (study, result file)
+# figure name -> (study, result file, other studies' results the figure also draws)
 STUDIES = {
-    "accuracy": ("work-precision", "work_precision.nc"),
-    "noise_grid": ("noise-grid", "noise_grid.nc"),
-    "sde_accuracy": ("sde-accuracy", "sde_accuracy.nc"),
+    "accuracy": ("work-precision", "work_precision.nc", ()),
+    "noise_grid": ("noise-grid", "noise_grid.nc", ()),
+    "field_grid": ("field-grid", "field_grid.nc", ("noise_grid.nc",)),
+    "field_beyond": ("field-beyond", "field_beyond.nc", ()),
+    "sde_accuracy": ("sde-accuracy", "sde_accuracy.nc", ()),
 }
 STUDY_RESULTS = "data/studies"
 
@@ -95,7 +97,7 @@ def study_module(name):
     return "pipeline.studies." + name.replace("-", "_")
 
 
-for _fig, (_study, _file) in STUDIES.items():
+for _fig, (_study, _file, _also) in STUDIES.items():
 
     rule:
         name:
@@ -118,7 +120,7 @@ for _fig, (_study, _file) in STUDIES.items():
             name:
                 f"figure_{_fig}" if _src == "data/benchmarks" else f"figure_{_fig}_fresh"
             input:
-                products=f"{_src}/{_file}",
+                products=[f"{_src}/{f}" for f in (_file, *_also)],
                 code=CODE_FIGURES,
             output:
                 **(figure_output(_fig, "What accuracy costs") if _src == "data/benchmarks"
@@ -135,5 +137,5 @@ for _fig, (_study, _file) in STUDIES.items():
 rule studies:
     """Rerun the accuracy studies (minutes; docs/accuracy.md says how long) and draw them."""
     input:
-        [f"{STUDY_RESULTS}/{f}" for _, f in STUDIES.values()],
+        [f"{STUDY_RESULTS}/{f}" for _, f, _ in STUDIES.values()],
         [f"{FIGURES}/studies/{fig}.{ext}" for fig in STUDIES for ext in ("png", "pdf")],

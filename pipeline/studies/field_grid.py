@@ -87,10 +87,11 @@ def main(argv: list[str] | None = None) -> None:
             "ell": ("ell", np.array(ells), {"units": "D", "long_name": "correlation length"}),
             "wall": list(walls),
             "dx": ("dx", 1.0 / np.array(nxs), {"units": "D"}),
-            "nx": ("dx", np.array(nxs)),
+            "nx": ("dx", np.array(nxs), {"long_name": "cells across the bin, 1/dx"}),
         },
         attrs={
-            "title": "binstress: grid convergence of the fluctuation amplitude, correlated friction",
+            "title": "binstress: grid convergence of the fluctuation amplitude, "
+            "correlated friction",
             "date": datetime.now(UTC).strftime("%Y-%m-%d"),
             "machine": machine_line(),
             "scene": "phi 30, delta 15, zeta 0.1 internal + wall friction as random fields "

@@ -108,7 +108,7 @@ def main(argv: list[str] | None = None) -> None:
             "sweep": list(sweeps),
             "wall": list(walls),
             "dx": ("dx", 1.0 / np.array(nxs), {"units": "D"}),
-            "nx": ("dx", np.array(nxs)),
+            "nx": ("dx", np.array(nxs), {"long_name": "cells across the bin, 1/dx"}),
         },
         attrs={
             "title": "binstress: grid dependence of the fluctuation amplitude",

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from . import (
     ensemble_cost,
+    field_beyond,
     field_grid,
     figure_numbers,
+    loads_sweep,
     noise_grid,
     paper_claims,
     sde_accuracy,
@@ -19,6 +21,8 @@ STUDIES = {
         work_precision,
         noise_grid,
         field_grid,
+        field_beyond,
+        loads_sweep,
         sde_accuracy,
         ensemble_cost,
         paper_claims,

@@ -173,7 +173,7 @@ def main(argv: list[str] | None = None) -> None:
             "noise": list(probs),
             "scheme": list(SCHEMES),
             "dy": ("dy", Y / steps, {"units": "D"}),
-            "realizations": ns,
+            "realizations": ("realizations", ns, {"long_name": "Monte Carlo sample size N"}),
         },
         attrs={
             "title": "binstress: SDE work-precision (stochastic Janssen equation)",

@@ -194,7 +194,7 @@ def main(argv: list[str] | None = None) -> None:
             "case": list(CASES),
             "scheme": list(SCHEMES),
             "dx": ("dx", dx, {"units": "D"}),
-            "nx": ("dx", np.array(nxs)),
+            "nx": ("dx", np.array(nxs), {"long_name": "cells across the bin, 1/dx"}),
         },
         attrs={
             "title": "binstress work-precision study, equilibrium solver",

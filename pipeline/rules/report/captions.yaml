@@ -52,6 +52,18 @@ noise_grid:
   claim: "(Paper) on coarse grids fluctuations are larger; after refinement their size appears to stabilize."
   measured: "Amplitude moves 35-100% over dx = 1/12 ... 1/384, grows like dy at fixed dx and like 1/dx at fixed dy."
   verdict: "Disagrees: the node-wise noise has no grid limit (docs/accuracy.md). Drawn from the committed study result."
+field_grid:
+  claim: "(Beyond the paper; its open question) friction with a correlation length gives a fluctuation number that is a property of the material, not of the grid."
+  measured: "zeta 0.1, ell 0.05-0.25, cfl 0.45, 64 realizations: amplitude 0.046-0.049 (paper wall) and 0.064-0.072 (Coulomb) at dx 1/192, rising by 5-8% per halving of dx (3-7 SE), increments shrinking by 0.6-0.9 per halving; node-wise noise: ~0.009, falling."
+  verdict: "Converging, not converged by dx 1/192: the two finest grids differ by 3-7 SE (criterion 2 SE not met). Part of the drift is the deterministic oscillation the coarse grids damp (docs/accuracy.md). Drawn from the committed study result."
+field_beyond:
+  claim: "(Paper) the fluctuations are essentially due to the random wall friction; a 15-20% variation in the friction coefficient would explain the 15-20% seen in experiments; the distribution is Gaussian."
+  measured: "ell 0.1, zeta 0.1, nx 96: amplitude both 0.0456, internal only 0.0438, wall only 0.0240 (paper wall); peak near ell 0.1-0.2 D; histogram at y 50 (2000 realizations) std 4.2%, skew 0.05, p = 0.16; std 15% needs zeta >= 0.4 at ell = 1 D; std 7.5-10% (a +-20% range) is reached at zeta 0.2-0.3."
+  verdict: "Disagrees on the carrier (internal friction, not the wall); agrees on Gaussian; the 15-20% conjecture holds if the experiments quote a +-2 std range, fails if a std (docs/figures.md). Drawn from the committed study result."
+loads:
+  claim: "(Beyond the paper) EN 1991-4 design pressures of a wheat silo (d = 6 m, h = 24 m) beside the wall pressure with random wall friction."
+  measured: "cov 0.2, ell 0.5 m, 4000 realizations: at z = 24 m mean 34.27 kPa, 95% quantile 37.09 kPa, q95/mean 1.082 vs 1 + C_pf = 1.104; P(p_h > p_hf) = 0.004, P(p_h > (1 + C_pf) p_hf) = 0."
+  verdict: "The code patch load covers this scatter; it stops covering the 95% quantile from cov 0.31 at ell 2 m, 0.20 at ell 8 m (docs/loads.md)."
 sde_accuracy:
   claim: "(Beyond the paper) Euler-Maruyama and Milstein errors and the Monte Carlo error of the stochastic Janssen equation."
   measured: "Strong orders EM 0.58, Milstein 1.05 (multiplicative noise); weak orders 1.04-1.10; MC error ~ N^-0.49."

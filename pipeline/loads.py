@@ -1,0 +1,298 @@
+"""Silo design loads: the Janssen load cases of EN 1991-4 and the stochastic loads beside them.
+
+Formulas (docs/loads.md gives them with their clauses and the wheat example by hand):
+
+    z_0  = (A/U) / (K mu)                          Janssen depth          EN 1991-4 (5.5)
+    p_hf = gamma K z_0 (1 - exp(-z / z_0))        horizontal pressure     (5.1), (5.3), (5.6)
+    p_wf = mu p_hf                                wall friction traction  (5.2)
+    p_vf = p_hf / K                               vertical stress         (5.4)
+    C_pf = 0.21 C_op (1 + 2 E^2) (1 - exp(-1.5 (h_c/d_c - 1)))   filling patch   (5.9)
+    C_pe = 0.42 C_op (1 + 2 E^2) (1 - exp(-1.5 (h_c/d_c - 1)))   discharge patch (5.17)
+
+with E = 2 e_f / d_c, the factors taken as 0 where h_c/d_c <= 1; discharge factors
+C_h = 1.15, C_w = 1.10 for slender silos (5.12), (5.13). The three load cases of Table 3.1
+take K and mu at their upper (x a) or lower (/ a) characteristic values.
+
+Stochastic loads: mu(z) = mu_m (1 + cov g(z)), g the unit-variance Ornstein-Uhlenbeck process
+of correlation length ell [m], i.e. the correlated Janssen equation of :mod:`pipeline.sde_ou`
+in units of L = 2 A/U (the width of the plane silo with the same hydraulic radius): y = z/L,
+alpha = 2 K_m mu_m, eps = alpha cov sqrt(2 ell / L), sigma = p_v / (gamma L). A rate
+alpha (1 + cov g) below zero is clipped at zero (a friction coefficient cannot be negative)
+and counted; its probability per point is Phi(-1/cov).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .errors import SceneError
+from .silo import LoadsScene
+
+LOAD_CASES = ("max_normal_pressure", "max_wall_friction", "max_vertical_load")
+# (K up?, mu up?) of EN 1991-4 Table 3.1
+_CASE_SIGNS = {
+    "max_normal_pressure": (True, False),
+    "max_wall_friction": (True, True),
+    "max_vertical_load": (False, False),
+}
+C_H, C_W = 1.15, 1.10
+QUANTILES = (0.05, 0.95, 0.99)
+
+
+def characteristic(k_m: float, a_k: float, mu_m: float, a_mu: float, case: str):
+    """(K, mu) of a load case: the upper value m a or the lower m / a (Table 3.1)."""
+    k_up, mu_up = _CASE_SIGNS[case]
+    return (k_m * a_k if k_up else k_m / a_k), (mu_m * a_mu if mu_up else mu_m / a_mu)
+
+
+def janssen_pressures(z, gamma: float, k: float, mu: float, r_h: float):
+    """(p_hf, p_wf, p_vf) [kPa] at depths z [m] (gamma [kN m-3], r_h = A/U [m])."""
+    z = np.asarray(z, dtype=float)
+    z0 = r_h / (k * mu)
+    p_hf = gamma * k * z0 * -np.expm1(-z / z0)
+    return p_hf, mu * p_hf, p_hf / k
+
+
+def patch_factor(c_op: float, aspect: float, e: float = 0.0, discharge: bool = False) -> float:
+    """C_pf (or C_pe with ``discharge``) of EN 1991-4 (5.9) / (5.17); 0 for h_c/d_c <= 1."""
+    base = 0.42 if discharge else 0.21
+    return max(0.0, base * c_op * (1 + 2 * e * e) * -np.expm1(-1.5 * (aspect - 1.0)))
+
+
+def depths(scene: LoadsScene) -> np.ndarray:
+    h, dz = scene.silo.height_m, scene.grid.dz_m
+    n = h / dz
+    if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
+        raise SceneError(
+            f"grid.dz_m = {dz!r}: must divide silo.height_m = {h!r} into a whole number of "
+            f"steps (height/dz = {n:.6g})"
+        )
+    return np.linspace(0.0, h, round(n) + 1)
+
+
+def design_loads(scene: LoadsScene) -> xr.Dataset:
+    """The filling pressures of the three load cases on (load_case, z), with the factors."""
+    s, b = scene.silo, scene.bulk
+    z = depths(scene)
+    r_h = s.hydraulic_radius_m
+    ks, mus = zip(
+        *(characteristic(b.K_m, b.a_K, b.mu_m, b.a_mu, c) for c in LOAD_CASES), strict=True
+    )
+    cols = [
+        janssen_pressures(z, b.unit_weight_kN_m3, k, m, r_h) for k, m in zip(ks, mus, strict=True)
+    ]
+    e = 2 * s.eccentricity_m / s.d_c
+    c_pf = patch_factor(b.C_op, s.aspect, e)
+    attrs = {
+        "title": f"binstress loads of scene {scene.name!r} (EN 1991-4 filling, Janssen)",
+        "Conventions": "CF-1.11",
+        "scene_name": scene.name,
+        "scene_yaml": scene.yaml(),
+        "slenderness": s.slenderness,
+        "aspect_ratio_h_c_d_c": s.aspect,
+        "d_c_m": s.d_c,
+        "h_c_m": s.height_m,
+        "hydraulic_radius_m": r_h,
+        "unit_weight_kN_m3": b.unit_weight_kN_m3,
+        "eccentricity_ratio_E": e,
+        "C_pf": c_pf,
+    }
+    if s.slenderness == "slender":
+        attrs.update({"C_h": C_H, "C_w": C_W, "C_pe": patch_factor(b.C_op, s.aspect, e, True)})
+    else:
+        attrs["note"] = (
+            f"{s.slenderness} silo: the code's modified pressure distribution for this class "
+            "is not implemented; these are the Janssen pressures and patch factor only"
+        )
+
+    def var(i, long):
+        return (
+            ("load_case", "z"),
+            np.array([c[i] for c in cols]),
+            {"units": "kPa", "long_name": long},
+        )
+
+    return xr.Dataset(
+        {
+            "p_hf": var(0, "horizontal filling pressure on the wall"),
+            "p_wf": var(1, "wall frictional traction at filling"),
+            "p_vf": var(2, "vertical stress in the solid at filling"),
+        },
+        coords={
+            "load_case": ("load_case", list(LOAD_CASES)),
+            "z": ("z", z, {"units": "m", "long_name": "depth below the equivalent surface"}),
+            "K": ("load_case", np.array(ks), {"units": "1", "long_name": "lateral pressure ratio"}),
+            "mu": (
+                "load_case",
+                np.array(mus),
+                {"units": "1", "long_name": "wall friction coefficient"},
+            ),
+            "z0": (
+                "load_case",
+                r_h / (np.array(ks) * np.array(mus)),
+                {"units": "m", "long_name": "Janssen characteristic depth"},
+            ),
+        },
+        attrs=attrs,
+    )
+
+
+def _quantile_se(x: np.ndarray, q: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sample quantile over axis 1 and its standard error from the order statistics: the
+    binomial 95% interval of the rank, halved and divided by 1.96 (distribution-free)."""
+    n = x.shape[1]
+    srt = np.sort(x, axis=1)
+    half = 1.96 * np.sqrt(n * q * (1 - q))
+    lo = int(np.clip(np.floor(n * q - half), 0, n - 1))
+    hi = int(np.clip(np.ceil(n * q + half), 0, n - 1))
+    return np.quantile(x, q, axis=1), (srt[:, hi] - srt[:, lo]) / (2 * 1.96)
+
+
+def stochastic_loads(scene: LoadsScene, design: xr.Dataset | None = None) -> xr.Dataset:
+    """The ensemble of p_h(z) at the mean material values with random wall friction, and its
+    statistics beside the code's pressures (the max_normal_pressure case, the design
+    case for the wall's normal pressure)."""
+    from .janssen import correlated_moments
+    from .sde_ou import OuProblem, simulate_ou
+
+    s, b = scene.silo, scene.bulk
+    noise = scene.effects.wall_friction_noise
+    design = design_loads(scene) if design is None else design
+    z = design.z.values
+    length = 2.0 * s.hydraulic_radius_m
+    gamma, k, mu = b.unit_weight_kN_m3, b.K_m, b.mu_m
+    a = 2.0 * k * mu
+    ell = noise.correlation_length_m / length
+    eps = a * noise.cov * np.sqrt(2.0 * ell)
+    prob = OuProblem(alpha=a, eps_friction=eps, ell_friction=ell, clip_friction=True)
+    n_real, chunk, seed = scene.ensemble.realizations, scene.ensemble.chunk, scene.ensemble.seed
+    dy = scene.grid.dz_m / length
+    nsteps = len(z) - 1
+    keep = np.arange(nsteps + 1)
+    parts, clips = [], np.zeros(n_real)
+    for r0 in range(0, n_real, chunk):
+        rr = range(r0, min(r0 + chunk, n_real))
+        c = np.zeros(len(rr))
+        parts.append(simulate_ou(prob, dy, nsteps, rr, seed, keep, clips=c))
+        clips[rr.start : rr.stop] = c
+    sig = np.concatenate(parts, axis=1)  # (z, R)
+    p_h = gamma * length * k * sig  # kPa
+    p_design = design.p_hf.sel(load_case="max_normal_pressure").values
+    c_pf = float(design.attrs["C_pf"])
+    mean = p_h.mean(axis=1)
+    std = p_h.std(axis=1, ddof=1)
+    data = {
+        "p_h_mean": (("z",), mean),
+        "p_h_mean_se": (("z",), std / np.sqrt(n_real)),
+        "p_h_std": (("z",), std),
+        "p_h_std_se": (("z",), std / np.sqrt(2.0 * (n_real - 1))),
+    }
+    for q in QUANTILES:
+        v, se = _quantile_se(p_h, q)
+        data[f"p_h_q{round(q * 100):02d}"] = (("z",), v)
+        data[f"p_h_q{round(q * 100):02d}_se"] = (("z",), se)
+    for name, thr in (("filling", p_design), ("patch", (1.0 + c_pf) * p_design)):
+        pe = (p_h > thr[:, None]).mean(axis=1)
+        data[f"exceed_{name}"] = (("z",), pe)
+        data[f"exceed_{name}_se"] = (("z",), np.sqrt(pe * (1 - pe) / n_real))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        data["q95_over_mean"] = (("z",), data["p_h_q95"][1] / mean)
+    em, es = correlated_moments(z / length, a, eps, ell)
+    data["p_h_exact_mean"] = (("z",), gamma * length * k * em)
+    data["p_h_exact_std"] = (("z",), gamma * length * k * es)
+    longs = {
+        "p_h_mean": "ensemble mean of the horizontal wall pressure p_h",
+        "p_h_std": "ensemble std of p_h",
+        "p_h_q05": "5% quantile of p_h",
+        "p_h_q95": "95% quantile of p_h",
+        "p_h_q99": "99% quantile of p_h",
+        "exceed_filling": "probability that p_h exceeds the code's p_hf (max normal pressure)",
+        "exceed_patch": "probability that p_h exceeds (1 + C_pf) p_hf",
+        "q95_over_mean": "95% quantile of p_h over its mean",
+        "p_h_exact_mean": "exact mean of p_h (unclipped linear model, pipeline.janssen)",
+        "p_h_exact_std": "exact std of p_h (unclipped linear model)",
+    }
+    ds = xr.Dataset(
+        {
+            name: (
+                dims,
+                v,
+                {
+                    "units": "1" if name.startswith(("exceed", "q95")) else "kPa",
+                    "long_name": longs.get(name.removesuffix("_se"), name)
+                    + (" (Monte Carlo standard error)" if name.endswith("_se") else ""),
+                },
+            )
+            for name, (dims, v) in data.items()
+        },
+        coords={"z": design.z},
+        attrs={
+            **design.attrs,
+            "title": f"binstress stochastic loads of scene {scene.name!r}",
+            "realizations": n_real,
+            "seed": seed,
+            "cov": noise.cov,
+            "correlation_length_m": noise.correlation_length_m,
+            "length_scale_L_m": length,
+            "alpha_per_L": a,
+            "eps": eps,
+            "K": k,
+            "mu": mu,
+            "one_plus_C_pf": 1.0 + c_pf,
+            "clipped_rate_steps": int(clips.sum()),
+            "clipped_rate_fraction": float(clips.sum() / (2 * nsteps * n_real)),
+        },
+    )
+    return ds
+
+
+def plane_equilibrium(scene: LoadsScene, design: xr.Dataset, dx: float = 0.02) -> xr.Dataset:
+    """The wall stresses of the 2-D equilibrium solution of a plane silo in kPa on z: a
+    deterministic run at phi (phi_im), delta = atan(mu_m), Coulomb wall (delta mobilized
+    fully), in the state of ``material`` (active by default: the vertical stress major, as
+    in a filling silo, K < 1 like the code's K), converted with
+    :func:`pipeline.store.to_physical`. Its saturated sigma_xx at the wall is
+    gamma (A/U) / mu (1/(2 tan delta) in rho g D), whatever its K."""
+    from .runs import run
+    from .scene import validate
+    from .store import to_physical
+
+    s = scene.silo
+    width = s.width_m
+    g = 9.81
+    raw = {
+        "name": f"{scene.name}_plane_equilibrium",
+        "model": "equilibrium",
+        "material": {
+            "phi": scene.phi,
+            "delta": scene.delta,
+            "state": scene.material.state if scene.material else "active",
+        },
+        "wall": "coulomb",
+        "bin": {"width_m": width, "density_kg_m3": 1000.0 * scene.bulk.unit_weight_kN_m3 / g},
+        "grid": {"dx": dx, "depth": s.height_m / width},
+        "output": {"fields": ["sigma_xx", "sigma_xy"], "x": [-0.5]},
+    }
+    eq = to_physical(run(validate(raw)))
+    wall = eq.isel(realization=0, x=0)
+    y_m = wall.y.values
+    z = design.z.values
+    out = {}
+    for f, name, long in (
+        ("sigma_xx", "sigma_xx_wall", "wall normal stress of the 2-D equilibrium solution"),
+        ("sigma_xy", "sigma_xy_wall", "wall shear stress of the 2-D equilibrium solution"),
+    ):
+        kpa = np.abs(np.interp(z, y_m, wall[f].values)) / 1000.0
+        out[name] = (("z",), kpa, {"units": "kPa", "long_name": long})
+    return xr.Dataset(
+        out,
+        coords={"z": design.z},
+        attrs={
+            "equilibrium_state": raw["material"]["state"],
+            "equilibrium_dx": dx,
+            "equilibrium_saturated_kPa": scene.bulk.unit_weight_kN_m3
+            * s.hydraulic_radius_m
+            / np.tan(np.radians(scene.delta)),
+        },
+    )

@@ -1,0 +1,174 @@
+"""Engineering scenes: a silo and its bulk solid in the units of the design code (EN 1991-4).
+
+A scene with ``silo`` and ``bulk`` sections is a design-load scene, run by ``binstress loads``:
+
+    name: wheat
+    model: janssen            # or janssen-sde for the stochastic loads
+    silo: {shape: circular, diameter_m: 6, height_m: 24}
+    bulk: {unit_weight_kN_m3: 9.0, K_m: 0.54, a_K: 1.11, mu_m: 0.38, a_mu: 1.16,
+           phi_im: 30, a_phi: 1.12, C_op: 0.5}
+    grid: {dz_m: 0.1}
+    effects: {wall_friction_noise: {cov: 0.1, correlation_length_m: 0.5}}   # janssen-sde
+
+Units are in the key names. ``material`` may be left out: phi = phi_im, delta = atan(mu_m).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any, Literal
+
+from pydantic import Field, ValidationError, model_validator
+
+from .errors import SceneError
+from .scene import Ensemble, Int, Material, Num, _one_line, _Strict
+
+# EN 1991-4, 1.5.45 / 5.1: the classes by aspect ratio h_c / d_c
+SLENDER, INTERMEDIATE, SQUAT = 2.0, 1.0, 0.4
+
+
+class Silo(_Strict):
+    shape: Literal["circular", "rectangular", "plane"]
+    diameter_m: Num | None = Field(default=None, gt=0, description="inner diameter d [m]")
+    width_m: Num | None = Field(default=None, gt=0, description="inner width a [m]")
+    length_m: Num | None = Field(default=None, gt=0, description="inner length b [m]")
+    height_m: Num = Field(gt=0, description="height h_c of the vertical wall [m]")
+    eccentricity_m: Num = Field(default=0.0, ge=0, description="filling eccentricity e_f [m]")
+
+    @model_validator(mode="after")
+    def _dimensions(self) -> Silo:
+        need = {"circular": ("diameter_m",), "rectangular": ("width_m", "length_m")}
+        need = need.get(self.shape, ("width_m",))
+        missing = [k for k in need if getattr(self, k) is None]
+        if missing:
+            raise ValueError(f"a {self.shape} silo needs {' and '.join(missing)}")
+        extra = [
+            k
+            for k in ("diameter_m", "width_m", "length_m")
+            if k not in need and getattr(self, k) is not None
+        ]
+        if extra:
+            raise ValueError(f"a {self.shape} silo takes {', '.join(need)}, not {extra[0]}")
+        return self
+
+    @property
+    def hydraulic_radius_m(self) -> float:
+        """A/U [m]: d/4 for a circle, ab/(2(a + b)) for a rectangle, a/2 for a plane (slot)
+        silo per unit length (its two walls)."""
+        if self.shape == "circular":
+            return self.diameter_m / 4.0
+        if self.shape == "rectangular":
+            a, b = self.width_m, self.length_m
+            return a * b / (2.0 * (a + b))
+        return self.width_m / 2.0
+
+    @property
+    def d_c(self) -> float:
+        """Characteristic inner dimension d_c [m] (EN 1991-4, 1.7): the diameter, the
+        smaller side of a rectangle, the width of a plane silo."""
+        if self.shape == "circular":
+            return self.diameter_m
+        if self.shape == "rectangular":
+            return min(self.width_m, self.length_m)
+        return self.width_m
+
+    @property
+    def aspect(self) -> float:
+        return self.height_m / self.d_c
+
+    @property
+    def slenderness(self) -> str:
+        r = self.aspect
+        if r >= SLENDER:
+            return "slender"
+        if r > INTERMEDIATE:
+            return "intermediate"
+        return "squat"
+
+
+class Bulk(_Strict):
+    """Mean values and scatter factors of EN 1991-4 Annex E, Table E.1."""
+
+    unit_weight_kN_m3: Num = Field(gt=0, description="upper characteristic gamma_u [kN m-3]")
+    K_m: Num = Field(gt=0, description="mean lateral pressure ratio K_m")
+    a_K: Num = Field(ge=1, description="scatter factor of K")
+    mu_m: Num = Field(gt=0, description="mean wall friction coefficient mu_m")
+    a_mu: Num = Field(ge=1, description="scatter factor of mu")
+    phi_im: Num = Field(gt=0, lt=90, description="mean angle of internal friction [deg]")
+    a_phi: Num = Field(ge=1, description="scatter factor of phi_i")
+    C_op: Num = Field(ge=0, description="patch load solid reference factor")
+
+
+class LoadsGrid(_Strict):
+    dz_m: Num = Field(default=0.1, gt=0, description="depth step [m]")
+
+
+class WallFrictionNoise(_Strict):
+    cov: Num = Field(ge=0, lt=1, description="coefficient of variation of mu")
+    correlation_length_m: Num = Field(gt=0, description="correlation length of mu(z) [m]")
+
+
+class LoadsEffects(_Strict):
+    wall_friction_noise: WallFrictionNoise | None = None
+
+
+class LoadsScene(_Strict):
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=100)
+    model: Literal["janssen", "janssen-sde"]
+    silo: Silo
+    bulk: Bulk
+    material: Material | None = None
+    grid: LoadsGrid = LoadsGrid()
+    effects: LoadsEffects = LoadsEffects()
+    ensemble: Ensemble = Ensemble(realizations=2000)
+    description: str = ""
+
+    @property
+    def stochastic(self) -> bool:
+        n = self.effects.wall_friction_noise
+        return self.model == "janssen-sde" and n is not None and n.cov > 0
+
+    @property
+    def phi(self) -> float:
+        return self.material.phi if self.material else self.bulk.phi_im
+
+    @property
+    def delta(self) -> float:
+        return self.material.delta if self.material else math.degrees(math.atan(self.bulk.mu_m))
+
+    def yaml(self) -> str:
+        import yaml
+
+        return yaml.safe_dump(self.model_dump(mode="json", exclude_none=True), sort_keys=False)
+
+
+def is_loads_scene(raw: Any) -> bool:
+    return isinstance(raw, Mapping) and ("silo" in raw or "bulk" in raw)
+
+
+def validate_loads(raw: Mapping[str, Any]) -> LoadsScene:
+    """Validate a design-load scene (one-line errors, as :func:`pipeline.scene.validate`)."""
+    try:
+        scene = LoadsScene.model_validate(dict(raw))
+    except ValidationError as exc:
+        errors = exc.errors()
+        errors.sort(key=lambda e: e["type"] != "extra_forbidden")
+        raise SceneError(_one_line(LoadsScene, errors[0], raw)) from None
+    s = scene.silo
+    if s.aspect <= SQUAT:
+        raise SceneError(
+            f"silo: h_c/d_c = {s.height_m:g}/{s.d_c:g} = {s.aspect:.4g} is a retaining silo "
+            f"(h_c/d_c <= {SQUAT}), outside the slender, intermediate and squat classes of "
+            "EN 1991-4 that binstress loads computes"
+        )
+    if scene.model == "janssen-sde" and scene.effects.wall_friction_noise is None:
+        raise SceneError(
+            "effects.wall_friction_noise: model 'janssen-sde' needs {cov, correlation_length_m}"
+        )
+    if scene.model == "janssen" and scene.effects.wall_friction_noise is not None:
+        raise SceneError("effects.wall_friction_noise: stochastic loads need model: janssen-sde")
+    return scene
+
+
+__all__ = ["Bulk", "Int", "LoadsScene", "Silo", "is_loads_scene", "validate_loads"]
