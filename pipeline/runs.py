@@ -15,6 +15,7 @@ import xarray as xr
 from .models.registry import model_of
 from .scene import Scene, random_effects, scene_yaml
 from .scene import sweep_points as _sweep_points
+from .units import cf_attributes
 
 
 def effective_realizations(scene: Scene) -> tuple[int, str]:
@@ -43,8 +44,8 @@ def chunks(n: int, size: int) -> list[range]:
 def run_block(scene: Scene, realizations: range, problem=None) -> xr.Dataset:
     """One block of a scene's realizations, labelled (what an ensemble task computes)."""
     model = model_of(scene)
-    return model.run_block(
-        scene, model.prepare(scene) if problem is None else problem, realizations
+    return cf_attributes(
+        model.run_block(scene, model.prepare(scene) if problem is None else problem, realizations)
     )
 
 
@@ -67,14 +68,14 @@ def run(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Datas
     model = model_of(scene)
     problem = model.prepare(scene)
     if not model.simulates:
-        return model.finish(scene, model.run_block(scene, problem, range(1)), True)
+        return cf_attributes(model.finish(scene, model.run_block(scene, problem, range(1)), True))
     n_real, _ = effective_realizations(scene)
     parts = []
     for block in blocks(range(n_real), scene.ensemble.chunk):
         parts.append(model.run_block(scene, problem, block))
         if progress is not None:
             progress(len(block))
-    return model.finish(scene, concat_blocks(parts), True)
+    return cf_attributes(model.finish(scene, concat_blocks(parts), True))
 
 
 def run_all(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:

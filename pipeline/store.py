@@ -21,6 +21,8 @@ import numpy as np
 import xarray as xr
 
 from .errors import LockedError, OutputPathError, ResultFileError, UnsafePathError
+from .units import SCALES as _SCALES
+from .units import cf_attributes
 
 # HDF5 (under netCDF4) is not thread-safe: shards written from dask threads take turns
 _HDF5_WRITE_LOCK = threading.Lock()
@@ -191,30 +193,6 @@ def encoding_for(
             )
         enc[name] = e
     return enc
-
-
-# Non-dimensional units as the models label them -> (attribute naming the scale, long name)
-# in the files: UDUNITS has no 'rho g D', so a file says units "1" and names its scale in an
-# attribute a program can read and in long_name a person reads (CF 1.11, section 3.1).
-_SCALES = {
-    "rho g D": ("stress_scale", "in units of rho g D"),
-    "D": ("length_scale", "in units of the bin width D"),
-    "1/D": ("wavenumber_scale", "in units of 1/D"),
-    "(rho g D)^2": ("stress_scale", "in units of (rho g D)^2"),
-}
-
-
-def cf_attributes(ds: xr.Dataset) -> xr.Dataset:
-    """The dataset as it goes into a file: non-dimensional units as CF wants them ("1",
-    with ``stress_scale``/``length_scale``/``wavenumber_scale`` naming the scale)."""
-    out = ds.copy()
-    for name, var in ds.variables.items():
-        unit = var.attrs.get("units")
-        if unit in _SCALES:
-            key, words = _SCALES[unit]
-            long = var.attrs.get("long_name", name)
-            out[name].attrs.update({"units": "1", key: unit, "long_name": f"{long} ({words})"})
-    return out
 
 
 def write_atomic(

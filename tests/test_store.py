@@ -31,8 +31,9 @@ def test_sde_result_is_labelled_and_self_describing():
     assert ds.sigma_bar.dims == ("realization", "y")
     assert ds.sizes == {"realization": 23, "y": 41}
     np.testing.assert_allclose(ds.y.values, np.arange(41) * 0.05)
-    assert ds.sigma_bar.attrs["units"] == "rho g D"
-    assert ds.y.attrs["units"] == "D"
+    # CF units: "1" with the scale named (UDUNITS cannot parse "rho g D")
+    assert ds.sigma_bar.attrs["units"] == "1" and ds.sigma_bar.attrs["stress_scale"] == "rho g D"
+    assert ds.y.attrs["units"] == "1" and ds.y.attrs["length_scale"] == "D"
     assert float(ds.phi) == 30 and ds.phi.attrs["units"] == "degree"
     for key in (
         "Conventions",
