@@ -10,6 +10,7 @@ import numpy as np
 import xarray as xr
 
 from . import janssen
+from .units import model_unit
 
 
 def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
@@ -33,7 +34,7 @@ def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
     m4 = ((x - mean) ** 4).mean("realization")
     with np.errstate(invalid="ignore", divide="ignore"):
         std_se = np.sqrt(np.maximum(m4 - std**4, 0) / n) / (2 * std)
-    units = x.attrs.get("units", "")
+    units = model_unit(x.attrs)
     out = xr.Dataset(
         {
             "mean": mean.assign_attrs(units=units, long_name=f"ensemble mean of {var}"),
@@ -132,7 +133,7 @@ def finish_moments(ds: xr.Dataset) -> xr.Dataset:
     for v in _FIELDS:
         if f"{v}_m2" in ds:
             std = np.sqrt(ds[f"{v}_m2"] / max(n - 1, 1))
-            units = ds[f"{v}_mean"].attrs.get("units", "")
+            units = model_unit(ds[f"{v}_mean"].attrs)
             out[f"{v}_std"] = std.assign_attrs(
                 units=units, long_name=f"std of {v} over realizations"
             )

@@ -30,3 +30,12 @@ def cf_attributes(ds: xr.Dataset) -> xr.Dataset:
             long = var.attrs.get("long_name", name)
             out[name].attrs.update({"units": "1", key: unit, "long_name": f"{long} ({words})"})
     return out
+
+
+def model_unit(attrs: dict) -> str:
+    """The unit a model would give a variable with these attributes: its named scale if it
+    has one ('rho g D' of units "1" + stress_scale), else its units ("" if none)."""
+    for key, _ in SCALES.values():
+        if key in attrs:
+            return attrs[key]
+    return attrs.get("units", "")
