@@ -40,6 +40,9 @@ def files(tmp_path_factory):
         made[kind] = out
     made["moments"] = d / "moments.nc"
     assert main(["reduce", "moments", str(made["janssen-sde"]), "-o", str(made["moments"])]) == 0
+    for product in ("profiles", "spectrum", "histogram", "saturation"):
+        made[product] = d / f"{product}.nc"
+        assert main(["reduce", product, str(made["equilibrium"]), "-o", str(made[product])]) == 0
     made["loads"] = d / "loads.nc"
     args = ["loads", str(SCENES / "wheat_stochastic.yaml"), "-o", str(made["loads"])]
     assert main([*args, "--set", "ensemble.realizations=50"]) == 0
@@ -47,7 +50,19 @@ def files(tmp_path_factory):
 
 
 @pytest.mark.parametrize(
-    "kind", ["janssen", "janssen-sde", "equilibrium", "sweep", "moments", "loads"]
+    "kind",
+    [
+        "janssen",
+        "janssen-sde",
+        "equilibrium",
+        "sweep",
+        "moments",
+        "profiles",
+        "spectrum",
+        "histogram",
+        "saturation",
+        "loads",
+    ],
 )
 def test_result_files_pass_cf_1_11(files, kind):
     d, made = files
