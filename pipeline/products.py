@@ -303,9 +303,21 @@ def histogram(ds: xr.Dataset, y: float = 50.0, bins: int = 40) -> xr.Dataset:
     out = xr.Dataset(
         {
             "count": ("deviation", counts, {"long_name": "realizations per bin", "units": "1"}),
-            "density": ("deviation", counts / (len(dev) * width), {"units": "1"}),
-            "gaussian": ("deviation", stats.norm.pdf(centers, mu, sd), {"units": "1"}),
-            "exponential": ("deviation", stats.laplace.pdf(centers, loc, scale), {"units": "1"}),
+            "density": (
+                "deviation",
+                counts / (len(dev) * width),
+                {"units": "1", "long_name": "probability density of the normalized deviation"},
+            ),
+            "gaussian": (
+                "deviation",
+                stats.norm.pdf(centers, mu, sd),
+                {"units": "1", "long_name": "Gaussian density with the sample mean and std"},
+            ),
+            "exponential": (
+                "deviation",
+                stats.laplace.pdf(centers, loc, scale),
+                {"units": "1", "long_name": "Laplace (two-sided exponential) density, fitted"},
+            ),
         },
         coords={
             "deviation": ("deviation", centers, {"units": "1", "long_name": "(s - mean) / mean"})

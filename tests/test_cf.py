@@ -40,9 +40,12 @@ def files(tmp_path_factory):
         made[kind] = out
     made["moments"] = d / "moments.nc"
     assert main(["reduce", "moments", str(made["janssen-sde"]), "-o", str(made["moments"])]) == 0
+    deep = d / "deep.nc"  # the saturation window 20 < y < 50 on a coarse grid
+    args = [*few, "--set", "grid.depth=50", "--set", "grid.dx=0.125"]
+    assert main(["run", str(SCENES / "fluct.yaml"), "-o", str(deep), *args]) == 0
     for product in ("profiles", "spectrum", "histogram", "saturation"):
         made[product] = d / f"{product}.nc"
-        assert main(["reduce", product, str(made["equilibrium"]), "-o", str(made[product])]) == 0
+        assert main(["reduce", product, str(deep), "-o", str(made[product])]) == 0
     made["loads"] = d / "loads.nc"
     args = ["loads", str(SCENES / "wheat_stochastic.yaml"), "-o", str(made["loads"])]
     assert main([*args, "--set", "ensemble.realizations=50"]) == 0
