@@ -38,11 +38,34 @@ import math
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba.core import types
+from numba.extending import intrinsic
 
 from ..streams import centered_uniform, philox4x32
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 _loop = numba.njit(cache=True, nogil=True, error_model="numpy")
+
+
+@intrinsic
+def fma(typingctx, a, b, c):
+    """a b + c rounded once (llvm.fma). The loops here are compiled without FMA contraction:
+    contraction let the vector body and the scalar remainder of a loop round differently
+    (a realization depended on its block's size); explicit FMAs are the same instruction in
+    both, and as fast as the contracted build."""
+    if not all(isinstance(x, types.Float) for x in (a, b, c)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        f64 = ir.DoubleType()
+        fn = builder.module.declare_intrinsic(
+            "llvm.fma", [f64], ir.FunctionType(f64, [f64, f64, f64])
+        )
+        return builder.call(fn, [builder.fpext(x, f64) if x.type != f64 else x for x in args])
+
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
 
 LN2 = 0.6931471805599453
 SQRT_HALF = 0.7071067811865476
@@ -51,6 +74,8 @@ SQRT_HALF = 0.7071067811865476
 Z_CLAMP = 6.0
 _ATANH = tuple(1.0 / (2 * j + 1) for j in range(11))  # atanh t / t = sum t^2j / (2j + 1)
 _EXP = tuple(1.0 / math.factorial(j) for j in range(16))
+_SIN = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(8))  # sin x / x in x^2
+_COS = tuple((-1.0) ** j / math.factorial(2 * j) for j in range(9))
 # log(erfcx(z) (1 + z/2)) as a polynomial of s = (8t - 5)/3, t = 1/(1 + z/2) in [1/4, 1]
 # (z in [0, 6]): the degree-14 Chebyshev interpolant of scipy.special.erfcx on 4001
 # Chebyshev points, in monomial form, its constant shifted so that P(1) = 0 (Phi(0) = 1/2);
@@ -104,16 +129,16 @@ def log_unit(u):
     t2 = t * t
     c = _ATANH  # unrolled: a tuple indexed by a loop variable is a call per element
     p = c[10]
-    p = p * t2 + c[9]
-    p = p * t2 + c[8]
-    p = p * t2 + c[7]
-    p = p * t2 + c[6]
-    p = p * t2 + c[5]
-    p = p * t2 + c[4]
-    p = p * t2 + c[3]
-    p = p * t2 + c[2]
-    p = p * t2 + c[1]
-    p = p * t2 + c[0]
+    p = fma(p, t2, c[9])
+    p = fma(p, t2, c[8])
+    p = fma(p, t2, c[7])
+    p = fma(p, t2, c[6])
+    p = fma(p, t2, c[5])
+    p = fma(p, t2, c[4])
+    p = fma(p, t2, c[3])
+    p = fma(p, t2, c[2])
+    p = fma(p, t2, c[1])
+    p = fma(p, t2, c[0])
     return 2.0 * t * p - k * LN2
 
 
@@ -123,46 +148,24 @@ def sincos_2pi(v):
     (|x| <= pi/4, truncation below 1e-16), then the double-angle formulas twice."""
     x = 1.5707963267948966 * v
     x2 = x * x
-    sn = x * (
-        1.0
-        + x2
-        * (
-            -1.0 / 6
-            + x2
-            * (
-                1.0 / 120
-                + x2
-                * (
-                    -1.0 / 5040
-                    + x2
-                    * (
-                        1.0 / 362880
-                        + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800 - x2 / 1307674368000))
-                    )
-                )
-            )
-        )
-    )
-    cs = 1.0 + x2 * (
-        -0.5
-        + x2
-        * (
-            1.0 / 24
-            + x2
-            * (
-                -1.0 / 720
-                + x2
-                * (
-                    1.0 / 40320
-                    + x2
-                    * (
-                        -1.0 / 3628800
-                        + x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200 + x2 / 20922789888000))
-                    )
-                )
-            )
-        )
-    )
+    s, c = _SIN, _COS
+    sn = s[7]
+    sn = fma(sn, x2, s[6])
+    sn = fma(sn, x2, s[5])
+    sn = fma(sn, x2, s[4])
+    sn = fma(sn, x2, s[3])
+    sn = fma(sn, x2, s[2])
+    sn = fma(sn, x2, s[1])
+    sn = fma(sn, x2, s[0]) * x
+    cs = c[8]
+    cs = fma(cs, x2, c[7])
+    cs = fma(cs, x2, c[6])
+    cs = fma(cs, x2, c[5])
+    cs = fma(cs, x2, c[4])
+    cs = fma(cs, x2, c[3])
+    cs = fma(cs, x2, c[2])
+    cs = fma(cs, x2, c[1])
+    cs = fma(cs, x2, c[0])
     sn, cs = 2.0 * sn * cs, (cs - sn) * (cs + sn)
     return 2.0 * sn * cs, (cs - sn) * (cs + sn)
 
@@ -174,11 +177,11 @@ def exp_neg(x):
     c = _EXP
     y2 = y * y
     y4 = y2 * y2
-    d0 = (c[0] + c[1] * y) + (c[2] + c[3] * y) * y2
-    d1 = (c[4] + c[5] * y) + (c[6] + c[7] * y) * y2
-    d2 = (c[8] + c[9] * y) + (c[10] + c[11] * y) * y2
-    d3 = (c[12] + c[13] * y) + (c[14] + c[15] * y) * y2
-    p = (d0 + d1 * y4) + (d2 + d3 * y4) * (y4 * y4)
+    d0 = fma(fma(c[3], y, c[2]), y2, fma(c[1], y, c[0]))
+    d1 = fma(fma(c[7], y, c[6]), y2, fma(c[5], y, c[4]))
+    d2 = fma(fma(c[11], y, c[10]), y2, fma(c[9], y, c[8]))
+    d3 = fma(fma(c[15], y, c[14]), y2, fma(c[13], y, c[12]))
+    p = fma(fma(d3, y4, d2), y4 * y4, fma(d1, y4, d0))
     p = p * p
     p = p * p
     p = p * p
@@ -198,11 +201,11 @@ def centered_cdf(g):
     c = _ERFC_POLY
     s2 = s * s
     s4 = s2 * s2
-    b0 = (c[0] + c[1] * s) + (c[2] + c[3] * s) * s2
-    b1 = (c[4] + c[5] * s) + (c[6] + c[7] * s) * s2
-    b2 = (c[8] + c[9] * s) + (c[10] + c[11] * s) * s2
-    b3 = (c[12] + c[13] * s) + c[14] * s2
-    p = (b0 + b1 * s4) + (b2 + b3 * s4) * (s4 * s4)
+    b0 = fma(fma(c[3], s, c[2]), s2, fma(c[1], s, c[0]))
+    b1 = fma(fma(c[7], s, c[6]), s2, fma(c[5], s, c[4]))
+    b2 = fma(fma(c[11], s, c[10]), s2, fma(c[9], s, c[8]))
+    b3 = fma(c[14], s2, fma(c[13], s, c[12]))
+    p = fma(fma(b3, s4, b2), s4 * s4, fma(b1, s4, b0))
     half = 0.5 - 0.5 * t * exp_neg(p - z * z)
     return half if g >= 0.0 else -half
 
@@ -245,19 +248,19 @@ def advance(G, Z, level, r0, stream, k0, k1, rx, sx, ry, sy):
         if b == 0:
             for r in range(n_real):
                 Z[4, r] = Z[0, r]
-                G[0, r] = ry * G[0, r] + sy * Z[0, r]
+                G[0, r] = fma(ry, G[0, r], sy * Z[0, r])
         else:
             for r in range(n_real):
-                w = rx * Z[4, r] + sx * Z[0, r]
+                w = fma(rx, Z[4, r], sx * Z[0, r])
                 Z[4, r] = w
-                G[i, r] = ry * G[i, r] + sy * w
+                G[i, r] = fma(ry, G[i, r], sy * w)
         for r in range(n_real):
-            w = rx * Z[4, r] + sx * Z[1, r]
-            G[i + 1, r] = ry * G[i + 1, r] + sy * w
-            w = rx * w + sx * Z[2, r]
-            G[i + 2, r] = ry * G[i + 2, r] + sy * w
-            w = rx * w + sx * Z[3, r]
-            G[i + 3, r] = ry * G[i + 3, r] + sy * w
+            w = fma(rx, Z[4, r], sx * Z[1, r])
+            G[i + 1, r] = fma(ry, G[i + 1, r], sy * w)
+            w = fma(rx, w, sx * Z[2, r])
+            G[i + 2, r] = fma(ry, G[i + 2, r], sy * w)
+            w = fma(rx, w, sx * Z[3, r])
+            G[i + 3, r] = fma(ry, G[i + 3, r], sy * w)
             Z[4, r] = w
 
 
@@ -268,7 +271,7 @@ def read(out, G, parity, m, scale, offset):
     for k in range(m):
         i = 2 * k + parity
         for r in range(out.shape[1]):
-            out[k, r] = offset + scale * centered_cdf(G[i, r])
+            out[k, r] = fma(scale, centered_cdf(G[i, r]), offset)
 
 
 @_loop
@@ -276,8 +279,8 @@ def advance_walls(gw, level, r0, stream, k0, k1, ry, sy):
     """The two walls' fields, gw (2, R): one half level on (ry = 0, sy = 1: the first)."""
     for r in range(gw.shape[1]):
         z0, z1, _, _ = normal4(0, level, r0 + r, stream, k0, k1)
-        gw[0, r] = ry * gw[0, r] + sy * z0
-        gw[1, r] = ry * gw[1, r] + sy * z1
+        gw[0, r] = fma(ry, gw[0, r], sy * z0)
+        gw[1, r] = fma(ry, gw[1, r], sy * z1)
 
 
 @_loop
