@@ -591,16 +591,20 @@ def validate(raw: Mapping[str, Any]) -> Scene:
         hint = difflib.get_close_matches(str(model), MODELS, n=1)
         did = f"; did you mean {hint[0]!r}?" if hint else ""
         raise SceneError(f"model = {model!r}: must be one of {', '.join(MODELS)}{did}")
-    cls = _BY_MODEL[model]
+    scene = validate_model(_BY_MODEL[model], raw)
+    _check_consistency(scene)
+    return scene
+
+
+def validate_model(cls: type[BaseModel], raw: Mapping[str, Any]) -> Any:
+    """``cls.model_validate(raw)``, its first error as one :class:`SceneError` line."""
     try:
-        scene = cls.model_validate(dict(raw))
+        return cls.model_validate(dict(raw))
     except ValidationError as exc:
         errors = exc.errors()
         # an unknown key first: 'materail' is the cause of 'material: Field required'
         errors.sort(key=lambda e: e["type"] != "extra_forbidden")
         raise SceneError(_one_line(cls, errors[0], raw)) from None
-    _check_consistency(scene)
-    return scene
 
 
 class _Loader(yaml.SafeLoader):

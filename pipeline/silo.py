@@ -19,10 +19,10 @@ import math
 from collections.abc import Mapping
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError, model_validator
+from pydantic import Field, model_validator
 
 from .errors import SceneError
-from .scene import Ensemble, Int, Material, Num, _one_line, _Strict
+from .scene import Ensemble, Material, Num, _Strict, validate_model
 
 # EN 1991-4, 1.5.45 / 5.1: the classes by aspect ratio h_c / d_c
 SLENDER, INTERMEDIATE, SQUAT = 2.0, 1.0, 0.4
@@ -149,12 +149,7 @@ def is_loads_scene(raw: Any) -> bool:
 
 def validate_loads(raw: Mapping[str, Any]) -> LoadsScene:
     """Validate a design-load scene (one-line errors, as :func:`pipeline.scene.validate`)."""
-    try:
-        scene = LoadsScene.model_validate(dict(raw))
-    except ValidationError as exc:
-        errors = exc.errors()
-        errors.sort(key=lambda e: e["type"] != "extra_forbidden")
-        raise SceneError(_one_line(LoadsScene, errors[0], raw)) from None
+    scene = validate_model(LoadsScene, raw)
     s = scene.silo
     if s.aspect <= SQUAT:
         raise SceneError(
@@ -171,4 +166,4 @@ def validate_loads(raw: Mapping[str, Any]) -> LoadsScene:
     return scene
 
 
-__all__ = ["Bulk", "Int", "LoadsScene", "Silo", "is_loads_scene", "validate_loads"]
+__all__ = ["Bulk", "LoadsScene", "Silo", "is_loads_scene", "validate_loads"]

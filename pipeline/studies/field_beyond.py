@@ -28,9 +28,9 @@ import numpy as np
 import xarray as xr
 from scipy import signal, stats
 
-from ..equilibrium.problem import build_problem
 from ..provenance import code_version, machine_line
 from ..store import write_atomic
+from .field_grid import field_problem as problem
 from .noise_grid import CFL, WALLS, Y0, Y1
 from .timing import march_threads
 
@@ -43,21 +43,6 @@ CAL_ZETAS = (0.1, 0.2, 0.3, 0.4, 0.6)
 CAL_ELLS = (0.02, 0.05, 0.1, 0.25, 0.5, 1.0)
 CASES = {"both": (True, True), "internal": (True, False), "wall": (False, True)}
 SEED = 5
-
-
-def problem(wall, zeta, ell, internal=True, walls=True, nx=NX, depth=Y1):
-    return build_problem(
-        30,
-        15,
-        wall=wall,
-        dx=1 / nx,
-        cfl=CFL,
-        depth=depth,
-        zeta_phi=zeta if internal else 0.0,
-        zeta_delta=zeta if walls else 0.0,
-        ell_phi=(ell, ell) if internal else None,
-        ell_delta=ell if walls else None,
-    )
 
 
 def centreline(p, n_real: int, y_min: float) -> tuple[np.ndarray, np.ndarray]:

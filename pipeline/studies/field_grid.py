@@ -30,6 +30,23 @@ DATA = Path("data")
 ELLS = (0.05, 0.1, 0.25)
 
 
+def field_problem(wall, zeta, ell, internal=True, walls=True, nx=96, depth=Y1):
+    """phi 30 / delta 15 at cfl 0.45, zeta on internal and/or wall friction as fields of
+    isotropic correlation length ell (the scene of this study and of field-beyond)."""
+    return build_problem(
+        30,
+        15,
+        wall=wall,
+        dx=1 / nx,
+        cfl=CFL,
+        depth=depth,
+        zeta_phi=zeta if internal else 0.0,
+        zeta_delta=zeta if walls else 0.0,
+        ell_phi=(ell, ell) if internal else None,
+        ell_delta=ell if walls else None,
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
     ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/field_grid.nc"))
@@ -49,18 +66,7 @@ def main(argv: list[str] | None = None) -> None:
     for ie, ell in enumerate(ells):
         for iw, wall in enumerate(walls):
             for kn, nx in enumerate(nxs):
-                p = build_problem(
-                    30,
-                    15,
-                    wall=wall,
-                    dx=1 / nx,
-                    cfl=CFL,
-                    depth=depth,
-                    zeta_phi=0.1,
-                    zeta_delta=0.1,
-                    ell_phi=(ell, ell),
-                    ell_delta=ell,
-                )
+                p = field_problem(wall, 0.1, ell, nx=nx, depth=depth)
                 a, frac, sec = amplitude(p, args.realizations, seed=5)
                 std[ie, iw, kn] = a.mean()
                 se[ie, iw, kn] = a.std(ddof=1) / np.sqrt(a.size)

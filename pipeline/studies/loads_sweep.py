@@ -2,9 +2,9 @@
 
     binstress study loads-sweep [-o data/benchmarks/loads_sweep.nc] [--realizations N]
 
-The wheat silo of params/scenes/wheat.yaml (d_c 6 m, h_c 24 m) with random wall friction
-mu(z) = mu_m (1 + cov g(z)) (pipeline.loads): for each (cov, ell), the largest ratio over z of
-the 95% quantile of p_h to the patch-inclusive design pressure (1 + C_pf) p_hf (max normal
+The wheat silo of params/scenes/wheat.yaml (d_c 6 m, h_c 24 m; ``--scene`` another) with
+random wall friction mu(z) = mu_m (1 + cov g(z)) (pipeline.loads): for each (cov, ell), the
+largest ratio over z of the 95% quantile of p_h to the patch-inclusive design pressure (1 + C_pf) p_hf (max normal
 pressure case), the same against p_hf, and q95/mean at the bottom beside 1 + C_pf. Where the
 first ratio reaches 1, the code's filling patch load no longer covers the 95% quantile.
 """
@@ -20,42 +20,30 @@ import xarray as xr
 
 from ..loads import design_loads, stochastic_loads
 from ..provenance import code_version, machine_line
+from ..scene import read_yaml
 from ..silo import validate_loads
 from ..store import write_atomic
 
 NAME = "loads-sweep"
 COVS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4)
 ELLS_M = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
-WHEAT = {
-    "name": "wheat_sweep",
-    "model": "janssen-sde",
-    "silo": {"shape": "circular", "diameter_m": 6, "height_m": 24},
-    "bulk": {
-        "unit_weight_kN_m3": 9.0,
-        "K_m": 0.54,
-        "a_K": 1.11,
-        "mu_m": 0.38,
-        "a_mu": 1.16,
-        "phi_im": 30,
-        "a_phi": 1.12,
-        "C_op": 0.5,
-    },
-    "grid": {"dz_m": 0.1},
-}
+SCENE = "params/scenes/wheat.yaml"  # the silo and bulk solid, from the repository root
 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
     ap.add_argument("-o", "--output", default="data/benchmarks/loads_sweep.nc")
     ap.add_argument("--realizations", type=int, default=4000)
+    ap.add_argument("--scene", default=SCENE, help="a design-load scene (silo, bulk)")
     args = ap.parse_args(argv)
+    wheat = {**read_yaml(args.scene), "name": "wheat_sweep", "model": "janssen-sde"}
     shape = (len(COVS), len(ELLS_M))
     r_patch, r_fill, q_mean, p_patch, clipped = (np.full(shape, np.nan) for _ in range(5))
     design = None
     for i, cov in enumerate(COVS):
         for j, ell in enumerate(ELLS_M):
             raw = {
-                **WHEAT,
+                **wheat,
                 "effects": {"wall_friction_noise": {"cov": cov, "correlation_length_m": ell}},
                 "ensemble": {"realizations": args.realizations, "chunk": 1000, "seed": 11},
             }
