@@ -4,9 +4,10 @@
 
 The wheat silo of params/scenes/wheat.yaml (d_c 6 m, h_c 24 m; ``--scene`` another) with
 random wall friction mu(z) = mu_m (1 + cov g(z)) (pipeline.loads): for each (cov, ell), the
-largest ratio over z of the 95% quantile of p_h to the patch-inclusive design pressure (1 + C_pf) p_hf (max normal
-pressure case), the same against p_hf, and q95/mean at the bottom beside 1 + C_pf. Where the
-first ratio reaches 1, the code's filling patch load no longer covers the 95% quantile.
+largest ratio over z of the 95% quantile of p_h to the patch-inclusive design pressure
+(1 + C_pf) p_hf (max normal pressure case), the same against p_hf, and q95/mean at the
+bottom beside 1 + C_pf. Where the first ratio reaches 1, the code's filling patch load no
+longer covers the 95% quantile.
 """
 
 from __future__ import annotations
