@@ -75,7 +75,15 @@ def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
 
 # --- moments reduced inside ensemble tasks ---------------------------------------------------
 
-_FIELDS = ("sigma_bar", "sigma_xx", "sigma_xy", "sigma_yy")
+_FIELDS = (
+    "sigma_bar",
+    "sigma_xx",
+    "sigma_xy",
+    "sigma_yy",
+    "phi_field",
+    "delta_field",
+    "rho_field",
+)
 
 
 def chunk_moments(ds: xr.Dataset) -> xr.Dataset:
@@ -91,7 +99,7 @@ def chunk_moments(ds: xr.Dataset) -> xr.Dataset:
             out[f"{v}_m2"] = (
                 ((ds[v] - m) ** 2)
                 .sum("realization")
-                .assign_attrs(units=f"({ds[v].attrs.get('units', '')})^2")
+                .assign_attrs(units=f"({model_unit(ds[v].attrs)})^2")
             )
     for v in ds.data_vars:
         if v not in _FIELDS:

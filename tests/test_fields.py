@@ -278,3 +278,32 @@ def test_sweep_over_ell_names_points_and_combines_along_ell():
     assert points[1].effects.ell_delta == 0.3 and points[1].effects.ell_phi == (0.3, 0.3)
     ds = run_all(validate(raw))
     assert ds.sigma_yy.dims[0] == "ell" and list(ds.ell.values) == [0.1, 0.3]
+
+
+def test_moments_reduce_the_field_outputs_too():
+    """reduce: moments keeps no per-realization field; the field's mean and std at a node are
+    the marginal's, 30 and 30 x 0.1 / sqrt(12), within 4 standard errors."""
+    raw = apply_overrides(
+        SCENE,
+        [
+            "output.reduce=moments",
+            "ensemble.realizations=400",
+            "ensemble.chunk=100",
+            "output.fields=[sigma_yy, phi_field]",
+        ],
+    )
+    import tempfile
+    from pathlib import Path
+
+    from pipeline.ensemble import run_ensemble
+    from pipeline.store import open_result
+
+    with tempfile.TemporaryDirectory() as d:
+        path = run_ensemble(validate(raw), Path(d) / "m.nc")
+        with open_result(path) as ds:
+            assert "phi_field" not in ds and ds.phi_field_mean.dims == ("y", "x")
+            point = ds.isel(y=-1, x=5)
+            n = 400
+            assert abs(float(point.phi_field_mean) - 30.0) < 4 * float(point.phi_field_se)
+            sd = 30 * 0.1 / np.sqrt(12)
+            assert abs(float(point.phi_field_std) - sd) < 4 * sd / np.sqrt(2 * (n - 1))
