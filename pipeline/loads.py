@@ -1,6 +1,7 @@
 """Silo design loads: the Janssen load cases of EN 1991-4 and the stochastic loads beside them.
 
-Formulas (docs/loads.md gives them with their clauses and the wheat example by hand):
+Formulas (docs/loads.md gives them with their clauses, as recalled, not checked against the
+code's text here, and the wheat example by hand):
 
     z_0  = (A/U) / (K mu)                          Janssen depth          EN 1991-4 (5.5)
     p_hf = gamma K z_0 (1 - exp(-z / z_0))        horizontal pressure     (5.1), (5.3), (5.6)
