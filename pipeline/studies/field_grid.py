@@ -14,16 +14,14 @@ converge as dx -> 0 where the node-wise noise's does not. Writes NetCDF.
 from __future__ import annotations
 
 import argparse
-from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from ..equilibrium.problem import build_problem
-from ..provenance import code_version, machine_line
+from ..provenance import code_version
 from ..store import write_atomic
-from .noise_grid import CFL, WALLS, Y1, amplitude
+from .noise_grid import CFL, WALLS, Y1, AmplitudeTable
 
 NAME = "field-grid"
 DATA = Path("data")
@@ -61,50 +59,26 @@ def main(argv: list[str] | None = None) -> None:
     if args.quick:
         args.realizations = min(args.realizations, 8)
     ells, walls = tuple(args.ell), tuple(args.walls)
-    shape = (len(ells), len(walls), len(nxs))
-    std, se, dys, capped, secs = (np.full(shape, np.nan) for _ in range(5))
+    table = AmplitudeTable((len(ells), len(walls), len(nxs)))
     for ie, ell in enumerate(ells):
         for iw, wall in enumerate(walls):
             for kn, nx in enumerate(nxs):
                 p = field_problem(wall, 0.1, ell, nx=nx, depth=depth)
-                a, frac, sec = amplitude(p, args.realizations, seed=5)
-                std[ie, iw, kn] = a.mean()
-                se[ie, iw, kn] = a.std(ddof=1) / np.sqrt(a.size)
-                dys[ie, iw, kn], capped[ie, iw, kn], secs[ie, iw, kn] = p.dy, frac, sec
-                print(
-                    f"ell {ell:5.3f} {wall:7s} nx {nx:3d}: std {a.mean():.5f} ± "
-                    f"{se[ie, iw, kn]:.5f}  capped {frac:.2%}  {sec:.1f} s",
-                    flush=True,
-                )
-    dims = ("ell", "wall", "dx")
-    ds = xr.Dataset(
+                line = table.add((ie, iw, kn), p, args.realizations)
+                print(f"ell {ell:5.3f} {wall:7s} nx {nx:3d}: {line}", flush=True)
+    ds = table.dataset(
+        ("ell", "wall", "dx"),
         {
-            "fluctuation_std": (
-                dims,
-                std,
-                {"long_name": "std of the normalized centerline sigma_yy, 20 < y < 50"},
-            ),
-            "fluctuation_se": (dims, se, {"long_name": "Monte Carlo standard error of that"}),
-            "dy": (dims, dys, {"units": "D"}),
-            "capped_fraction": (dims, capped, {"long_name": "cell updates moved by the cap"}),
-            "seconds": (dims, secs, {"units": "s", "long_name": "wall-clock, 2 threads"}),
-        },
-        coords={
             "ell": ("ell", np.array(ells), {"units": "D", "long_name": "correlation length"}),
             "wall": list(walls),
-            "dx": ("dx", 1.0 / np.array(nxs), {"units": "D"}),
-            "nx": ("dx", np.array(nxs), {"long_name": "cells across the bin, 1/dx"}),
         },
-        attrs={
+        nxs,
+        {
             "title": "binstress: grid convergence of the fluctuation amplitude, "
             "correlated friction",
-            "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-            "machine": machine_line(),
             "scene": "phi 30, delta 15, zeta 0.1 internal + wall friction as random fields "
             "(ell on both, isotropic), coefficient coupling",
             "realizations": args.realizations,
-            "seed": 5,
-            "cfl": CFL,
         },
     )
     out = Path(args.output)

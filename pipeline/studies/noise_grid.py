@@ -53,6 +53,59 @@ def amplitude(p, n_real: int, seed: int) -> tuple[np.ndarray, float, float]:
     return std, float(caps.sum() / (cells * n_real)), sec
 
 
+class AmplitudeTable:
+    """The amplitude study's arrays over (sweep axis, wall, dx): filled point by point,
+    then labelled (shared by noise-grid and field-grid)."""
+
+    def __init__(self, shape: tuple[int, ...]):
+        self.std, self.se, self.dy, self.capped, self.seconds = (
+            np.full(shape, np.nan) for _ in range(5)
+        )
+
+    def add(self, index: tuple[int, ...], p, n_real: int, seed: int = 5) -> str:
+        """Run point ``index`` and return its line for the log."""
+        a, frac, sec = amplitude(p, n_real, seed)
+        self.std[index], self.se[index] = a.mean(), a.std(ddof=1) / np.sqrt(a.size)
+        self.dy[index], self.capped[index], self.seconds[index] = p.dy, frac, sec
+        return f"std {a.mean():.5f} ± {self.se[index]:.5f}  capped {frac:.2%}  {sec:.1f} s"
+
+    def dataset(self, dims: tuple[str, ...], coords: dict, nxs, attrs: dict) -> xr.Dataset:
+        long = "std of the normalized centerline sigma_yy, 20 < y < 50"
+        return xr.Dataset(
+            {
+                "fluctuation_std": (dims, self.std, {"long_name": long}),
+                "fluctuation_se": (
+                    dims,
+                    self.se,
+                    {"long_name": "Monte Carlo standard error of that"},
+                ),
+                "dy": (dims, self.dy, {"units": "D"}),
+                "capped_fraction": (
+                    dims,
+                    self.capped,
+                    {"long_name": "cell updates moved by the cap"},
+                ),
+                "seconds": (
+                    dims,
+                    self.seconds,
+                    {"units": "s", "long_name": "wall-clock, 2 threads"},
+                ),
+            },
+            coords={
+                **coords,
+                "dx": ("dx", 1.0 / np.array(nxs), {"units": "D"}),
+                "nx": ("dx", np.array(nxs), {"long_name": "cells across the bin, 1/dx"}),
+            },
+            attrs={
+                "date": datetime.now(UTC).strftime("%Y-%m-%d"),
+                "machine": machine_line(),
+                **attrs,
+                "seed": 5,
+                "cfl": CFL,
+            },
+        )
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
     ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/noise_grid.nc"))
@@ -71,8 +124,7 @@ def main(argv: list[str] | None = None) -> None:
     depth = 24.0 if args.quick else Y1
     if args.quick:
         args.realizations = min(args.realizations, 8)
-    shape = (len(sweeps), len(walls), len(nxs))
-    std, se, dys, capped, secs = (np.full(shape, np.nan) for _ in range(5))
+    table = AmplitudeTable((len(sweeps), len(walls), len(nxs)))
     for iw, wall in enumerate(walls):
         kw = dict(wall=wall, depth=depth, zeta_phi=0.1, zeta_delta=0.1)
         dy_fine = build_problem(30, 15, dx=1 / nxs[-1], cfl=CFL, **kw).dy
@@ -83,41 +135,16 @@ def main(argv: list[str] | None = None) -> None:
                 else:
                     # the same cap as the fixed-cfl runs: only the grid changes
                     p = build_problem(30, 15, dx=1 / nx, dy=dy_fine, cap_speed=1 / (2 * CFL), **kw)
-                a, frac, sec = amplitude(p, args.realizations, seed=5)
-                std[isw, iw, kn] = a.mean()
-                se[isw, iw, kn] = a.std(ddof=1) / np.sqrt(a.size)
-                dys[isw, iw, kn], capped[isw, iw, kn], secs[isw, iw, kn] = p.dy, frac, sec
-                print(
-                    f"{wall:7s} {sweep:9s} nx {nx:3d} dy {p.dy:.2e}: std {a.mean():.5f} "
-                    f"± {se[isw, iw, kn]:.5f}  capped {frac:.2%}  {sec:.1f} s"
-                )
-    dims = ("sweep", "wall", "dx")
-    ds = xr.Dataset(
+                line = table.add((isw, iw, kn), p, args.realizations)
+                print(f"{wall:7s} {sweep:9s} nx {nx:3d} dy {p.dy:.2e}: {line}")
+    ds = table.dataset(
+        ("sweep", "wall", "dx"),
+        {"sweep": list(sweeps), "wall": list(walls)},
+        nxs,
         {
-            "fluctuation_std": (
-                dims,
-                std,
-                {"long_name": "std of the normalized centerline sigma_yy, 20 < y < 50"},
-            ),
-            "fluctuation_se": (dims, se, {"long_name": "Monte Carlo standard error of that"}),
-            "dy": (dims, dys, {"units": "D"}),
-            "capped_fraction": (dims, capped, {"long_name": "cell updates moved by the cap"}),
-            "seconds": (dims, secs, {"units": "s", "long_name": "wall-clock, 2 threads"}),
-        },
-        coords={
-            "sweep": list(sweeps),
-            "wall": list(walls),
-            "dx": ("dx", 1.0 / np.array(nxs), {"units": "D"}),
-            "nx": ("dx", np.array(nxs), {"long_name": "cells across the bin, 1/dx"}),
-        },
-        attrs={
             "title": "binstress: grid dependence of the fluctuation amplitude",
-            "date": datetime.now(UTC).strftime("%Y-%m-%d"),
-            "machine": machine_line(),
             "scene": "phi 30, delta 15, zeta 0.1 internal + wall friction, coefficient coupling",
             "realizations": args.realizations,
-            "seed": 5,
-            "cfl": CFL,
         },
     )
     out = Path(args.output)
