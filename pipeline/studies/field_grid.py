@@ -54,7 +54,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--walls", nargs="+", default=list(WALLS), choices=WALLS)
     ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
     args = ap.parse_args(argv)
-    nxs = [12, 24] if args.quick else [n for n in (12, 24, 48, 96, 192, 384) if n <= args.max_nx]
+    nxs = (
+        [12, 24] if args.quick else [n for n in (12, 24, 48, 96, 192, 384, 768) if n <= args.max_nx]
+    )
     depth = 24.0 if args.quick else Y1
     if args.quick:
         args.realizations = min(args.realizations, 8)
