@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 
-from pipeline.equilibrium import kernel
+from pipeline.equilibrium import fields, kernel
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 
@@ -23,9 +23,12 @@ ROWS = (
 )
 
 
-def body(name: str) -> str:
+FIELD_LOOPS = ("advance", "read")
+
+
+def body(name: str, module=kernel) -> str:
     """The IR of the function ``name`` itself (not its callees, not the Python wrapper)."""
-    f = getattr(kernel, name)
+    f = getattr(module, name)
     txt = f.inspect_llvm(f.signatures[0])
     funcs = re.split(r"\n(?=define )", txt)
     pat = re.compile(rf"@_ZN\w*?{len(name)}{name}\w*\(")
@@ -92,6 +95,17 @@ def main() -> None:
         30, 15, wall="coulomb", dx=0.1, depth=0.5, zeta_phi=0.1, zeta_delta=0.1, zeta_rho=0.1
     )
     march(p, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",))
+    corr = build_problem(
+        30,
+        15,
+        dx=0.1,
+        depth=0.5,
+        zeta_phi=0.1,
+        zeta_rho=0.1,
+        ell_phi=(0.1, 0.1),
+        ell_rho=(0.1, 0.1),
+    )
+    march(corr, range(3), 1, np.array([corr.n_half]), np.array([5]), ("sigma_yy",))
     bl = blocks(body("_march_block"))
     loops = loop_blocks(bl)
     refcount = re.compile(r"call \w* ?void @NRT_(incref|decref)")
@@ -108,6 +122,14 @@ def main() -> None:
         facts[name] = {
             "vector_double_ops": len(re.findall(r"<\d+ x double>", ir)),
             "vector_integer_adds": len(re.findall(r"add <\d+ x i64>", ir)),
+        }
+    # libm as a plain call (erf) or as the LLVM intrinsic numba emits (llvm.log.f64)
+    libm = re.compile(r"call [^@]*@(?:llvm\.)?(log|exp|sin|cos|sincos|erf|erfc|pow)(?:\.\w+)?\(")
+    for name in FIELD_LOOPS:
+        ir = body(name, fields)
+        facts[name] = {
+            "vector_fma": len(re.findall(r"@llvm\.fma\.v\d+f64", ir)),
+            "libm_calls": len(libm.findall(ir)),
         }
     print(json.dumps(facts))
 

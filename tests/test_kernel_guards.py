@@ -51,3 +51,12 @@ def test_loops_gated_by_a_count_count_in_vector_integers(ir, row):
 )  # fmt: skip
 def test_every_row_loop_vectorizes(ir, row):
     assert ir[row]["vector_double_ops"] > 0
+
+
+@pytest.mark.parametrize("loop", ["advance", "read"])
+def test_the_field_loops_vectorize_their_polynomials_and_call_no_libm(ir, loop):
+    """The correlated fields' normals and Phi (pipeline.equilibrium.fields) are polynomials
+    with explicit FMAs so that they vectorize over realizations: a libm log, exp or sin in
+    these loops would be a scalar call per realization (docs/fields.md)."""
+    assert ir[loop]["vector_fma"] > 0
+    assert ir[loop]["libm_calls"] == 0
