@@ -307,3 +307,23 @@ def test_moments_reduce_the_field_outputs_too():
             assert abs(float(point.phi_field_mean) - 30.0) < 4 * float(point.phi_field_se)
             sd = 30 * 0.1 / np.sqrt(12)
             assert abs(float(point.phi_field_std) - sd) < 4 * sd / np.sqrt(2 * (n - 1))
+
+
+def test_sweep_over_ell_applies_to_the_janssen_sde_noise_too():
+    from pipeline.runs import run_all
+
+    raw = {
+        "name": "ou",
+        "model": "janssen-sde",
+        "material": {"phi": 30, "delta": 15},
+        "effects": {"friction_noise": {"eps": 0.2, "correlation_length": 0.1}},
+        "grid": {"depth": 1.0, "dy": 0.05},
+        "ensemble": {"realizations": 8},
+        "sweep": {"ell": [0.1, 0.5]},
+    }
+    points = sweep_points(validate(raw))
+    assert [p.effects.ell_friction for p in points] == [0.1, 0.5]
+    ds = run_all(validate(raw))
+    assert list(ds.ell.values) == [0.1, 0.5] and "ell" in ds.sigma_bar.dims
+    # a longer correlation length is a different noise: the paths differ
+    assert not np.array_equal(ds.sigma_bar.sel(ell=0.1).values, ds.sigma_bar.sel(ell=0.5).values)
