@@ -250,6 +250,10 @@ def _cmd_loads(args: argparse.Namespace) -> int:
     )
     out = check_output_path(out)
     design = design_loads(scene)  # validates the depth grid before any ensemble
+    if scene.stochastic:
+        from .loads import check_ensemble_size
+
+        check_ensemble_size(scene)
     ds = design
     if scene.silo.shape == "plane":
         from .loads import plane_equilibrium

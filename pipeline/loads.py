@@ -39,6 +39,9 @@ _CASE_SIGNS = {
 }
 C_H, C_W = 1.15, 1.10
 QUANTILES = (0.05, 0.95, 0.99)
+# what one command may hold in memory: depths, and depths x realizations of the ensemble
+MAX_DEPTHS = 1_000_000
+MAX_VALUES = 100_000_000  # 0.8 GB of float64
 
 
 def characteristic(k_m: float, a_k: float, mu_m: float, a_mu: float, case: str):
@@ -69,7 +72,23 @@ def depths(scene: LoadsScene) -> np.ndarray:
             f"grid.dz_m = {dz!r}: must divide silo.height_m = {h!r} into a whole number of "
             f"steps (height/dz = {n:.6g})"
         )
+    if round(n) > MAX_DEPTHS:
+        raise SceneError(
+            f"grid.dz_m = {dz!r}: {round(n)} depth steps over {h!r} m; at most {MAX_DEPTHS} "
+            "(a larger dz_m)"
+        )
     return np.linspace(0.0, h, round(n) + 1)
+
+
+def check_ensemble_size(scene: LoadsScene) -> None:
+    """Refuse, before any work, an ensemble whose (depth x realization) array would not fit."""
+    n_z = len(depths(scene))
+    n = scene.ensemble.realizations
+    if n_z * n > MAX_VALUES:
+        raise SceneError(
+            f"ensemble.realizations = {n}: with {n_z} depths that is {n_z * n:.3g} values, "
+            f"above {MAX_VALUES:.0e} (fewer realizations or a larger grid.dz_m)"
+        )
 
 
 def design_loads(scene: LoadsScene) -> xr.Dataset:

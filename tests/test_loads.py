@@ -116,6 +116,7 @@ def test_slenderness_classes_and_a_retaining_silo_is_said():
         ({"silo": {"shape": "rectangular", "width_m": 4, "height_m": 24}}, "needs length_m"),
         ({"silo__volume_m3": 5}, "silo.volume_m3: unknown key"),
         ({"grid__dz_m": 0.7}, "grid.dz_m = 0.7: must divide"),
+        ({"grid__dz_m": 1e-6}, "24000000 depth steps"),
     ],
 )
 def test_bad_engineering_input_is_refused_in_one_line(change, message):
@@ -179,6 +180,13 @@ def test_exceedance_probabilities_respect_the_exact_moments(stoch):
     # 95% quantile: P(p_h > q95) = 5% within binomial SE by construction of the estimator
     assert float(d.p_h_q95) > m and float(d.p_h_q05) < m
     assert float(d.q95_over_mean) == pytest.approx(float(d.p_h_q95 / d.p_h_mean))
+
+
+def test_an_ensemble_too_large_to_hold_is_refused_before_any_work():
+    from pipeline.loads import check_ensemble_size
+
+    with pytest.raises(SceneError, match=r"ensemble.realizations = 1000000: with 481 depths"):
+        check_ensemble_size(validate_loads(with_(STOCH, ensemble={"realizations": 10**6})))
 
 
 def test_a_negative_friction_is_clipped_and_counted():
