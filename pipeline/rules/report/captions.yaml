@@ -55,7 +55,7 @@ noise_grid:
 field_grid:
   claim: "(Beyond the paper; its open question) friction with a correlation length gives a fluctuation number that is a property of the material, not of the grid."
   measured: "zeta 0.1, ell 0.05-0.25, cfl 0.45, 64 realizations: amplitude 0.046-0.049 (paper wall) and 0.064-0.072 (Coulomb) at dx 1/192, rising by 5-8% per halving of dx (3-7 SE), increments shrinking by 0.6-0.9 per halving; node-wise noise: ~0.009, falling."
-  verdict: "Converging: at dx 1/384 the two finest grids agree within 2 SE on the paper wall (all ell) and on the Coulomb wall at ell 0.25; Coulomb ell 0.1 at 1/384-1/768 (1.3 SE); Coulomb ell 0.05 not (3.2 SE at 1/192-1/384). Part of the drift is the deterministic oscillation the coarse grids damp (docs/accuracy.md). Drawn from the committed study result (to nx 192; nx 384 in the docs)."
+  verdict: "Converging: at dx 1/384 the two finest grids agree within 2 SE on the paper wall (all ell) and on the Coulomb wall at ell 0.25; Coulomb ell 0.1 at 1/384-1/768 (1.3 SE); Coulomb ell 0.05 at the edge (2.1 SE at 1/384-1/768). Part of the drift is the deterministic oscillation the coarse grids damp (docs/accuracy.md). Drawn from the committed study result (to nx 192; nx 384 in the docs)."
 field_beyond:
   claim: "(Paper) the fluctuations are essentially due to the random wall friction; a 15-20% variation in the friction coefficient would explain the 15-20% seen in experiments; the distribution is Gaussian."
   measured: "ell 0.1, zeta 0.1, nx 96: amplitude both 0.0456, internal only 0.0438, wall only 0.0240 (paper wall); peak near ell 0.1-0.2 D; histogram at y 50 (2000 realizations) std 4.2%, skew 0.05, p = 0.16; std 15% needs zeta >= 0.4 at ell = 1 D; std 7.5-10% (a +-20% range) is reached at zeta 0.2-0.3."
