@@ -193,9 +193,7 @@ def stochastic_loads(scene: LoadsScene, design: xr.Dataset | None = None) -> xr.
     parts, clips = [], np.zeros(n_real)
     for r0 in range(0, n_real, chunk):
         rr = range(r0, min(r0 + chunk, n_real))
-        c = np.zeros(len(rr))
-        parts.append(simulate_ou(prob, dy, nsteps, rr, seed, keep, clips=c))
-        clips[rr.start : rr.stop] = c
+        parts.append(simulate_ou(prob, dy, nsteps, rr, seed, keep, clips=clips[rr.start : rr.stop]))
     sig = np.concatenate(parts, axis=1)  # (z, R)
     p_h = gamma * length * k * sig  # kPa
     p_design = design.p_hf.sel(load_case="max_normal_pressure").values

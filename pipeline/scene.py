@@ -251,14 +251,6 @@ class EquilibriumEffects(_Strict):
     def ell_rho(self) -> tuple[float, float] | None:
         return self.density.ell if self.density else None
 
-    @property
-    def correlated(self) -> bool:
-        """Whether a listed effect is a correlated field."""
-        return any(
-            e is not None and e.ell
-            for e in (self.internal_friction, self.wall_friction, self.density)
-        )
-
 
 class SdeGrid(_Strict):
     depth: Num = Field(default=10.0, gt=0, description="bin depth H [D]")

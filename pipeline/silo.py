@@ -38,8 +38,8 @@ class Silo(_Strict):
 
     @model_validator(mode="after")
     def _dimensions(self) -> Silo:
-        need = {"circular": ("diameter_m",), "rectangular": ("width_m", "length_m")}
-        need = need.get(self.shape, ("width_m",))
+        needs = {"circular": ("diameter_m",), "rectangular": ("width_m", "length_m")}
+        need = needs.get(self.shape, ("width_m",))
         missing = [k for k in need if getattr(self, k) is None]
         if missing:
             raise ValueError(f"a {self.shape} silo needs {' and '.join(missing)}")

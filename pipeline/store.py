@@ -22,7 +22,7 @@ import xarray as xr
 
 from .errors import LockedError, OutputPathError, ResultFileError, UnsafePathError
 from .units import SCALES as _SCALES
-from .units import cf_attributes
+from .units import cf_attributes, model_unit
 
 # HDF5 (under netCDF4) is not thread-safe: shards written from dask threads take turns
 _HDF5_WRITE_LOCK = threading.Lock()
@@ -241,17 +241,14 @@ def to_physical(ds: xr.Dataset) -> xr.Dataset:
         "1/D": (1 / L, "1/m"),
         "(rho g D)^2": (s * s, "Pa2"),
     }
+    scale_keys = {key for key, _ in _SCALES.values()}
     out = ds.copy()
     for name in ds.variables:
         var = ds[name]
-        unit = next(
-            (var.attrs[k] for k, _ in _SCALES.values() if k in var.attrs), var.attrs.get("units")
-        )
+        unit = model_unit(var.attrs)
         if unit in scale:
             factor, units = scale[unit]
-            attrs = {
-                k: v for k, v in var.attrs.items() if k not in {a for a, _ in _SCALES.values()}
-            }
+            attrs = {k: v for k, v in var.attrs.items() if k not in scale_keys}
             if "long_name" in attrs:
                 for _, words in _SCALES.values():
                     attrs["long_name"] = attrs["long_name"].replace(f" ({words})", "")

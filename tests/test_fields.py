@@ -170,7 +170,9 @@ def test_a_correlation_length_far_beyond_the_depth_gives_one_value_per_realizati
 def test_large_ell_limit_each_realization_is_a_deterministic_bin_at_its_own_phi():
     """ell >> depth on a Coulomb wall: realization r is the deterministic bin at phi_r, its
     own field value (tested at every kept depth, the saturated end included). Tolerance: the
-    field's own spread within the realization times the sensitivity d sigma / d phi."""
+    field's own spread within a realization (sqrt(2 depth / ell) of a unit g: 1.3e-5 degrees
+    at most here) times the sensitivity of sigma_yy (4% per degree at depth 6) is 5e-7
+    relative; rtol 1e-6 is twice that."""
     kw = dict(wall="coulomb", dx=0.05, depth=6.0, dy=0.001)
     p = build_problem(30, 15, zeta_phi=0.2, ell_phi=(1e12, 1e12), **kw)
     levels = np.arange(0, p.n_half + 1, 500)

@@ -54,21 +54,20 @@ def check_resolution(scene, p: BinProblem) -> None:
     """Warn for a correlation length below its grid spacing (dx across; the node-level step
     2 dy down): such a field is sampled exactly, but the scheme does not resolve it."""
     e = scene.effects
-    short = []
+    lengths = []  # (effect, axis, ell, grid spacing)
     for name, ell in (("internal_friction", e.ell_phi), ("density", e.ell_rho)):
         if ell:
-            short += [(f"{name} x", ell[0], p.dx)] if ell[0] < p.dx else []
-            short += [(f"{name} y", ell[1], 2 * p.dy)] if ell[1] < 2 * p.dy else []
-    if e.ell_delta and not p.periodic and e.ell_delta < 2 * p.dy:
-        short.append(("wall_friction y", e.ell_delta, 2 * p.dy))
-    for what, ell, h in short:
-        warnings.warn(
-            f"scene {scene.name!r}: effects.{what.split()[0]}.correlation_length "
-            f"({what.split()[1]}) = {ell:g} is {ell / h:.3g} of the grid spacing {h:.4g}: "
-            "the field is not resolved",
-            ResolutionWarning,
-            stacklevel=3,
-        )
+            lengths += [(name, "x", ell[0], p.dx), (name, "y", ell[1], 2 * p.dy)]
+    if e.ell_delta and not p.periodic:
+        lengths.append(("wall_friction", "y", e.ell_delta, 2 * p.dy))
+    for name, axis, ell, h in lengths:
+        if ell < h:
+            warnings.warn(
+                f"scene {scene.name!r}: effects.{name}.correlation_length ({axis}) = {ell:g} "
+                f"is {ell / h:.3g} of the grid spacing {h:.4g}: the field is not resolved",
+                ResolutionWarning,
+                stacklevel=3,
+            )
 
 
 def prepare(scene) -> Prepared:
