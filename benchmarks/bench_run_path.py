@@ -93,6 +93,7 @@ def run_seconds(n: int, folder: Path) -> tuple[float, Parts]:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--rounds", type=int, default=5)
     args = ap.parse_args()
     small, large = (100, 600) if args.quick else (200, 2200)
     p = problem_from_scene(validate(SCENE))
@@ -102,7 +103,7 @@ def main() -> None:
         folder = Path(tmp)
         run_seconds(small, folder)  # compile, caches
         rows = []
-        for _ in range(3):
+        for _ in range(args.rounds):
             t_small, _ = run_seconds(small, folder)
             t_large, parts = run_seconds(large, folder)
             _, t_kernel = march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)
@@ -124,7 +125,9 @@ def main() -> None:
                 f"  (R={large}: {t_large:.2f} s, shard writes {parts.shard_write:.2f} s, "
                 f"combine+write {parts.combine:.2f} s)"
             )
-    best = max(rows, key=lambda r: r["ratio"])
+    ratios = sorted(r["ratio"] for r in rows)
+    median = float(np.median(ratios))
+    print(f"ratio median {median:.3f} over {len(rows)} rounds (min {ratios[0]:.3f})")
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(
         json.dumps(
@@ -136,7 +139,9 @@ def main() -> None:
                 "depth 5, centreline at every level",
                 "sizes": [small, large],
                 "rows": rows,
-                "best_ratio": best["ratio"],
+                "median_ratio": median,
+                "min_ratio": ratios[0],
+                "max_ratio": ratios[-1],
             },
             indent=2,
         )

@@ -72,6 +72,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--float32", action="store_true", help="store stresses as float32")
     run.add_argument(
+        "--compress",
+        type=int,
+        default=0,
+        metavar="LEVEL",
+        help="zlib level 1-9 of the result (default 0, uncompressed: zlib saves about a "
+        "quarter on float64 stresses at 8x the write time)",
+    )
+    run.add_argument(
         "--allow-large",
         action="store_true",
         help="lift the soft limits (1e7 depth steps per realization, 1e13 cell updates, "
@@ -167,6 +175,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         n = getattr(args, flag)
         if n is not None and n < 1:
             return _fail(f"--{flag} = {n}: must be at least 1")
+    if not 0 <= args.compress <= 9:
+        return _fail(f"--compress = {args.compress}: must be a zlib level from 0 (none) to 9")
     scene = load_scene(args.scene, args.overrides)
     if args.output:
         out = Path(args.output)
@@ -193,6 +203,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
                     float32=args.float32,
                     progress=bar.update,
                     threads=args.threads,
+                    compress=args.compress,
                 )
                 if scene.sweep is not None:
                     result = run_sweep(scene, out, **kw)
@@ -200,7 +211,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
                     result = run_ensemble(scene, out, keep_shards=args.shards, **kw)
             else:
                 result = write_atomic(
-                    run_all(scene, progress=bar.update), out, float32=args.float32
+                    run_all(scene, progress=bar.update),
+                    out,
+                    float32=args.float32,
+                    complevel=args.compress,
                 )
         except NonFiniteError as exc:
             return _fail(str(exc), status=1)

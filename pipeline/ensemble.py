@@ -34,9 +34,14 @@ from .products import chunk_moments, combine_moments, finish_moments
 from .runs import blocks, concat_blocks, effective_realizations, run_block
 from .scene import Scene, scene_yaml
 from .sources import source_hash
-from .store import COMPLEVEL, data_checksum, write_atomic
+from .store import data_checksum, write_atomic
 
 SCHEDULER_TIMEOUT_S = 5
+
+# A threaded run holds the blocks it computes in memory up to this many bytes and combines
+# them from there; reading its own shards back cost 0.1-0.2 s a run (docs/performance.md).
+# Beyond it the blocks are dropped and the result streams from the shards.
+HOLD_BYTES = int(os.environ.get("BINSTRESS_HOLD_BYTES", 2**30))
 
 
 def scene_key(scene: Scene, float32: bool = False) -> str:
@@ -85,23 +90,32 @@ def _reduced(scene: Scene) -> bool:
 
 
 def _compute_shard(
-    scene: Scene, block: range, path: str, key: str, float32: bool, keep: bool = False
-) -> str:
+    scene: Scene,
+    block: range,
+    path: str,
+    key: str,
+    float32: bool,
+    keep: bool = False,
+    hold: bool = False,
+    compress: int = 0,
+) -> str | xr.Dataset:
+    """Compute a block and write its shard; return the path, or with ``hold`` the dataset
+    that was written (the combine then takes it from memory instead of reading it back)."""
     ds = run_block(scene, block)
     if _reduced(scene):
         ds = chunk_moments(ds)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
     ds.attrs["data_sha256"] = data_checksum(ds, float32)
     # a shard that is combined and deleted is written uncompressed (zlib was half the run
-    # path's overhead); one kept as the result is compressed like any result
+    # path's overhead); one kept as the result is written like the result
     write_atomic(
         ds,
         Path(path),
         float32=float32,
         realization_chunk=len(block),
-        complevel=COMPLEVEL if keep else 0,
+        complevel=compress if keep else 0,
     )
-    return path
+    return ds if hold else path
 
 
 def connect(workers: int | None = None, scheduler: str | None = None):
@@ -136,11 +150,15 @@ def run_ensemble(
     float32: bool = False,
     progress: Callable[[int], None] | None = None,
     threads: int | None = None,
+    compress: int = 0,
 ) -> Path:
     """Run one scene point as chunked tasks with shards; return the result path.
 
     The result is ``out`` (a single NetCDF file) or, with ``keep_shards``, the shard folder
     ``out.shards`` (one file per chunk, ``xarray.open_mfdataset(folder + '/*.nc')``).
+    ``compress`` is the zlib level of what is kept (0: none, the default: on float64
+    stresses zlib saves about a quarter of the size at 8x the write time,
+    docs/performance.md).
     """
     out = Path(out)
     client = connect(workers, scheduler)  # first: a bad address fails before any work
@@ -151,20 +169,28 @@ def run_ensemble(
     recomputed = {"foreign": [0, []], "damaged": [0, []]}
     # blocks are checked and scheduled lazily: the chunk list of a large run is never held
     pending = _pending(scene, folder, key, n_real, progress, recomputed)
+    held: dict[int, xr.Dataset] | None = None if keep_shards else {}
     try:
         if client is None:
             # batches of one task per core, so progress advances as shards land
             n = threads or max(1, os.cpu_count() or 1)
             while batch := list(itertools.islice(pending, n)):
+                hold = held is not None
                 tasks = [
-                    dask.delayed(_compute_shard)(scene, b, str(p), key, float32, keep_shards)
+                    dask.delayed(_compute_shard)(
+                        scene, b, str(p), key, float32, keep_shards, hold=hold, compress=compress
+                    )
                     for b, p in batch
                 ]
-                dask.compute(*tasks, scheduler="threads", num_workers=n)
+                done = dask.compute(*tasks, scheduler="threads", num_workers=n)
+                if hold:
+                    held.update({b.start: ds for (b, _), ds in zip(batch, done, strict=True)})
+                    if sum(ds.nbytes for ds in held.values()) > HOLD_BYTES:
+                        held = None
                 if progress is not None:
                     progress(sum(len(b) for b, _ in batch))
         else:
-            _run_distributed(client, scene, pending, key, float32, keep_shards, progress)
+            _run_distributed(client, scene, pending, key, float32, keep_shards, progress, compress)
     except BaseException:
         # a failure keeps the finished shards for a rerun; a folder with none goes
         with contextlib.suppress(OSError):
@@ -192,9 +218,15 @@ def run_ensemble(
     if keep_shards:
         return folder
     paths = [shard_path(folder, b) for b in blocks(range(n_real), scene.ensemble.chunk)]
-    combined = combine_shards(paths, scene)
+    combined = combine_shards(paths, scene, held)
     try:
-        write_atomic(combined, out, float32=float32, realization_chunk=scene.ensemble.chunk)
+        write_atomic(
+            combined,
+            out,
+            float32=float32,
+            realization_chunk=scene.ensemble.chunk,
+            complevel=compress,
+        )
     finally:
         combined.close()
     shutil.rmtree(folder)
@@ -220,7 +252,7 @@ def _pending(scene, folder, key, n_real, progress, recomputed) -> Iterator[tuple
         yield block, path
 
 
-def _run_distributed(client, scene, pending, key, float32, keep, progress) -> None:
+def _run_distributed(client, scene, pending, key, float32, keep, progress, compress) -> None:
     """Keep about two tasks per worker thread in flight, submitting as they finish."""
     from distributed import as_completed
 
@@ -229,7 +261,17 @@ def _run_distributed(client, scene, pending, key, float32, keep, progress) -> No
 
     def submit(item):
         block, path = item
-        fut = client.submit(_compute_shard, scene, block, str(path), key, float32, keep, pure=False)
+        fut = client.submit(
+            _compute_shard,
+            scene,
+            block,
+            str(path),
+            key,
+            float32,
+            keep,
+            compress=compress,
+            pure=False,
+        )
         sizes[fut.key] = len(block)
         return fut
 
@@ -260,7 +302,10 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
     results = [xr.open_dataset(path, engine="netcdf4", chunks={}) for path in paths]
     try:
         write_atomic(
-            combine_points(scene, points, results), out, realization_chunk=scene.ensemble.chunk
+            combine_points(scene, points, results),
+            out,
+            realization_chunk=scene.ensemble.chunk,
+            complevel=kwargs.get("compress", 0),
         )
     finally:
         for ds in results:
@@ -268,23 +313,33 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
     return out
 
 
-def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
+def combine_shards(
+    paths: list[Path], scene: Scene, held: dict[int, xr.Dataset] | None = None
+) -> xr.Dataset:
     """The finished result from a run's shards: realizations concatenated (or moments
     combined), then finished by the model, so totals cover every chunk whatever the output
     mode; the provenance is the run's, not a shard's.
 
-    Raw results stay lazy (one dask chunk per shard), so writing the combined file streams
-    shard by shard instead of holding the whole ensemble; the caller writes it and then
-    closes the shards (``ds.close()``)."""
+    A shard whose block is in ``held`` (first realization -> the dataset this process wrote
+    into it) is taken from there. The others stay lazy (one dask chunk per shard), so
+    writing the combined file streams shard by shard instead of holding the whole
+    ensemble; the caller writes it and then closes the shards (``ds.close()``)."""
+    held = held or {}
+
+    def part(p: Path, lazy: bool) -> xr.Dataset:
+        start = int(p.name[1:10])
+        if start in held:
+            return held[start]
+        if lazy:
+            return xr.open_dataset(p, engine="netcdf4", chunks={})
+        with xr.open_dataset(p, engine="netcdf4") as ds:
+            return ds.load()
+
     if _reduced(scene):
-        loaded = []
-        for p in paths:
-            with xr.open_dataset(p, engine="netcdf4") as part:
-                loaded.append(part.load())
-        ds = finish_moments(combine_moments(loaded))
+        ds = finish_moments(combine_moments([part(p, False) for p in paths]))
         ds.attrs.pop("moment_count", None)
     else:
-        parts = [xr.open_dataset(p, engine="netcdf4", chunks={}) for p in paths]
+        parts = [part(p, True) for p in paths]
         ds = concat_blocks(parts)
         if len(parts) > 1:  # one part is the dataset itself, which closes its own file
             ds.set_close(lambda: [p.close() for p in parts])

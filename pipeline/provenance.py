@@ -28,10 +28,12 @@ REFERENCE = (
 )
 
 
+@cache
 def git_commit() -> str:
     """The commit of the package's checkout, with '-dirty' if a tracked file outside
     ``data/`` is modified (results written under data/ do not change the code that made
-    them); '' outside git."""
+    them); '' outside git. Read once a process, like the source hash: the code that runs is
+    the code that was imported (two git calls per block were 8% of a 256-realization block)."""
     here = Path(__file__).resolve().parent
     try:
         rev = subprocess.run(
@@ -63,6 +65,7 @@ def git_commit() -> str:
     return rev + ("-dirty" if dirty else "")
 
 
+@cache
 def library_versions() -> dict[str, str]:
     from importlib.metadata import version
 

@@ -76,6 +76,35 @@ def test_every_attribute_round_trips_and_matches_the_in_memory_run(tmp_path):
     np.testing.assert_array_equal(ds.sigma_yy.values, mem.sigma_yy.values)
 
 
+@pytest.mark.parametrize("raw", [EQ, {**EQ, "output": {**EQ["output"], "reduce": "moments"}}])
+def test_a_result_combined_in_memory_is_the_file_combined_from_its_shards(
+    tmp_path, monkeypatch, raw
+):
+    # the blocks a run holds in memory and the shards it wrote are the same data: the file
+    # must not depend on which the combine read (HOLD_BYTES 0 drops them after one batch)
+    import pipeline.ensemble as ens
+
+    scene = validate(raw)
+    held = data(run_ensemble(scene, tmp_path / "held.nc"))
+    monkeypatch.setattr(ens, "HOLD_BYTES", 0)
+    streamed = data(run_ensemble(scene, tmp_path / "streamed.nc"))
+    for ds in (held, streamed):
+        ds.attrs.pop("history")
+    xr.testing.assert_identical(held, streamed)
+
+
+def test_results_are_uncompressed_unless_asked(tmp_path):
+    import netCDF4
+
+    scene = validate(EQ)
+    plain = run_ensemble(scene, tmp_path / "plain.nc")
+    packed = run_ensemble(scene, tmp_path / "packed.nc", compress=4)
+    with netCDF4.Dataset(plain) as a, netCDF4.Dataset(packed) as b:
+        assert not a["sigma_yy"].filters()["zlib"]
+        assert b["sigma_yy"].filters()["zlib"] and b["sigma_yy"].filters()["complevel"] == 4
+    xr.testing.assert_identical(data(plain).sigma_yy, data(packed).sigma_yy)
+
+
 def test_truncated_and_foreign_shards_are_recomputed_not_merged(tmp_path):
     scene = validate(EQ)
     clean = data(run_ensemble(scene, tmp_path / "clean.nc"))
@@ -125,9 +154,9 @@ def test_a_killed_run_resumes_from_its_finished_shards(tmp_path):
 
     real = ens._compute_shard
 
-    def spy(scene, block, path, key, float32, keep=False):
+    def spy(scene, block, path, key, float32, keep=False, **kw):
         written.append(os.path.basename(path))
-        return real(scene, block, path, key, float32, keep)
+        return real(scene, block, path, key, float32, keep, **kw)
 
     ens._compute_shard = spy
     try:

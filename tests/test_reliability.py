@@ -176,6 +176,16 @@ def test_thread_and_worker_counts_must_be_positive(tmp_path, capsys, flag, value
     assert not (tmp_path / "r.nc").exists()
 
 
+@pytest.mark.parametrize("value", ["-1", "10"])
+def test_a_compression_level_outside_zlib_is_refused_before_any_work(tmp_path, capsys, value):
+    scene = write(tmp_path / "s.yaml", EQ)
+    before = listing(tmp_path)
+    status, err = cli(capsys, "run", str(scene), "--compress", value, "-o", str(tmp_path / "r.nc"))
+    assert status == 2 and err.count("\n") == 1
+    assert f"--compress = {value}: must be a zlib level from 0 (none) to 9" in err
+    assert listing(tmp_path) == before
+
+
 def test_a_second_run_into_the_same_output_refuses_while_the_first_holds_it(tmp_path, capsys):
     scene = write(tmp_path / "s.yaml", EQ)
     out = tmp_path / "r.nc"
