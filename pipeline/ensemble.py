@@ -172,9 +172,10 @@ def run_ensemble(
     held: dict[int, xr.Dataset] | None = None if keep_shards else {}
     try:
         if client is None:
-            # batches of one task per core, so progress advances as shards land
+            # batches of two tasks per core (a task that ends early leaves its thread less
+            # idle at the barrier), so progress advances as shards land
             n = threads or max(1, os.cpu_count() or 1)
-            while batch := list(itertools.islice(pending, n)):
+            while batch := list(itertools.islice(pending, 2 * n)):
                 hold = held is not None
                 tasks = [
                     dask.delayed(_compute_shard)(

@@ -477,6 +477,11 @@ def _check_consistency(scene: Scene) -> None:
                 f"effects.density.zeta = {scene.effects.density.zeta!r}: the weight "
                 "rho g (1 + zeta*xi) must stay positive (zeta < 2)"
             )
+        if scene.wall == "periodic" and "delta_field" in scene.output.fields:
+            raise SceneError(
+                "output.fields: 'delta_field' is the wall friction at the walls, and "
+                "wall = 'periodic' has none (drop it, or give wall: coulomb or paper)"
+            )
         if out_x := scene.output.x:
             if not isinstance(out_x, str) and any(not -0.5 <= v <= 0.5 for v in out_x):
                 raise SceneError(f"output.x = {list(out_x)!r}: positions must lie in [-0.5, 0.5]")

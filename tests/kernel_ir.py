@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 
-from pipeline.equilibrium import fields, kernel
+from pipeline.equilibrium import fields, kernel, kernel_nodes
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 
@@ -24,6 +24,15 @@ ROWS = (
 
 
 FIELD_LOOPS = ("advance", "read")
+NODE_LOOPS = (
+    "_slopes",
+    "_jacobian",
+    "_predict_coef",
+    "_flux",
+    "_friction",
+    "_correct",
+    "_cap_apply",
+)
 
 
 def body(name: str, module=kernel) -> str:
@@ -94,7 +103,7 @@ def main() -> None:
     p = build_problem(
         30, 15, wall="coulomb", dx=0.1, depth=0.5, zeta_phi=0.1, zeta_delta=0.1, zeta_rho=0.1
     )
-    march(p, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",))
+    march(p, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",), layout="realizations")
     corr = build_problem(
         30,
         15,
@@ -105,18 +114,33 @@ def main() -> None:
         ell_phi=(0.1, 0.1),
         ell_rho=(0.1, 0.1),
     )
-    march(corr, range(3), 1, np.array([corr.n_half]), np.array([5]), ("sigma_yy",))
-    bl = blocks(body("_march_block"))
-    loops = loop_blocks(bl)
+    march(
+        corr,
+        range(3),
+        1,
+        np.array([corr.n_half]),
+        np.array([5]),
+        ("sigma_yy",),
+        layout="realizations",
+    )
+    march(p, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",), layout="nodes")
     refcount = re.compile(r"call \w* ?void @NRT_(incref|decref)")
-    facts = {
-        "march_block_blocks": len(bl),
-        "march_block_loop_blocks": len(loops),
-        "refcounts_in_loops": sum(len(refcount.findall(bl[b][0])) for b in loops),
-        "refcounts_outside_loops": sum(
+    facts = {}
+    for key, module in (("march_block", kernel), ("nodes_march_block", kernel_nodes)):
+        bl = blocks(body("_march_block", module))
+        loops = loop_blocks(bl)
+        facts[f"{key}_blocks"] = len(bl)
+        facts[f"{key}_loop_blocks"] = len(loops)
+        facts[f"{key}_refcounts_in_loops"] = sum(len(refcount.findall(bl[b][0])) for b in loops)
+        facts[f"{key}_refcounts_outside_loops"] = sum(
             len(refcount.findall(t)) for b, (t, _) in bl.items() if b not in loops
-        ),
-    }
+        )
+    for name in NODE_LOOPS:
+        ir = body(name, kernel_nodes)
+        facts[f"nodes{name}"] = {
+            "vector_double_ops": len(re.findall(r"<\d+ x double>", ir)),
+            "vector_integer_adds": len(re.findall(r"add <\d+ x i64>", ir)),
+        }
     for name in ROWS:
         ir = body(name)
         facts[name] = {

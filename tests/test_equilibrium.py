@@ -321,7 +321,8 @@ def test_result_is_labelled_and_records_the_treatment():
     assert ds.cap_events.dims == ("realization",)
 
 
-def test_a_non_finite_state_is_reported_with_realization_depth_and_node():
+@pytest.mark.parametrize("layout", ["nodes", "realizations"])
+def test_a_non_finite_state_is_reported_with_realization_depth_and_node(layout):
     p = build_problem(30, 15, dx=0.1, depth=0.5)
     c0, b0 = np.zeros(p.nx + 1), np.ones(p.nx + 1)
     b0[4] = np.nan
@@ -330,7 +331,16 @@ def test_a_non_finite_state_is_reported_with_realization_depth_and_node():
         match=r"realization 0 at depth y = [\d.]+ \(half "
         r"step 1\), cell \d",
     ):
-        march(p, range(2), 0, np.array([p.n_half]), np.arange(p.nx + 1), ALL, initial=(c0, b0))
+        march(
+            p,
+            range(2),
+            0,
+            np.array([p.n_half]),
+            np.arange(p.nx + 1),
+            ALL,
+            initial=(c0, b0),
+            layout=layout,
+        )
 
 
 @pytest.mark.parametrize("n_nodes", [1, 2, 3, 4, 5, 7, 8, 51])

@@ -32,11 +32,24 @@ def ir(tmp_path_factory):
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
-def test_the_march_loop_holds_no_reference_counting(ir):
+@pytest.mark.parametrize("layout", ["march_block", "nodes_march_block"])
+def test_the_march_loop_holds_no_reference_counting(ir, layout):
     # the loop analysis sees the march's loops and the refcounting of set-up and exit
-    assert ir["march_block_loop_blocks"] > 50
-    assert ir["refcounts_outside_loops"] > 0
-    assert ir["refcounts_in_loops"] == 0
+    assert ir[f"{layout}_loop_blocks"] > 20
+    assert ir[f"{layout}_refcounts_outside_loops"] > 0
+    assert ir[f"{layout}_refcounts_in_loops"] == 0
+
+
+@pytest.mark.parametrize(
+    "loop",
+    ["_slopes", "_jacobian", "_predict_coef", "_flux", "_friction", "_correct", "_cap_apply"],
+)
+def test_every_node_loop_of_the_few_realization_layout_vectorizes(ir, loop):
+    """kernel_nodes.py exists to make the loops over a level's nodes vector loops; its
+    corrector count is an integer for the same reason as the row counts."""
+    assert ir[f"nodes{loop}"]["vector_double_ops"] > 0
+    if loop == "_correct":
+        assert ir[f"nodes{loop}"]["vector_integer_adds"] > 0
 
 
 @pytest.mark.parametrize("row", ["_cfl_row", "_corr_b_row", "_cap_row"])

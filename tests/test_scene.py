@@ -142,6 +142,13 @@ def test_equilibrium_delta_beyond_the_wall_bound_is_refused_with_the_bound_and_a
     validate(with_(with_(EQ, "material.delta=19.2"), "wall=paper"))
 
 
+def test_the_wall_friction_field_of_a_periodic_bin_is_refused():
+    periodic = with_(EQ, "wall=periodic")
+    with pytest.raises(SceneError, match=r"'delta_field' .* wall = 'periodic' has none"):
+        validate(with_(periodic, "output.fields=[sigma_yy,delta_field]"))
+    validate(with_(periodic, "output.fields=[sigma_yy,phi_field]"))
+
+
 def test_a_given_dy_above_the_stable_limit_is_refused():
     with pytest.raises(SceneError, match=r"grid\.dy = 0\.01: above the stable limit"):
         validate(with_(EQ, "grid.dy=0.01"))

@@ -279,25 +279,33 @@ def _jac_row(ac, ab, c, b, s, q, k, br):
         ac[r], ab[r] = pw.jacobian_d(c[k, r], b[k, r], s[k, r], q[k, r], br)
 
 
+@_jit
+def _cfl_new(m, ac, ab, lam, lam2):
+    """Whether lam rho may exceed m, rho = (|a_c| + sqrt(a_c^2 + 4 a_b)) / 2: rho is the
+    larger root of rho^2 - |a_c| rho - a_b, so m >= lam rho exactly when m (m - lam |a_c|)
+    - lam^2 a_b >= 0 and m >= lam |a_c| / 2 (m is past the vertex). No square root."""
+    return (m * (m - lam * abs(ac)) - lam2 * ab < 0.0) | (2.0 * m < lam * abs(ac))
+
+
 @_row
 def _cfl_row(cf, ac, ab, lam):
-    """cf[r] = max(cf[r], lam rho) with rho = (|a_c| + sqrt(a_c^2 + 4 a_b)) / 2 the
-    row's largest characteristic speed. rho is the positive root of rho^2 - |a_c| rho - a_b,
-    so M = cf[r] already bounds lam rho exactly when M (M - lam |a_c|) - lam^2 a_b >= 0: the
-    square roots are taken only for a row where some realization sets a new maximum, which
-    after the first levels is rare (a record of a stationary sequence)."""
+    """cf[r] = max(cf[r], lam rho) with rho the row's largest characteristic speed, for
+    the realizations where _cfl_new says it may be larger: the square roots are taken only
+    for a row where some realization sets a new maximum, which after the first levels is
+    rare (a record of a stationary sequence). Each column's value depends on its own rows
+    only, so that the node-innermost layout (kernel_nodes.py) gives the same."""
     lam2 = lam * lam
     new = 0  # an integer count: a float sum would not vectorize (no reassociation)
     for r in range(cf.shape[0]):
-        m = cf[r]
-        g = m * (m - lam * abs(ac[r])) - lam2 * ab[r]
-        new += 1 if g < 0.0 else 0
+        new += 1 if _cfl_new(cf[r], ac[r], ab[r], lam, lam2) else 0
     if new == 0:
         return
     for r in range(cf.shape[0]):
+        m = cf[r]
+        v = max(m, lam * pw.max_speed_d(ac[r], ab[r]))
         # "+ 0.0" makes the stored value a new one, so the store is unconditional: LLVM
-        # turns a store of max(old, x) into a masked store, microcoded and slow on Zen 1
-        cf[r] = max(cf[r], lam * pw.max_speed_d(ac[r], ab[r])) + 0.0
+        # turns a conditional store into a masked store, microcoded and slow on Zen 1
+        cf[r] = (v if _cfl_new(m, ac[r], ab[r], lam, lam2) else m) + 0.0
 
 
 @_row

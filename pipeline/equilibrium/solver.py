@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import NonFiniteStressError
 from ..streams import split_seed
-from . import kernel
+from . import kernel, kernel_nodes
 from .fields import ar1
 from .pointwise import WALL_KINDS
 from .problem import BinProblem
@@ -68,6 +68,7 @@ def march(
     fields=("sigma_xx", "sigma_xy", "sigma_yy"),
     diagnostics: bool = False,
     initial: tuple[np.ndarray, np.ndarray] | None = None,
+    layout: str | None = None,
 ) -> dict[str, np.ndarray]:
     """Run the kernel for one contiguous block of realizations.
 
@@ -75,7 +76,10 @@ def march(
     ``delta_field``: (n_levels, 2, R), the left and right wall; angles in degrees), counters
     (R,), and with ``diagnostics`` the load per half step (n_half + 1, R) and the wall shear of
     the wall fluxes (n_half, 2, R). ``initial`` = (sigma_xy, sigma_yy) at the nodes of y = 0
-    replaces the uniform surcharge (for constructed test problems).
+    replaces the uniform surcharge (for constructed test problems). ``layout``: 'nodes'
+    (one realization at a time, nodes innermost: :mod:`.kernel_nodes`) or 'realizations'
+    (:mod:`.kernel`); by default 'nodes' up to ``kernel_nodes.NODES_UP_TO`` realizations.
+    Both give the same numbers.
     """
     m_nodes = p.nx if p.periodic else p.nx + 1
     if initial is None:
@@ -88,7 +92,8 @@ def march(
     }
     want_f = "phi_field" in fields or "rho_field" in fields
     out_f = np.empty((2, *shape) if want_f else (0, *shape))
-    out_fw = np.empty((len(levels) if "delta_field" in fields else 0, 2, n_real))
+    # NaN where no wall is (periodic): never uninitialized memory
+    out_fw = np.full((len(levels) if "delta_field" in fields else 0, 2, n_real), np.nan)
     caps, caps_w, cfl = np.zeros(n_real), np.zeros(n_real), np.zeros(n_real)
     load = np.empty((p.n_half + 1, n_real)) if diagnostics else np.empty((0, n_real))
     shear = np.zeros((p.n_half, 2, n_real)) if diagnostics else np.empty((0, 2, n_real))
@@ -110,7 +115,12 @@ def march(
         wall=WALL_KINDS[p.wall],
     )
     k0, k1 = split_seed(seed)
-    r_bad, n_bad, j_bad = kernel.march_kernel(
+    if layout is None:
+        layout = "nodes" if n_real <= kernel_nodes.NODES_UP_TO else "realizations"
+    if layout not in ("nodes", "realizations"):
+        raise ValueError(f"layout = {layout!r}: must be 'nodes' or 'realizations'")
+    run = kernel_nodes.march_nodes if layout == "nodes" else kernel.march_kernel
+    r_bad, n_bad, j_bad = run(
         prm,
         correlation(p),
         grid,

@@ -1,0 +1,594 @@
+"""The kernel for few realizations: nodes innermost.
+
+:mod:`pipeline.equilibrium.kernel` keeps realizations innermost, (nodes, R) arrays, so
+its inner loops are as long as the block: one element for a single realization, where the
+loop and call overhead of every row is paid for one cell. This module marches the same
+scheme on (R, nodes) arrays, so the O(nodes) loops of a half step (slopes, Jacobian and
+CFL, predictor, fluxes, friction, corrector, return map) run over a level's nodes and
+vectorize there, and one call per level serves the block's realizations.
+
+Same numbers, bit for bit (``tests/test_layout.py``): every formula is the expression of
+kernel.py's row functions, compiled with the same flags, and the O(1)-per-level work (wall
+states and fluxes, the two cells beside the walls, stores, the load, the field random
+numbers) calls kernel.py's own functions on the transposed (nodes, R) views of the same
+memory. (Scalar rewrites of the wall functions, and inlining the node loops into the
+march, both changed the last bits: FMA contraction differed; measured, not kept.) The
+solver picks the layout by ensemble size (:data:`NODES_UP_TO`; the crossover is measured
+in docs/performance.md).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..streams import (
+    STREAM_DENSITY,
+    STREAM_DENSITY_FIELD,
+    STREAM_INTERNAL_FRICTION,
+    STREAM_INTERNAL_FRICTION_FIELD,
+    STREAM_WALL_FRICTION,
+    STREAM_WALL_FRICTION_FIELD,
+    centered_uniform,
+    philox4x32,
+)
+from . import fields as fld
+from . import pointwise as pw
+from .kernel import (
+    _advance_field,
+    _any_nonzero,
+    _cap_row,
+    _capped_root,
+    _cfl_new,
+    _edge_row,
+    _gminmod,
+    _load,
+    _map_flags,
+    _minmod,
+    _store,
+    _wall_flux_row,
+)
+from .noise import fill_uniform_nodes, short_offsets, sin_sincos_offset, sincos_offset_jit
+
+# Ensembles of at most this many realizations run here: the crossover measured on the
+# work-precision problem (docs/performance.md). With random friction this layout is 0.87-0.97x
+# the other at 12 realizations and 0.89-0.93x at 16; deterministic scenes run one.
+NODES_UP_TO = 8
+
+# the flags of kernel.py's row functions, so that every expression contracts alike
+_nodes = numba.njit(
+    cache=True, nogil=True, error_model="numpy", inline="never", fastmath={"contract"}
+)
+
+
+@_nodes
+def _slopes(sc, sb, c, b, m, per, theta):
+    """Limited slopes of c and b at the m nodes of a level (kernel._slope2_row)."""
+    for r in range(c.shape[0]):
+        if theta <= 0.0:
+            sc[r, :m] = 0.0
+            sb[r, :m] = 0.0
+            continue
+        if theta == 1.0:
+            for k in range(1, m - 1):
+                sc[r, k] = _minmod(c[r, k] - c[r, k - 1], c[r, k + 1] - c[r, k])
+                sb[r, k] = _minmod(b[r, k] - b[r, k - 1], b[r, k + 1] - b[r, k])
+        else:
+            for k in range(1, m - 1):
+                sc[r, k] = _gminmod(c[r, k] - c[r, k - 1], c[r, k + 1] - c[r, k], theta)
+                sb[r, k] = _gminmod(b[r, k] - b[r, k - 1], b[r, k + 1] - b[r, k], theta)
+        if per:
+            for k, km, kp in ((0, m - 1, 1), (m - 1, m - 2, 0)):
+                if theta == 1.0:
+                    sc[r, k] = _minmod(c[r, k] - c[r, km], c[r, kp] - c[r, k])
+                    sb[r, k] = _minmod(b[r, k] - b[r, km], b[r, kp] - b[r, k])
+                else:
+                    sc[r, k] = _gminmod(c[r, k] - c[r, km], c[r, kp] - c[r, k], theta)
+                    sb[r, k] = _gminmod(b[r, k] - b[r, km], b[r, kp] - b[r, k], theta)
+        else:
+            sc[r, 0] = sb[r, 0] = sc[r, m - 1] = sb[r, m - 1] = 0.0
+
+
+@_nodes
+def _slope(out, v, m, per, theta):
+    """Limited slope of one quantity (kernel._slope_row)."""
+    for r in range(v.shape[0]):
+        if theta <= 0.0:
+            out[r, :m] = 0.0
+            continue
+        if theta == 1.0:
+            for k in range(1, m - 1):
+                out[r, k] = _minmod(v[r, k] - v[r, k - 1], v[r, k + 1] - v[r, k])
+        else:
+            for k in range(1, m - 1):
+                out[r, k] = _gminmod(v[r, k] - v[r, k - 1], v[r, k + 1] - v[r, k], theta)
+        if per:
+            for k, km, kp in ((0, m - 1, 1), (m - 1, m - 2, 0)):
+                if theta == 1.0:
+                    out[r, k] = _minmod(v[r, k] - v[r, km], v[r, kp] - v[r, k])
+                else:
+                    out[r, k] = _gminmod(v[r, k] - v[r, km], v[r, kp] - v[r, k], theta)
+        else:
+            out[r, 0] = out[r, m - 1] = 0.0
+
+
+@_nodes
+def _jacobian(ta, tb, c, b, s, q, m, br):
+    for r in range(c.shape[0]):
+        for k in range(m):
+            ta[r, k], tb[r, k] = pw.jacobian_d(c[r, k], b[r, k], s[r, k], q[r, k], br)
+
+
+@_nodes
+def _cfl(cf, ta, tb, m, lam):
+    """kernel._cfl_row of the m rows, in row order, for realization r. A first pass asks
+    whether any row may set a new maximum (none, after the first levels, mostly): it reads
+    the maximum it started from, and a row that is not new against that is new against no
+    later maximum either, so the sequential pass runs only when needed."""
+    lam2 = lam * lam
+    for r in range(ta.shape[0]):
+        mx = cf[r]
+        new = 0
+        for k in range(m):
+            new += 1 if _cfl_new(mx, ta[r, k], tb[r, k], lam, lam2) else 0
+        if new == 0:
+            continue
+        for k in range(m):
+            if _cfl_new(mx, ta[r, k], tb[r, k], lam, lam2):
+                mx = max(mx, lam * pw.max_speed_d(ta[r, k], tb[r, k])) + 0.0
+        cf[r] = mx
+
+
+@_nodes
+def _predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m, lam, dy):
+    for r in range(c.shape[0]):
+        for k in range(m):
+            y = b[r, k] - 0.5 * lam * sc[r, k] + 0.5 * dy * w[r, k]
+            x = c[r, k] - 0.5 * lam * (ta[r, k] * sc[r, k] + tb[r, k] * sb[r, k])
+            bh[r, k] = y
+            ch[r, k] = pw.clamp_shear(x, y, tc[r, k])
+
+
+@_nodes
+def _flux(fa, c, b, s, q, m, br):
+    for r in range(c.shape[0]):
+        for k in range(m):
+            fa[r, k] = pw.sigma_xx_q(c[r, k], b[r, k], s[r, k], q[r, k], br)
+
+
+@_nodes
+def _predict_cons(ch, bh, c, b, sc, sfa, w, tc, m, lam, dy):
+    for r in range(c.shape[0]):
+        for k in range(m):
+            bh[r, k] = b[r, k] - 0.5 * lam * sc[r, k] + 0.5 * dy * w[r, k]
+        for k in range(m):
+            ch[r, k] = pw.clamp_shear(c[r, k] - 0.5 * lam * sfa[r, k], bh[r, k], tc[r, k])
+
+
+@_nodes
+def _friction(s, tc, q, xi, m, s0, c0, h_scale, sp0, cp0):
+    """kernel._friction_row of the m rows."""
+    short = short_offsets(h_scale)
+    for r in range(s.shape[0]):
+        for k in range(m):
+            sk, spk, cpk = sin_sincos_offset(s0, c0, sp0, cp0, h_scale * xi[r, k], short)
+            s[r, k] = sk
+            one_m = 1.0 - sk * sk
+            den = 1.0 - sk * spk
+            inv = 1.0 / (one_m * den)
+            tc[r, k] = sk * cpk * one_m * inv
+            q[r, k] = den * inv
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r, k0, k1, prm, cor, gphi, grho, wrow, trig):
+    """kernel._fill_level for realizations r, r + 1, ... (xi_v, w_v: the (nodes, R) views
+    of xi, w that the field functions take; trig: sin, cos of phi, of g and of phi + g,
+    taken once a run)."""
+    phi, zphi, zrho = prm.phi, prm.zeta_phi, prm.zeta_rho
+    s0, c0, cg, sg, sp0, cp0 = trig
+    parity = level % 2
+    if zphi > 0.0:
+        if cor.phi:
+            _advance_field(
+                gphi, wrow, level, r, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x, cor.phi_y
+            )
+            fld.read(xi_v, gphi, parity, m, 1.0, 0.0)
+        else:
+            fill_uniform_nodes(xi, m, level, r, STREAM_INTERNAL_FRICTION, k0, k1, 1.0, 0.0)
+        _friction(s, tc, q, xi, m, s0, c0, phi * zphi, sp0, cp0)
+    elif level == 0:
+        t0 = pw.cap_ratio(s0, s0 * cg + c0 * sg, c0 * cg - s0 * sg)
+        s[:] = s0
+        tc[:] = t0
+        q[:] = 1.0 / (1.0 - s0 * s0)
+    if zrho > 0.0:
+        if cor.rho:
+            _advance_field(grho, wrow, level, r, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y)
+            fld.read(w_v, grho, parity, m, zrho, 1.0)
+        else:
+            fill_uniform_nodes(w, m, level, r, STREAM_DENSITY, k0, k1, zrho, 1.0)
+    elif level == 0:
+        w[:] = 1.0
+
+
+@_nodes
+def _correct(c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j0, j1, off, shared, br, lam, dy):
+    """The corrector of cells j0 <= j < j1, fed by nodes il = j + off and ir = il + 1
+    (kernel._corr_c_row or _corr_c_coef_row, then _corr_b_row); returns the count of
+    cells the return map must move or that are not finite."""
+    flag = 0
+    for r in range(c.shape[0]):
+        if shared:
+            for j in range(j0, j1):
+                il = j + off
+                ir = il + 1
+                c2[r, j] = 0.5 * (
+                    (c[r, il] + 0.25 * sc[r, il]) + (c[r, ir] - 0.25 * sc[r, ir])
+                ) - lam * (fa[r, ir] - fa[r, il])
+        else:
+            for j in range(j0, j1):
+                il = j + off
+                ir = il + 1
+                sj2 = s2[r, j] * s2[r, j]
+                a = 1.0 + sj2
+                bhr, bhl = bh[r, ir], bh[r, il]
+                root_r = _capped_root(ch[r, ir], bhr, sj2, tc2[r, j])
+                root_l = _capped_root(ch[r, il], bhl, sj2, tc2[r, j])
+                diff = (a * (bhr - bhl) + br * 2.0 * (root_r - root_l)) * q2[r, j]
+                c2[r, j] = (
+                    0.5 * ((c[r, il] + 0.25 * sc[r, il]) + (c[r, ir] - 0.25 * sc[r, ir]))
+                    - lam * diff
+                )
+        for j in range(j0, j1):
+            il = j + off
+            ir = il + 1
+            y = (
+                0.5 * ((b[r, il] + 0.25 * sb[r, il]) + (b[r, ir] - 0.25 * sb[r, ir]))
+                - lam * (ch[r, ir] - ch[r, il])
+                + dy * w2[r, j]
+            )
+            b2[r, j] = y
+            flag += _map_flags(c2[r, j], y, tc2[r, j])
+    return flag
+
+
+@_nodes
+def _correct_wrapped(
+    c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j, il, ir, shared, br, lam, dy
+):
+    """One periodic cell whose nodes wrap around: _correct's formulas at (j, il, ir)."""
+    flag = 0
+    for r in range(c.shape[0]):
+        if shared:
+            c2[r, j] = 0.5 * (
+                (c[r, il] + 0.25 * sc[r, il]) + (c[r, ir] - 0.25 * sc[r, ir])
+            ) - lam * (fa[r, ir] - fa[r, il])
+        else:
+            sj2 = s2[r, j] * s2[r, j]
+            a = 1.0 + sj2
+            bhr, bhl = bh[r, ir], bh[r, il]
+            root_r = _capped_root(ch[r, ir], bhr, sj2, tc2[r, j])
+            root_l = _capped_root(ch[r, il], bhl, sj2, tc2[r, j])
+            diff = (a * (bhr - bhl) + br * 2.0 * (root_r - root_l)) * q2[r, j]
+            c2[r, j] = (
+                0.5 * ((c[r, il] + 0.25 * sc[r, il]) + (c[r, ir] - 0.25 * sc[r, ir])) - lam * diff
+            )
+        y = (
+            0.5 * ((b[r, il] + 0.25 * sb[r, il]) + (b[r, ir] - 0.25 * sb[r, ir]))
+            - lam * (ch[r, ir] - ch[r, il])
+            + dy * w2[r, j]
+        )
+        b2[r, j] = y
+        flag += _map_flags(c2[r, j], y, tc2[r, j])
+    return flag
+
+
+@_nodes
+def _cap_apply(c, b, tc, j0, j1, caps, nf):
+    """kernel._cap_apply of the cells j0 <= j < j1 (integer counts, so that the loop
+    vectorizes)."""
+    for r in range(c.shape[0]):
+        n = 0
+        bad = 0
+        for j in range(j0, j1):
+            x = c[r, j]
+            y = pw.clamp_shear(x, b[r, j], tc[r, j])
+            n += 1 if y != x else 0
+            bad += 1 if (x - x) + (b[r, j] - b[r, j]) != 0.0 else 0
+            c[r, j] = y
+        caps[r] += float(n)
+        nf[r] += float(bad)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _walls(rw, xiw, level, s, tc, kr, r0, prm, k0, k1, wall, caps_w, cor, gw, wl, trig):
+    """kernel._wall_ratios for realizations r0, r0 + 1, ..., into rw = (left, right) rows;
+    trig = (sin, cos) of the nominal delta, taken once a run."""
+    delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
+    sd0, cd0 = trig
+    if zdel > 0.0:
+        if cor.delta:
+            ay = cor.delta_y
+            if wl[0] < 0:
+                fld.advance_walls(gw, 0, r0, STREAM_WALL_FRICTION_FIELD, k0, k1, 0.0, 1.0)
+                wl[0] = 0
+            while wl[0] < level:
+                wl[0] += 1
+                fld.advance_walls(gw, wl[0], r0, STREAM_WALL_FRICTION_FIELD, k0, k1, ay[0], ay[1])
+            fld.read_walls(xiw, gw)
+        else:
+            for r in range(xiw.shape[1]):
+                x0, x1, _, _ = philox4x32(0, level, r0 + r, STREAM_WALL_FRICTION, k0, k1)
+                xiw[0, r] = 0.0 + 1.0 * centered_uniform(x0)
+                xiw[1, r] = 0.0 + 1.0 * centered_uniform(x1)
+    short = short_offsets(delta * zdel)
+    for r in range(xiw.shape[1]):
+        if zdel > 0.0:
+            sdl, cdl = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[0, r], short)
+            sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r], short)
+        else:
+            sdl, cdl, sdr, cdr = sd0, cd0, sd0, cd0
+        a = pw.wall_ratio(s[r, 0], sdl, cdl, wall, br)
+        b = pw.wall_ratio(s[r, kr], sdr, cdr, wall, br)
+        if a > tc[r, 0]:
+            a = tc[r, 0]
+            caps_w[r] += 1.0
+        if b > tc[r, kr]:
+            b = tc[r, kr]
+            caps_w[r] += 1.0
+        rw[0, r] = a
+        rw[1, r] = b
+
+
+# realizations marched together here: enough to share a level's calls, few enough that
+# the block's rows stay in cache
+NODE_BLOCK = 32
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def march_nodes(
+    prm,
+    cor,
+    grid,
+    streams,
+    init_c,
+    init_b,
+    keep,
+    x_idx,
+    out_xy,
+    out_yy,
+    out_xx,
+    out_f,
+    out_fw,
+    caps,
+    caps_w,
+    cfl_max,
+    load,
+    wall_shear,
+):
+    """kernel.march_kernel in the nodes-innermost layout (same arguments, same returns),
+    NODE_BLOCK realizations at a time."""
+    n_real = caps.shape[0]
+    for a in range(0, n_real, NODE_BLOCK):
+        e = min(a + NODE_BLOCK, n_real)
+        res = _march_block(
+            prm,
+            cor,
+            grid,
+            streams,
+            a,
+            init_c,
+            init_b,
+            keep,
+            x_idx,
+            out_xy[:, :, a:e],
+            out_yy[:, :, a:e],
+            out_xx[:, :, a:e],
+            out_f[:, :, :, a:e],
+            out_fw[:, :, a:e],
+            caps[a:e],
+            caps_w[a:e],
+            cfl_max[a:e],
+            load[:, a:e],
+            wall_shear[:, :, a:e],
+        )
+        if res[0] >= 0:
+            return res
+    return -1, -1, -1
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _march_block(
+    prm,
+    cor,
+    grid,
+    streams,
+    r_off,
+    init_c,
+    init_b,
+    keep,
+    x_idx,
+    out_xy,
+    out_yy,
+    out_xx,
+    out_f,
+    out_fw,
+    caps,
+    caps_w,
+    cfl_max,
+    load,
+    wall_shear,
+):
+    """kernel._march_block's steps, in its order, on (R, nodes) arrays: the node loops run
+    here; the wall cells, stores and load go to kernel.py's row functions through the
+    transposed (nodes, R) views (the suffix T), which are those functions' layout."""
+    nx, n_half, dy, theta, conservative, wall = grid
+    r0, k0, k1 = streams.r0 + r_off, streams.k0, streams.k1
+    n_real = caps.shape[0]
+    br = prm.branch
+    zphi = prm.zeta_phi
+    per = wall == pw.WALL_PERIODIC
+    m_nodes = nx if per else nx + 1
+    lam = dy * nx
+    diag = load.shape[0] > 0
+    mmax = nx + 1
+    shape = (n_real, mmax)
+
+    c = np.zeros(shape)
+    b = np.zeros(shape)
+    c2 = np.empty(shape)
+    b2 = np.empty(shape)
+    s = np.empty(shape)
+    w = np.empty(shape)
+    tc = np.empty(shape)
+    q = np.empty(shape)
+    s2 = np.empty(shape)
+    w2 = np.empty(shape)
+    tc2 = np.empty(shape)
+    q2 = np.empty(shape)
+    sc = np.zeros(shape)
+    sb = np.zeros(shape)
+    ch = np.empty(shape)
+    bh = np.empty(shape)
+    fa = np.empty(shape)
+    sfa = np.empty(shape)
+    ta = np.empty(shape)
+    tb = np.empty(shape)
+    xi = np.empty(shape)
+    cT, bT, c2T, b2T = c.T, b.T, c2.T, b2.T
+    sT, wT, tcT, qT = s.T, w.T, tc.T, q.T
+    s2T, w2T, tc2T, q2T = s2.T, w2.T, tc2.T, q2.T
+    scT, sbT, chT, bhT, faT, xiT = sc.T, sb.T, ch.T, bh.T, fa.T, xi.T
+    xiw = np.zeros((2, n_real))
+    rw = np.empty((2, n_real))
+    rl, rr = rw[0], rw[1]
+    fw_a = np.empty((2, n_real))
+    fw_c = np.empty((2, n_real))
+    nf = np.zeros(n_real)
+    n_pts = 4 * ((2 * nx + 1 + 3) // 4)
+    gphi = np.zeros((n_pts if cor.phi else 0, n_real))
+    grho = np.zeros((n_pts if cor.rho else 0, n_real))
+    wrow = np.zeros((5, n_real))
+    gw = np.zeros((2, n_real))
+    wl = np.full(1, -1, dtype=np.int64)
+    phi, g2 = prm.phi, prm.g2
+    trig = (np.sin(phi), np.cos(phi), np.cos(g2), np.sin(g2), np.sin(phi + g2), np.cos(phi + g2))
+    trig_w = (np.sin(prm.delta), np.cos(prm.delta))
+
+    for r in range(n_real):
+        for k in range(m_nodes):
+            c[r, k] = init_c[k]
+            b[r, k] = init_b[k]
+    _fill_level(
+        s2, w2, tc2, q2, xi, xiT, w2T, mmax, 0, r0, k0, k1, prm, cor, gphi, grho, wrow, trig
+    )
+    _fill_level(s, w, tc, q, xi, xiT, wT, m_nodes, 0, r0, k0, k1, prm, cor, gphi, grho, wrow, trig)
+    j_keep = 0
+    if keep.shape[0] > 0 and keep[0] == 0:
+        _store(
+            0, 0, cT, bT, sT, tcT, qT, m_nodes, per, x_idx, out_xy, out_yy, out_xx, out_f,
+            out_fw, wT, rl, rr, xiw, r0, k0, k1, prm, wall, caps_w, br, cor, gw, wl,
+        )  # fmt: skip
+        j_keep = 1
+    if diag:
+        _load(load, 0, bT, m_nodes, per, nx)
+
+    on_nodes = True
+    for n in range(n_half):
+        m_src = m_nodes if on_nodes else nx
+        m_dst = nx if (on_nodes or per) else nx + 1
+
+        _slopes(sc, sb, c, b, m_src, per, theta)
+        _jacobian(ta, tb, c, b, s, q, m_src, br)
+        if n > 0:
+            _cfl(cfl_max, ta, tb, m_src, lam)
+        if not conservative:
+            _predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m_src, lam, dy)
+        else:
+            _flux(fa, c, b, s, q, m_src, br)
+            _slope(sfa, fa, m_src, per, theta)
+            _predict_cons(ch, bh, c, b, sc, sfa, w, tc, m_src, lam, dy)
+        shared = conservative or zphi == 0.0
+        if shared:
+            _flux(fa, ch, bh, s, q, m_src, br)
+
+        if not per:
+            _walls(rw, xiw, n, s, tc, m_src - 1, r0, prm, k0, k1, wall, caps_w, cor, gw, wl, trig_w)
+            coef = not shared
+            _wall_flux_row(fw_a, fw_c, 0, chT, bhT, sT, qT, 0, rl, -1.0, br, coef)
+            _wall_flux_row(fw_a, fw_c, 1, chT, bhT, sT, qT, m_src - 1, rr, 1.0, br, coef)
+            if diag:
+                wall_shear[n, :, :] = fw_c
+
+        _fill_level(
+            s2, w2, tc2, q2, xi, xiT, w2T, m_dst, n + 1, r0, k0, k1, prm, cor, gphi, grho, wrow,
+            trig,
+        )  # fmt: skip
+
+        # corrector: interior cells (kernel._march_block's il, ir), then the wall cells
+        off = 0 if on_nodes else -1
+        if per:
+            j0 = 0 if on_nodes else 1
+            j1 = m_dst - 1 if on_nodes else m_dst
+        else:
+            j0, j1 = 1, m_dst - 1
+        flag = _correct(
+            c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j0, j1, off, shared, br, lam, dy
+        )
+        if per:
+            jw = m_dst - 1 if on_nodes else 0
+            il = (jw + off) % m_src
+            flag += _correct_wrapped(
+                c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, jw, il, (il + 1) % m_src,
+                shared, br, lam, dy,
+            )  # fmt: skip
+        # every computed cell through the map: the identity where none is needed, as in
+        # kernel._cap_apply of a row where some realization needs it (the bounds first: array
+        # arguments held across a conditional expression cost a refcount pair)
+        ja = 0 if per else 1
+        jb = m_dst if per else m_dst - 1
+        if flag > 0:
+            _cap_apply(c2, b2, tc2, ja, jb, caps, nf)
+        if not per:
+            jr = m_dst - 1
+            kl, kwl = (1, 0) if on_nodes else (0, 0)
+            kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
+            lam_e = lam if on_nodes else 2.0 * lam
+            _edge_row(
+                c2T, b2T, cT, bT, scT, sbT, chT, bhT, faT, fw_a, fw_c, 0, s2T, q2T, tc2T, w2T,
+                0, kl, kwl, -1.0, on_nodes, lam_e, dy, shared, br,
+            )  # fmt: skip
+            _cap_row(c2T, b2T, tc2T, 0, caps, nf)
+            _edge_row(
+                c2T, b2T, cT, bT, scT, sbT, chT, bhT, faT, fw_a, fw_c, 1, s2T, q2T, tc2T, w2T,
+                jr, kr, kwr, 1.0, on_nodes, lam_e, dy, shared, br,
+            )  # fmt: skip
+            _cap_row(c2T, b2T, tc2T, jr, caps, nf)
+        if _any_nonzero(nf):
+            for j in range(m_dst):
+                for r in range(n_real):
+                    if not (np.isfinite(c2[r, j]) and np.isfinite(b2[r, j])):
+                        return r0 + r, n + 1, j
+        c, c2 = c2, c
+        b, b2 = b2, b
+        s, s2 = s2, s
+        w, w2 = w2, w
+        tc, tc2 = tc2, tc
+        q, q2 = q2, q
+        cT, c2T = c2T, cT
+        bT, b2T = b2T, bT
+        sT, s2T = s2T, sT
+        wT, w2T = w2T, wT
+        tcT, tc2T = tc2T, tcT
+        qT, q2T = q2T, qT
+        on_nodes = not on_nodes
+        if diag:
+            _load(load, n + 1, bT, m_dst, per, nx)
+        if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
+            _store(
+                j_keep, n + 1, cT, bT, sT, tcT, qT, m_nodes, per, x_idx, out_xy, out_yy, out_xx,
+                out_f, out_fw, wT, rl, rr, xiw, r0, k0, k1, prm, wall, caps_w, br, cor, gw, wl,
+            )  # fmt: skip
+            j_keep += 1
+    return -1, -1, -1
