@@ -257,13 +257,13 @@ def test_realizations_do_not_depend_on_the_chunking(chunk):
 
 
 def test_realizations_do_not_depend_on_the_kernel_block_they_fall_in():
-    """The kernel marches block_size(nodes) realizations at a time (256 at 129 nodes):
+    """The kernel marches block_size(nodes) realizations at a time (64 at 129 nodes):
     realizations on both sides of a block edge are the numbers they are alone."""
-    from pipeline.equilibrium.kernel import block_size
+    from pipeline.equilibrium.kernel import BLOCK_CELLS, block_size
 
     p = build_problem(30, 15, dx=1 / 128, depth=0.05, zeta_phi=0.2, zeta_delta=0.2, zeta_rho=0.1)
     block = block_size(p.nx + 1)
-    assert block == 256 and block * (p.nx + 1) <= 1 << 16
+    assert block == 64 and block * (p.nx + 1) <= BLOCK_CELLS
     levels, nodes = np.array([p.n_half]), np.arange(p.nx + 1)
     many = march(p, range(block + 20), 3, levels, nodes, ALL)
     few = march(p, range(block - 5, block + 5), 3, levels, nodes, ALL)

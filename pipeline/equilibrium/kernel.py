@@ -474,10 +474,11 @@ def _any_nonzero(v):
     return False
 
 
-# Realizations marched together: as many as keep a block's rows near 2^16 cells, at most
-# 512. Measured (docs/equilibrium.md): at 51 nodes 512 beats 256 and 1024; at 201 nodes 512
-# loses a fifth to 256 or 128 (the working set leaves the cache).
-BLOCK_CELLS = 1 << 16
+# Realizations marched together: as many as keep a block's rows within 2^14 cells, at most
+# 512. Measured on two threads at R = 4096 (docs/performance.md, Intel Xeon AVX-512): 2^14
+# against 2^16 is 1.20x (deterministic) and 1.11x (random friction) at 49 nodes, 1.41x and
+# 1.18x at 193 nodes; 2^13 is between. (On Zen 1, earlier, 512 beat 256 at 51 nodes.)
+BLOCK_CELLS = 1 << 14
 BLOCK_MAX = 512
 BLOCK_MIN = 32
 
