@@ -169,7 +169,8 @@ def run_ensemble(
     recomputed = {"foreign": [0, []], "damaged": [0, []]}
     # blocks are checked and scheduled lazily: the chunk list of a large run is never held
     pending = _pending(scene, folder, key, n_real, progress, recomputed)
-    held: dict[int, xr.Dataset] | None = None if keep_shards else {}
+    held: dict[Path, xr.Dataset] | None = None if keep_shards else {}
+    held_bytes = 0
     try:
         if client is None:
             # batches of two tasks per core (a task that ends early leaves its thread less
@@ -185,8 +186,9 @@ def run_ensemble(
                 ]
                 done = dask.compute(*tasks, scheduler="threads", num_workers=n)
                 if hold:
-                    held.update({b.start: ds for (b, _), ds in zip(batch, done, strict=True)})
-                    if sum(ds.nbytes for ds in held.values()) > HOLD_BYTES:
+                    held.update({p: ds for (_, p), ds in zip(batch, done, strict=True)})
+                    held_bytes += sum(ds.nbytes for ds in done)
+                    if held_bytes > HOLD_BYTES:
                         held = None
                 if progress is not None:
                     progress(sum(len(b) for b, _ in batch))
@@ -315,22 +317,21 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
 
 
 def combine_shards(
-    paths: list[Path], scene: Scene, held: dict[int, xr.Dataset] | None = None
+    paths: list[Path], scene: Scene, held: dict[Path, xr.Dataset] | None = None
 ) -> xr.Dataset:
     """The finished result from a run's shards: realizations concatenated (or moments
     combined), then finished by the model, so totals cover every chunk whatever the output
     mode; the provenance is the run's, not a shard's.
 
-    A shard whose block is in ``held`` (first realization -> the dataset this process wrote
+    A shard in ``held`` (its path -> the dataset this process wrote
     into it) is taken from there. The others stay lazy (one dask chunk per shard), so
     writing the combined file streams shard by shard instead of holding the whole
     ensemble; the caller writes it and then closes the shards (``ds.close()``)."""
     held = held or {}
 
     def part(p: Path, lazy: bool) -> xr.Dataset:
-        start = int(p.name[1:10])
-        if start in held:
-            return held[start]
+        if p in held:
+            return held[p]
         if lazy:
             return xr.open_dataset(p, engine="netcdf4", chunks={})
         with xr.open_dataset(p, engine="netcdf4") as ds:

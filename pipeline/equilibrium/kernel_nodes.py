@@ -181,8 +181,8 @@ def _friction(s, tc, q, xi, m, s0, c0, h_scale, sp0, cp0):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r, k0, k1, prm, cor, gphi, grho, wrow, trig):
-    """kernel._fill_level for realizations r, r + 1, ... (xi_v, w_v: the (nodes, R) views
+def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r0, k0, k1, prm, cor, gphi, grho, wrow, trig):
+    """kernel._fill_level for realizations r0, r0 + 1, ... (xi_v, w_v: the (nodes, R) views
     of xi, w that the field functions take; trig: sin, cos of phi, of g and of phi + g,
     taken once a run)."""
     phi, zphi, zrho = prm.phi, prm.zeta_phi, prm.zeta_rho
@@ -191,11 +191,11 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r, k0, k1, prm, cor, gphi,
     if zphi > 0.0:
         if cor.phi:
             _advance_field(
-                gphi, wrow, level, r, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x, cor.phi_y
+                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x, cor.phi_y
             )
             fld.read(xi_v, gphi, parity, m, 1.0, 0.0)
         else:
-            fill_uniform_nodes(xi, m, level, r, STREAM_INTERNAL_FRICTION, k0, k1, 1.0, 0.0)
+            fill_uniform_nodes(xi, m, level, r0, STREAM_INTERNAL_FRICTION, k0, k1, 1.0, 0.0)
         _friction(s, tc, q, xi, m, s0, c0, phi * zphi, sp0, cp0)
     elif level == 0:
         t0 = pw.cap_ratio(s0, s0 * cg + c0 * sg, c0 * cg - s0 * sg)
@@ -204,10 +204,12 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r, k0, k1, prm, cor, gphi,
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
         if cor.rho:
-            _advance_field(grho, wrow, level, r, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y)
+            _advance_field(
+                grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y
+            )
             fld.read(w_v, grho, parity, m, zrho, 1.0)
         else:
-            fill_uniform_nodes(w, m, level, r, STREAM_DENSITY, k0, k1, zrho, 1.0)
+            fill_uniform_nodes(w, m, level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
     elif level == 0:
         w[:] = 1.0
 
