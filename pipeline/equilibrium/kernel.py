@@ -25,6 +25,7 @@ from ..streams import (
 )
 from . import fields as fld
 from . import pointwise as pw
+from . import typed  # noqa: F401  (numba typing of pw.lit, pw.tiny)
 from .noise import fill_uniform, short_offsets, sin_sincos_offset, sincos_offset_jit
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
@@ -208,12 +209,13 @@ def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, sp0, cp0):
     as sin(phi) from (s0, c0): cos(phi) itself is never needed (fewer multiplies than
     forming phi + g from sin, cos phi)."""
     short = short_offsets(h_scale)
+    one = pw.lit(1.0, s0)
     for r in range(s.shape[1]):
         sk, spk, cpk = sin_sincos_offset(s0, c0, sp0, cp0, h_scale * xi[k, r], short)
         s[k, r] = sk
-        one_m = 1.0 - sk * sk
-        den = 1.0 - sk * spk
-        inv = 1.0 / (one_m * den)  # one division for both quotients
+        one_m = one - sk * sk
+        den = one - sk * spk
+        inv = one / (one_m * den)  # one division for both quotients
         tc[k, r] = sk * cpk * one_m * inv
         q[k, r] = den * inv
 
@@ -234,13 +236,15 @@ def _wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br, coef):
 
 @_jit
 def _minmod(dm, dp):
-    return max(min(dm, dp), 0.0) + min(max(dm, dp), 0.0)
+    zero = pw.lit(0.0, dm)
+    return max(min(dm, dp), zero) + min(max(dm, dp), zero)
 
 
 @_jit
 def _gminmod(dm, dp, theta):
-    a, b, c = theta * dm, 0.5 * (dm + dp), theta * dp
-    return max(min(a, b, c), 0.0) + min(max(a, b, c), 0.0)
+    a, b, c = theta * dm, pw.lit(0.5, dm) * (dm + dp), theta * dp
+    zero = pw.lit(0.0, dm)
+    return max(min(a, b, c), zero) + min(max(a, b, c), zero)
 
 
 @_row
@@ -284,7 +288,9 @@ def _cfl_new(m, ac, ab, lam, lam2):
     """Whether lam rho may exceed m, rho = (|a_c| + sqrt(a_c^2 + 4 a_b)) / 2: rho is the
     larger root of rho^2 - |a_c| rho - a_b, so m >= lam rho exactly when m (m - lam |a_c|)
     - lam^2 a_b >= 0 and m >= lam |a_c| / 2 (m is past the vertex). No square root."""
-    return (m * (m - lam * abs(ac)) - lam2 * ab < 0.0) | (2.0 * m < lam * abs(ac))
+    return (m * (m - lam * abs(ac)) - lam2 * ab < pw.lit(0.0, m)) | (
+        pw.lit(2.0, m) * m < lam * abs(ac)
+    )
 
 
 @_row
@@ -305,7 +311,7 @@ def _cfl_row(cf, ac, ab, lam):
         v = max(m, lam * pw.max_speed_d(ac[r], ab[r]))
         # "+ 0.0" makes the stored value a new one, so the store is unconditional: LLVM
         # turns a conditional store into a masked store, microcoded and slow on Zen 1
-        cf[r] = (v if _cfl_new(m, ac[r], ab[r], lam, lam2) else m) + 0.0
+        cf[r] = (v if _cfl_new(m, ac[r], ab[r], lam, lam2) else m) + pw.lit(0.0, m)
 
 
 @_row
@@ -326,15 +332,18 @@ def _capped_root(c, b, s2, tc):
 def _corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, j, il, ir, br, lam):
     """_corr_c_row with both fluxes those of the destination node's law and capped cone
     (coefficient coupling): one pass, the node's coefficients loaded once."""
+    one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
+    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     for r in range(out.shape[1]):
         s2 = s[j, r] * s[j, r]
-        a = 1.0 + s2
+        a = one + s2
         bhr, bhl = bh[ir, r], bh[il, r]
         root_r = _capped_root(ch[ir, r], bhr, s2, tc[j, r])
         root_l = _capped_root(ch[il, r], bhl, s2, tc[j, r])
-        diff = (a * (bhr - bhl) + br * 2.0 * (root_r - root_l)) * q[j, r]
+        diff = (a * (bhr - bhl) + br * two * (root_r - root_l)) * q[j, r]
         out[j, r] = (
-            0.5 * ((c[il, r] + 0.25 * sc[il, r]) + (c[ir, r] - 0.25 * sc[ir, r])) - lam * diff
+            half * ((c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r]))
+            - lam * diff
         )
 
 
@@ -369,12 +378,13 @@ def _edge_row(
     """Corrector of the cell j beside a wall (side -1 left, +1 right): the interior half
     from node k's reconstruction, the wall half from the wall flux (fw_a, fw_c)[iw]; ``half``:
     the wall node kw's own half cell enters too (destination on the nodes)."""
+    h, quarter = pw.lit(0.5, dy), pw.lit(0.25, dy)
     for r in range(c2.shape[1]):
-        rc = c[k, r] + side * 0.25 * sc[k, r]
-        rb = b[k, r] + side * 0.25 * sb[k, r]
+        rc = c[k, r] + side * quarter * sc[k, r]
+        rb = b[k, r] + side * quarter * sb[k, r]
         if half:
-            rc = 0.5 * (c[kw, r] + rc)
-            rb = 0.5 * (b[kw, r] + rb)
+            rc = h * (c[kw, r] + rc)
+            rb = h * (b[kw, r] + rb)
         if shared:
             fin = fa[k, r]
             fwall = fw_a[iw, r]
@@ -390,31 +400,35 @@ def _edge_row(
 
 @_row
 def _bh_row(bh, b, sc, w, k, lam, dy):
+    half = pw.lit(0.5, lam)
     for r in range(bh.shape[1]):
-        bh[k, r] = b[k, r] - 0.5 * lam * sc[k, r] + 0.5 * dy * w[k, r]
+        bh[k, r] = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
 
 
 @_row
 def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, k, lam, dy):
     """Predictor of the quasi-linear form, f' = A u' with A the node's Jacobian."""
+    half = pw.lit(0.5, lam)
     for r in range(ch.shape[1]):
-        y = b[k, r] - 0.5 * lam * sc[k, r] + 0.5 * dy * w[k, r]
-        x = c[k, r] - 0.5 * lam * (ac[r] * sc[k, r] + ab[r] * sb[k, r])
+        y = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
+        x = c[k, r] - half * lam * (ac[r] * sc[k, r] + ab[r] * sb[k, r])
         bh[k, r] = y
         ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
 
 
 @_row
 def _ch_row(ch, c, sfa, bh, tc, k, lam):
+    half = pw.lit(0.5, lam)
     for r in range(ch.shape[1]):
-        ch[k, r] = pw.clamp_shear(c[k, r] - 0.5 * lam * sfa[k, r], bh[k, r], tc[k, r])
+        ch[k, r] = pw.clamp_shear(c[k, r] - half * lam * sfa[k, r], bh[k, r], tc[k, r])
 
 
 @_row
 def _corr_c_row(out, c, sc, fa, j, il, ir, lam):
+    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     for r in range(out.shape[1]):
-        out[j, r] = 0.5 * ((c[il, r] + 0.25 * sc[il, r]) + (c[ir, r] - 0.25 * sc[ir, r])) - lam * (
-            fa[ir, r] - fa[il, r]
+        out[j, r] = half * ((c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r])) - (
+            lam * (fa[ir, r] - fa[il, r])
         )
 
 
@@ -423,8 +437,9 @@ def _map_flags(x, y, tc):
     """1 if the return map must move c = x of a cell with b = y (cap ratio tc), plus 1 if
     either is nan or inf (x - x is 0 for every finite x): integers, since a float count
     would not vectorize (no reassociation)."""
-    lim = tc * max(y, 0.0)
-    return (1 if abs(x) > lim else 0) + (1 if (x - x) + (y - y) != 0.0 else 0)
+    zero = pw.lit(0.0, y)
+    lim = tc * max(y, zero)
+    return (1 if abs(x) > lim else 0) + (1 if (x - x) + (y - y) != zero else 0)
 
 
 @_row
@@ -432,9 +447,10 @@ def _corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy, c2, tc):
     """The b corrector of row j; returns the number of cells of row j that the return map
     must move or that are not finite (the test of _cap_row, on c2 already corrected)."""
     flag = 0
+    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     for r in range(out.shape[1]):
         y = (
-            0.5 * ((b[il, r] + 0.25 * sb[il, r]) + (b[ir, r] - 0.25 * sb[ir, r]))
+            half * ((b[il, r] + quarter * sb[il, r]) + (b[ir, r] - quarter * sb[ir, r]))
             - lam * (ch[ir, r] - ch[il, r])
             + dy * w[j, r]
         )
@@ -626,37 +642,41 @@ def _march_block(
     zphi = prm.zeta_phi
     per = wall == pw.WALL_PERIODIC
     m_nodes = nx if per else nx + 1
-    lam = dy * nx
+    # the compute precision is the state's (grid.precision); counters, the load integral
+    # and the correlated fields' states stay float64 (see docs/accuracy.md)
+    ft = init_c.dtype
+    one = pw.lit(1.0, dy)
+    lam = dy * pw.lit(nx, dy)
     diag = load.shape[0] > 0
     mmax = nx + 1
-    c = np.zeros((mmax, n_real))
-    b = np.zeros((mmax, n_real))
-    s = np.empty((mmax, n_real))
-    w = np.empty((mmax, n_real))
-    tc = np.empty((mmax, n_real))
-    c2 = np.empty((mmax, n_real))
-    b2 = np.empty((mmax, n_real))
-    s2 = np.empty((mmax, n_real))
-    w2 = np.empty((mmax, n_real))
-    tc2 = np.empty((mmax, n_real))
-    sc = np.zeros((mmax, n_real))
-    sb = np.zeros((mmax, n_real))
-    ch = np.empty((mmax, n_real))
-    bh = np.empty((mmax, n_real))
-    fa = np.empty((mmax, n_real))
-    sfa = np.empty((mmax, n_real))
-    ta = np.empty(n_real)
-    tb = np.empty(n_real)
-    q = np.empty((mmax, n_real))
-    q2 = np.empty((mmax, n_real))
-    xi = np.empty((mmax, n_real))
-    xiw = np.zeros((2, n_real))
-    rl = np.empty(n_real)
-    rr = np.empty(n_real)
+    c = np.zeros((mmax, n_real), ft)
+    b = np.zeros((mmax, n_real), ft)
+    s = np.empty((mmax, n_real), ft)
+    w = np.empty((mmax, n_real), ft)
+    tc = np.empty((mmax, n_real), ft)
+    c2 = np.empty((mmax, n_real), ft)
+    b2 = np.empty((mmax, n_real), ft)
+    s2 = np.empty((mmax, n_real), ft)
+    w2 = np.empty((mmax, n_real), ft)
+    tc2 = np.empty((mmax, n_real), ft)
+    sc = np.zeros((mmax, n_real), ft)
+    sb = np.zeros((mmax, n_real), ft)
+    ch = np.empty((mmax, n_real), ft)
+    bh = np.empty((mmax, n_real), ft)
+    fa = np.empty((mmax, n_real), ft)
+    sfa = np.empty((mmax, n_real), ft)
+    ta = np.empty(n_real, ft)
+    tb = np.empty(n_real, ft)
+    q = np.empty((mmax, n_real), ft)
+    q2 = np.empty((mmax, n_real), ft)
+    xi = np.empty((mmax, n_real), ft)
+    xiw = np.zeros((2, n_real), ft)
+    rl = np.empty(n_real, ft)
+    rr = np.empty(n_real, ft)
     # wall fluxes, row 0 the left wall, 1 the right: one array each, indexed, since an array
     # chosen by a condition is a new reference (an atomic incref/decref pair per call)
-    fw_a = np.empty((2, n_real))
-    fw_c = np.empty((2, n_real))
+    fw_a = np.empty((2, n_real), ft)
+    fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
     n_pts = 4 * ((2 * nx + 1 + 3) // 4)
     gphi = np.zeros((n_pts if cor.phi else 0, n_real))
@@ -768,8 +788,8 @@ def _march_block(
                 wl,
             )
             coef = not shared
-            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -1.0, br, coef)
-            _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, 1.0, br, coef)
+            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -one, br, coef)
+            _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, one, br, coef)
             if diag:
                 wall_shear[n, :, :] = fw_c
 
@@ -798,15 +818,15 @@ def _march_block(
             jr = m_dst - 1
             kl, kwl = (1, 0) if on_nodes else (0, 0)
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
-            lam_e = lam if on_nodes else 2.0 * lam
+            lam_e = lam if on_nodes else (one + one) * lam
             _edge_row(
                 c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 0, s2, q2, tc2, w2,
-                0, kl, kwl, -1.0, on_nodes, lam_e, dy, shared, br,
+                0, kl, kwl, -one, on_nodes, lam_e, dy, shared, br,
             )  # fmt: skip
             _cap_row(c2, b2, tc2, 0, caps, nf)
             _edge_row(
                 c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 1, s2, q2, tc2, w2,
-                jr, kr, kwr, 1.0, on_nodes, lam_e, dy, shared, br,
+                jr, kr, kwr, one, on_nodes, lam_e, dy, shared, br,
             )  # fmt: skip
             _cap_row(c2, b2, tc2, jr, caps, nf)
         if _any_nonzero(nf):
@@ -938,9 +958,9 @@ def _store(
         for r in range(n_real):
             cc, bb = c[k, r], b[k, r]
             if not per and k == 0:
-                cc, bb = pw.wall_state(cc, bb, s[k, r], q[k, r], rl[r], -1.0, br)
+                cc, bb = pw.wall_state(cc, bb, s[k, r], q[k, r], rl[r], -pw.lit(1.0, br), br)
             elif not per and k == m_nodes - 1:
-                cc, bb = pw.wall_state(cc, bb, s[k, r], q[k, r], rr[r], 1.0, br)
+                cc, bb = pw.wall_state(cc, bb, s[k, r], q[k, r], rr[r], pw.lit(1.0, br), br)
             if out_xy.shape[0] > 0:
                 out_xy[j, iq, r] = cc
             if out_yy.shape[0] > 0:

@@ -64,10 +64,11 @@ _nodes = numba.njit(
 @_nodes
 def _slopes(sc, sb, c, b, m, per, theta):
     """Limited slopes of c and b at the m nodes of a level (kernel._slope2_row)."""
+    zero = pw.lit(0.0, theta)
     for r in range(c.shape[0]):
-        if theta <= 0.0:
-            sc[r, :m] = 0.0
-            sb[r, :m] = 0.0
+        if theta <= zero:
+            sc[r, :m] = zero
+            sb[r, :m] = zero
             continue
         if theta == 1.0:
             for k in range(1, m - 1):
@@ -86,15 +87,16 @@ def _slopes(sc, sb, c, b, m, per, theta):
                     sc[r, k] = _gminmod(c[r, k] - c[r, km], c[r, kp] - c[r, k], theta)
                     sb[r, k] = _gminmod(b[r, k] - b[r, km], b[r, kp] - b[r, k], theta)
         else:
-            sc[r, 0] = sb[r, 0] = sc[r, m - 1] = sb[r, m - 1] = 0.0
+            sc[r, 0] = sb[r, 0] = sc[r, m - 1] = sb[r, m - 1] = zero
 
 
 @_nodes
 def _slope(out, v, m, per, theta):
     """Limited slope of one quantity (kernel._slope_row)."""
+    zero = pw.lit(0.0, theta)
     for r in range(v.shape[0]):
-        if theta <= 0.0:
-            out[r, :m] = 0.0
+        if theta <= zero:
+            out[r, :m] = zero
             continue
         if theta == 1.0:
             for k in range(1, m - 1):
@@ -109,7 +111,7 @@ def _slope(out, v, m, per, theta):
                 else:
                     out[r, k] = _gminmod(v[r, k] - v[r, km], v[r, kp] - v[r, k], theta)
         else:
-            out[r, 0] = out[r, m - 1] = 0.0
+            out[r, 0] = out[r, m - 1] = zero
 
 
 @_nodes
@@ -135,16 +137,17 @@ def _cfl(cf, ta, tb, m, lam):
             continue
         for k in range(m):
             if _cfl_new(mx, ta[r, k], tb[r, k], lam, lam2):
-                mx = max(mx, lam * pw.max_speed_d(ta[r, k], tb[r, k])) + 0.0
+                mx = max(mx, lam * pw.max_speed_d(ta[r, k], tb[r, k])) + pw.lit(0.0, lam)
         cf[r] = mx
 
 
 @_nodes
 def _predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m, lam, dy):
+    half = pw.lit(0.5, lam)
     for r in range(c.shape[0]):
         for k in range(m):
-            y = b[r, k] - 0.5 * lam * sc[r, k] + 0.5 * dy * w[r, k]
-            x = c[r, k] - 0.5 * lam * (ta[r, k] * sc[r, k] + tb[r, k] * sb[r, k])
+            y = b[r, k] - half * lam * sc[r, k] + half * dy * w[r, k]
+            x = c[r, k] - half * lam * (ta[r, k] * sc[r, k] + tb[r, k] * sb[r, k])
             bh[r, k] = y
             ch[r, k] = pw.clamp_shear(x, y, tc[r, k])
 
@@ -158,24 +161,26 @@ def _flux(fa, c, b, s, q, m, br):
 
 @_nodes
 def _predict_cons(ch, bh, c, b, sc, sfa, w, tc, m, lam, dy):
+    half = pw.lit(0.5, lam)
     for r in range(c.shape[0]):
         for k in range(m):
-            bh[r, k] = b[r, k] - 0.5 * lam * sc[r, k] + 0.5 * dy * w[r, k]
+            bh[r, k] = b[r, k] - half * lam * sc[r, k] + half * dy * w[r, k]
         for k in range(m):
-            ch[r, k] = pw.clamp_shear(c[r, k] - 0.5 * lam * sfa[r, k], bh[r, k], tc[r, k])
+            ch[r, k] = pw.clamp_shear(c[r, k] - half * lam * sfa[r, k], bh[r, k], tc[r, k])
 
 
 @_nodes
 def _friction(s, tc, q, xi, m, s0, c0, h_scale, sp0, cp0):
     """kernel._friction_row of the m rows."""
+    one = pw.lit(1.0, s0)
     short = short_offsets(h_scale)
     for r in range(s.shape[0]):
         for k in range(m):
             sk, spk, cpk = sin_sincos_offset(s0, c0, sp0, cp0, h_scale * xi[r, k], short)
             s[r, k] = sk
-            one_m = 1.0 - sk * sk
-            den = 1.0 - sk * spk
-            inv = 1.0 / (one_m * den)
+            one_m = one - sk * sk
+            den = one - sk * spk
+            inv = one / (one_m * den)
             tc[r, k] = sk * cpk * one_m * inv
             q[r, k] = den * inv
 
@@ -219,34 +224,36 @@ def _correct(c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j0, j1, off, sha
     """The corrector of cells j0 <= j < j1, fed by nodes il = j + off and ir = il + 1
     (kernel._corr_c_row or _corr_c_coef_row, then _corr_b_row); returns the count of
     cells the return map must move or that are not finite."""
+    one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
+    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     flag = 0
     for r in range(c.shape[0]):
         if shared:
             for j in range(j0, j1):
                 il = j + off
                 ir = il + 1
-                c2[r, j] = 0.5 * (
-                    (c[r, il] + 0.25 * sc[r, il]) + (c[r, ir] - 0.25 * sc[r, ir])
+                c2[r, j] = half * (
+                    (c[r, il] + quarter * sc[r, il]) + (c[r, ir] - quarter * sc[r, ir])
                 ) - lam * (fa[r, ir] - fa[r, il])
         else:
             for j in range(j0, j1):
                 il = j + off
                 ir = il + 1
                 sj2 = s2[r, j] * s2[r, j]
-                a = 1.0 + sj2
+                a = one + sj2
                 bhr, bhl = bh[r, ir], bh[r, il]
                 root_r = _capped_root(ch[r, ir], bhr, sj2, tc2[r, j])
                 root_l = _capped_root(ch[r, il], bhl, sj2, tc2[r, j])
-                diff = (a * (bhr - bhl) + br * 2.0 * (root_r - root_l)) * q2[r, j]
+                diff = (a * (bhr - bhl) + br * two * (root_r - root_l)) * q2[r, j]
                 c2[r, j] = (
-                    0.5 * ((c[r, il] + 0.25 * sc[r, il]) + (c[r, ir] - 0.25 * sc[r, ir]))
+                    half * ((c[r, il] + quarter * sc[r, il]) + (c[r, ir] - quarter * sc[r, ir]))
                     - lam * diff
                 )
         for j in range(j0, j1):
             il = j + off
             ir = il + 1
             y = (
-                0.5 * ((b[r, il] + 0.25 * sb[r, il]) + (b[r, ir] - 0.25 * sb[r, ir]))
+                half * ((b[r, il] + quarter * sb[r, il]) + (b[r, ir] - quarter * sb[r, ir]))
                 - lam * (ch[r, ir] - ch[r, il])
                 + dy * w2[r, j]
             )
@@ -260,24 +267,27 @@ def _correct_wrapped(
     c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j, il, ir, shared, br, lam, dy
 ):
     """One periodic cell whose nodes wrap around: _correct's formulas at (j, il, ir)."""
+    one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
+    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     flag = 0
     for r in range(c.shape[0]):
         if shared:
-            c2[r, j] = 0.5 * (
-                (c[r, il] + 0.25 * sc[r, il]) + (c[r, ir] - 0.25 * sc[r, ir])
+            c2[r, j] = half * (
+                (c[r, il] + quarter * sc[r, il]) + (c[r, ir] - quarter * sc[r, ir])
             ) - lam * (fa[r, ir] - fa[r, il])
         else:
             sj2 = s2[r, j] * s2[r, j]
-            a = 1.0 + sj2
+            a = one + sj2
             bhr, bhl = bh[r, ir], bh[r, il]
             root_r = _capped_root(ch[r, ir], bhr, sj2, tc2[r, j])
             root_l = _capped_root(ch[r, il], bhl, sj2, tc2[r, j])
-            diff = (a * (bhr - bhl) + br * 2.0 * (root_r - root_l)) * q2[r, j]
+            diff = (a * (bhr - bhl) + br * two * (root_r - root_l)) * q2[r, j]
             c2[r, j] = (
-                0.5 * ((c[r, il] + 0.25 * sc[r, il]) + (c[r, ir] - 0.25 * sc[r, ir])) - lam * diff
+                half * ((c[r, il] + quarter * sc[r, il]) + (c[r, ir] - quarter * sc[r, ir]))
+                - lam * diff
             )
         y = (
-            0.5 * ((b[r, il] + 0.25 * sb[r, il]) + (b[r, ir] - 0.25 * sb[r, ir]))
+            half * ((b[r, il] + quarter * sb[r, il]) + (b[r, ir] - quarter * sb[r, ir]))
             - lam * (ch[r, ir] - ch[r, il])
             + dy * w2[r, j]
         )
@@ -297,7 +307,7 @@ def _cap_apply(c, b, tc, j0, j1, caps, nf):
             x = c[r, j]
             y = pw.clamp_shear(x, b[r, j], tc[r, j])
             n += 1 if y != x else 0
-            bad += 1 if (x - x) + (b[r, j] - b[r, j]) != 0.0 else 0
+            bad += 1 if (x - x) + (b[r, j] - b[r, j]) != pw.lit(0.0, x) else 0
             c[r, j] = y
         caps[r] += float(n)
         nf[r] += float(bad)
@@ -432,41 +442,43 @@ def _march_block(
     zphi = prm.zeta_phi
     per = wall == pw.WALL_PERIODIC
     m_nodes = nx if per else nx + 1
-    lam = dy * nx
+    ft = init_c.dtype  # the compute precision (kernel._march_block says what stays float64)
+    one = pw.lit(1.0, dy)
+    lam = dy * pw.lit(nx, dy)
     diag = load.shape[0] > 0
     mmax = nx + 1
     shape = (n_real, mmax)
 
-    c = np.zeros(shape)
-    b = np.zeros(shape)
-    c2 = np.empty(shape)
-    b2 = np.empty(shape)
-    s = np.empty(shape)
-    w = np.empty(shape)
-    tc = np.empty(shape)
-    q = np.empty(shape)
-    s2 = np.empty(shape)
-    w2 = np.empty(shape)
-    tc2 = np.empty(shape)
-    q2 = np.empty(shape)
-    sc = np.zeros(shape)
-    sb = np.zeros(shape)
-    ch = np.empty(shape)
-    bh = np.empty(shape)
-    fa = np.empty(shape)
-    sfa = np.empty(shape)
-    ta = np.empty(shape)
-    tb = np.empty(shape)
-    xi = np.empty(shape)
+    c = np.zeros(shape, ft)
+    b = np.zeros(shape, ft)
+    c2 = np.empty(shape, ft)
+    b2 = np.empty(shape, ft)
+    s = np.empty(shape, ft)
+    w = np.empty(shape, ft)
+    tc = np.empty(shape, ft)
+    q = np.empty(shape, ft)
+    s2 = np.empty(shape, ft)
+    w2 = np.empty(shape, ft)
+    tc2 = np.empty(shape, ft)
+    q2 = np.empty(shape, ft)
+    sc = np.zeros(shape, ft)
+    sb = np.zeros(shape, ft)
+    ch = np.empty(shape, ft)
+    bh = np.empty(shape, ft)
+    fa = np.empty(shape, ft)
+    sfa = np.empty(shape, ft)
+    ta = np.empty(shape, ft)
+    tb = np.empty(shape, ft)
+    xi = np.empty(shape, ft)
     cT, bT, c2T, b2T = c.T, b.T, c2.T, b2.T
     sT, wT, tcT, qT = s.T, w.T, tc.T, q.T
     s2T, w2T, tc2T, q2T = s2.T, w2.T, tc2.T, q2.T
     scT, sbT, chT, bhT, faT, xiT = sc.T, sb.T, ch.T, bh.T, fa.T, xi.T
-    xiw = np.zeros((2, n_real))
-    rw = np.empty((2, n_real))
+    xiw = np.zeros((2, n_real), ft)
+    rw = np.empty((2, n_real), ft)
     rl, rr = rw[0], rw[1]
-    fw_a = np.empty((2, n_real))
-    fw_c = np.empty((2, n_real))
+    fw_a = np.empty((2, n_real), ft)
+    fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
     n_pts = 4 * ((2 * nx + 1 + 3) // 4)
     gphi = np.zeros((n_pts if cor.phi else 0, n_real))
@@ -518,8 +530,8 @@ def _march_block(
         if not per:
             _walls(rw, xiw, n, s, tc, m_src - 1, r0, prm, k0, k1, wall, caps_w, cor, gw, wl, trig_w)
             coef = not shared
-            _wall_flux_row(fw_a, fw_c, 0, chT, bhT, sT, qT, 0, rl, -1.0, br, coef)
-            _wall_flux_row(fw_a, fw_c, 1, chT, bhT, sT, qT, m_src - 1, rr, 1.0, br, coef)
+            _wall_flux_row(fw_a, fw_c, 0, chT, bhT, sT, qT, 0, rl, -one, br, coef)
+            _wall_flux_row(fw_a, fw_c, 1, chT, bhT, sT, qT, m_src - 1, rr, one, br, coef)
             if diag:
                 wall_shear[n, :, :] = fw_c
 
@@ -556,15 +568,15 @@ def _march_block(
             jr = m_dst - 1
             kl, kwl = (1, 0) if on_nodes else (0, 0)
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
-            lam_e = lam if on_nodes else 2.0 * lam
+            lam_e = lam if on_nodes else (one + one) * lam
             _edge_row(
                 c2T, b2T, cT, bT, scT, sbT, chT, bhT, faT, fw_a, fw_c, 0, s2T, q2T, tc2T, w2T,
-                0, kl, kwl, -1.0, on_nodes, lam_e, dy, shared, br,
+                0, kl, kwl, -one, on_nodes, lam_e, dy, shared, br,
             )  # fmt: skip
             _cap_row(c2T, b2T, tc2T, 0, caps, nf)
             _edge_row(
                 c2T, b2T, cT, bT, scT, sbT, chT, bhT, faT, fw_a, fw_c, 1, s2T, q2T, tc2T, w2T,
-                jr, kr, kwr, 1.0, on_nodes, lam_e, dy, shared, br,
+                jr, kr, kwr, one, on_nodes, lam_e, dy, shared, br,
             )  # fmt: skip
             _cap_row(c2T, b2T, tc2T, jr, caps, nf)
         if _any_nonzero(nf):

@@ -17,6 +17,8 @@ import numba
 import numpy as np
 
 from ..streams import centered_uniform, philox4x32
+from . import typed  # noqa: F401  (numba typing of lit)
+from .pointwise import lit
 
 
 @numba.njit(nogil=True, cache=True, inline="never")
@@ -44,7 +46,7 @@ def fill_uniform(out, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
     for kb in range(0, full, 4):
         _philox_rows(out, kb, kb // 4, level, r0, stream, k0, k1, scale, offset)
     if full < n_nodes:
-        lanes = np.empty((4, n_real))
+        lanes = np.empty((4, n_real), out.dtype)
         _philox_rows(lanes, 0, full // 4, level, r0, stream, k0, k1, scale, offset)
         out[full:] = lanes[: n_nodes - full]
 
@@ -71,29 +73,41 @@ def fill_uniform_nodes(out, m, level, r0, stream, k0, k1, scale=1.0, offset=0.0)
 def offset_polys(h):
     """(sin h, cos h) by Taylor polynomials, for |h| <= 0.8 (truncation below 1e-11)."""
     h2 = h * h
+    one = lit(1.0, h)
     sin_h = h * (
-        1.0
+        one
         + h2
         * (
-            -1.0 / 6
+            lit(-1.0 / 6, h)
             + h2
             * (
-                1.0 / 120
+                lit(1.0 / 120, h)
                 + h2
                 * (
-                    -1.0 / 5040
-                    + h2 * (1.0 / 362880 + h2 * (-1.0 / 39916800 + h2 * (1.0 / 6227020800.0)))
+                    lit(-1.0 / 5040, h)
+                    + h2
+                    * (
+                        lit(1.0 / 362880, h)
+                        + h2 * (lit(-1.0 / 39916800, h) + h2 * lit(1.0 / 6227020800.0, h))
+                    )
                 )
             )
         )
     )
-    cos_h = 1.0 + h2 * (
-        -0.5
+    cos_h = one + h2 * (
+        lit(-0.5, h)
         + h2
         * (
-            1.0 / 24
+            lit(1.0 / 24, h)
             + h2
-            * (-1.0 / 720 + h2 * (1.0 / 40320 + h2 * (-1.0 / 3628800 + h2 * (1.0 / 479001600.0))))
+            * (
+                lit(-1.0 / 720, h)
+                + h2
+                * (
+                    lit(1.0 / 40320, h)
+                    + h2 * (lit(-1.0 / 3628800, h) + h2 * lit(1.0 / 479001600.0, h))
+                )
+            )
         )
     )
     return sin_h, cos_h
@@ -106,8 +120,14 @@ _offset_polys = numba.njit(inline="always", cache=True)(offset_polys)
 def _offset_polys_short(h):
     """:func:`offset_polys` for |h| <= 0.1 (zeta phi <= 0.2): truncation below 3e-15."""
     h2 = h * h
-    sin_h = h * (1.0 + h2 * (-1.0 / 6 + h2 * (1.0 / 120 + h2 * (-1.0 / 5040))))
-    cos_h = 1.0 + h2 * (-0.5 + h2 * (1.0 / 24 + h2 * (-1.0 / 720 + h2 * (1.0 / 40320.0))))
+    one = lit(1.0, h)
+    sin_h = h * (
+        one + h2 * (lit(-1.0 / 6, h) + h2 * (lit(1.0 / 120, h) + h2 * lit(-1.0 / 5040, h)))
+    )
+    cos_h = one + h2 * (
+        lit(-0.5, h)
+        + h2 * (lit(1.0 / 24, h) + h2 * (lit(-1.0 / 720, h) + h2 * lit(1.0 / 40320.0, h)))
+    )
     return sin_h, cos_h
 
 

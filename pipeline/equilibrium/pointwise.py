@@ -8,6 +8,11 @@ instructions (the two agree for every finite value; non-finite states are caught
 reported where they arise). No numba here: scenes are validated with these bounds without
 loading the kernel.
 
+Precision. Every constant is written ``lit(value, x)``: the value in the floating type of x.
+numpy does that for a bare literal already, but numba types a literal as float64 and would
+promote a float32 kernel (``grid.precision``) to double arithmetic; :mod:`.typed` makes
+``lit`` a compile-time cast there. In float64 it is the literal itself, bit for bit.
+
 Symbols (non-dimensional, stress by rho g D): c = sigma_xy, b = sigma_yy, s = sin(phi),
 q = 1 / (1 - s^2), br = +1 passive / -1 active, t = c / b.
 """
@@ -23,6 +28,17 @@ WALL_PERIODIC = 2
 WALL_KINDS = {"coulomb": WALL_COULOMB, "paper": WALL_PAPER, "periodic": WALL_PERIODIC}
 
 
+def lit(value, like):
+    """``value`` in the floating type of ``like`` (an array or a scalar)."""
+    return np.result_type(like).type(value)
+
+
+def tiny(like):
+    """A positive floor below every squared stress scale, representable in like's type
+    (1e-300 in float64; 1e-30 in float32, whose smallest normal is 1.2e-38)."""
+    return lit(1e-30 if np.result_type(like) == np.float32 else 1e-300, like)
+
+
 def fmin(a, b):
     return np.minimum(a, b)
 
@@ -34,21 +50,21 @@ def fmax(a, b):
 def clamp_shear(c, b, t_cap):
     """The return map onto the capped cone |c| <= t_cap b at fixed b (the vertical load):
     sigma_xy clamped to +-t_cap max(b, 0)."""
-    lim = t_cap * fmax(b, 0.0)
+    lim = t_cap * fmax(b, lit(0.0, b))
     return fmin(fmax(c, -lim), lim)
 
 
 def cone_root(c, b, s2):
     """sqrt(s^2 b^2 - (1 - s^2) c^2), the root of the Mohr-Coulomb quadratic (0 at the cone
     edge and outside it: callers keep states inside, so the clamp absorbs rounding)."""
-    return np.sqrt(fmax(s2 * b * b - (1.0 - s2) * c * c, 0.0))
+    return np.sqrt(fmax(s2 * b * b - (lit(1.0, s2) - s2) * c * c, lit(0.0, s2)))
 
 
 def sigma_xx_q(c, b, s, q, br):
     """sigma_xx = [(1 + s^2) b + br 2 sqrt(s^2 b^2 - (1 - s^2) c^2)] q on the cone (the
     passive root, br = +1, or the active one; constitutive.sigma_xx with q given)."""
     s2 = s * s
-    return ((1.0 + s2) * b + br * 2.0 * cone_root(c, b, s2)) * q
+    return ((lit(1.0, s2) + s2) * b + br * lit(2.0, s2) * cone_root(c, b, s2)) * q
 
 
 def jacobian_d(c, b, s, q, br):
@@ -56,13 +72,14 @@ def jacobian_d(c, b, s, q, br):
     D = sqrt(s^2 b^2 - (1 - s^2) c^2): one division, no c / b. At a stress-free state
     (b = c = 0) a_b is not the limit K; the callers say why that does not matter to them."""
     s2 = s * s
-    inv_d = 1.0 / np.sqrt(fmax(s2 * b * b - (1.0 - s2) * c * c, 1e-300))
-    return -br * 2.0 * c * inv_d, ((1.0 + s2) + br * 2.0 * s2 * b * inv_d) * q
+    one, two = lit(1.0, s2), lit(2.0, s2)
+    inv_d = one / np.sqrt(fmax(s2 * b * b - (one - s2) * c * c, tiny(s2)))
+    return -br * two * c * inv_d, ((one + s2) + br * two * s2 * b * inv_d) * q
 
 
 def max_speed_d(a_c, a_b):
     """Largest characteristic speed |lambda| = (|a_c| + sqrt(a_c^2 + 4 a_b)) / 2."""
-    return 0.5 * (np.abs(a_c) + np.sqrt(a_c * a_c + 4.0 * a_b))
+    return lit(0.5, a_c) * (np.abs(a_c) + np.sqrt(a_c * a_c + lit(4.0, a_c) * a_b))
 
 
 def wall_ratio(s, sd, cd, wall, br):
@@ -70,14 +87,15 @@ def wall_ratio(s, sd, cd, wall, br):
     sin, cos (sd, cd), without inverse trigonometry (walls.py derives both readings):
     coulomb 2 psi_w = omega + br delta with sin(omega) = sd / s; paper 2 psi_w = 2 delta."""
     if wall == WALL_PAPER:
-        s2p = 2.0 * sd * cd
+        s2p = lit(2.0, sd) * sd * cd
         c2p = cd * cd - sd * sd
     else:
-        so = fmin(sd / s, 1.0)
-        co = np.sqrt(fmax(1.0 - so * so, 0.0))
+        one = lit(1.0, sd)
+        so = fmin(sd / s, one)
+        co = np.sqrt(fmax(one - so * so, lit(0.0, sd)))
         s2p = so * cd + br * co * sd
         c2p = co * cd - br * so * sd
-    return s * s2p / (1.0 - br * s * c2p)
+    return s * s2p / (lit(1.0, s) - br * s * c2p)
 
 
 def wall_state(c, b, s, q, r_w, side, br):
@@ -91,9 +109,9 @@ def wall_state(c, b, s, q, r_w, side, br):
     top) the speed differs from its limit, but beta = 0 there.
     """
     a_c, a_b = jacobian_d(c, b, s, q, br)
-    lam_in = 0.5 * (a_c - side * np.sqrt(a_c * a_c + 4.0 * a_b))
+    lam_in = lit(0.5, a_c) * (a_c - side * np.sqrt(a_c * a_c + lit(4.0, a_c) * a_b))
     beta = -(c - side * r_w * b) / (lam_in - side * r_w)
-    b_w = fmax(b + beta, 0.0)
+    b_w = fmax(b + beta, lit(0.0, b))
     return side * r_w * b_w, b_w
 
 
@@ -101,4 +119,4 @@ def cap_ratio(s, sin_pg, cos_pg):
     """Largest |t| on the capped cone: s cos(phi + g) / (1 - s sin(phi + g)), g = br 2 gamma
     (the shear ratio of the principal angle mu - gamma, constitutive.cap_ratio), from
     sin, cos of phi + g."""
-    return s * cos_pg / (1.0 - s * sin_pg)
+    return s * cos_pg / (lit(1.0, s) - s * sin_pg)

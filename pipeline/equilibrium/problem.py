@@ -63,6 +63,8 @@ class BinProblem:
         Largest characteristic speed of the run's admissible states.
     surcharge : float
         Uniform sigma_yy at y = 0 [rho g D].
+    precision : {'float64', 'float32'}
+        Compute precision of the kernel (``grid.precision``; not the stored dtype).
     """
 
     phi: float
@@ -83,6 +85,7 @@ class BinProblem:
     ell_phi: tuple[float, float] = (0.0, 0.0)
     ell_delta: float = 0.0
     ell_rho: tuple[float, float] = (0.0, 0.0)
+    precision: str = "float64"
 
     @property
     def dx(self) -> float:
@@ -173,6 +176,7 @@ def build_problem(
     ell_phi: tuple[float, float] | None = None,
     ell_delta: float | None = None,
     ell_rho: tuple[float, float] | None = None,
+    precision: str = "float64",
 ) -> BinProblem:
     """Derive the discrete problem; refuse what cannot be marched stably.
 
@@ -229,4 +233,5 @@ def build_problem(
         ell_phi=tuple(float(v) for v in ell_phi) if ell_phi and zeta_phi > 0 else (0.0, 0.0),
         ell_delta=float(ell_delta) if ell_delta and zeta_delta > 0 and wall != "periodic" else 0.0,
         ell_rho=tuple(float(v) for v in ell_rho) if ell_rho and zeta_rho > 0 else (0.0, 0.0),
+        precision=precision,
     )

@@ -38,6 +38,10 @@ def kept_nodes(p: BinProblem, x="all") -> np.ndarray:
 
 
 FIELD_OUTPUTS = ("phi_field", "delta_field", "rho_field")
+# compute precisions of the kernel (grid.precision): the state, fluxes, random numbers and
+# friction coefficients in that type; counters, the load integral and the AR(1) states of
+# correlated fields in float64 (kernel._march_block)
+PRECISIONS = ("float64", "float32")
 
 
 def correlation(p: BinProblem) -> kernel.Correlation:
@@ -82,35 +86,39 @@ def march(
     Both give the same numbers.
     """
     m_nodes = p.nx if p.periodic else p.nx + 1
+    ft = np.dtype(p.precision)  # the kernel computes in the state's type (PRECISIONS)
+    real = ft.type
     if initial is None:
         initial = (np.zeros(m_nodes), np.full(m_nodes, float(p.surcharge)))
     n_real = len(realizations)
     shape = (len(levels), len(nodes), n_real)
-    empty = np.empty((0, len(nodes), n_real))
+    empty = np.empty((0, len(nodes), n_real), ft)
     out = {
-        f: (np.empty(shape) if f in fields else empty) for f in ("sigma_xx", "sigma_xy", "sigma_yy")
+        f: (np.empty(shape, ft) if f in fields else empty)
+        for f in ("sigma_xx", "sigma_xy", "sigma_yy")
     }
     want_f = "phi_field" in fields or "rho_field" in fields
-    out_f = np.empty((2, *shape) if want_f else (0, *shape))
+    out_f = np.empty((2, *shape) if want_f else (0, *shape), ft)
     # NaN where no wall is (periodic): never uninitialized memory
-    out_fw = np.full((len(levels) if "delta_field" in fields else 0, 2, n_real), np.nan)
-    caps, caps_w, cfl = np.zeros(n_real), np.zeros(n_real), np.zeros(n_real)
+    out_fw = np.full((len(levels) if "delta_field" in fields else 0, 2, n_real), np.nan, ft)
+    # counters and the load integral in float64 whatever the precision
+    caps, caps_w, cfl = np.zeros(n_real), np.zeros(n_real), np.zeros(n_real, ft)
     load = np.empty((p.n_half + 1, n_real)) if diagnostics else np.empty((0, n_real))
     shear = np.zeros((p.n_half, 2, n_real)) if diagnostics else np.empty((0, 2, n_real))
     prm = kernel.Physics(
-        phi=p.phi,
-        zeta_phi=p.zeta_phi,
-        zeta_rho=p.zeta_rho,
-        g2=p.branch * 2 * p.gamma,
-        branch=p.branch,
-        delta=p.delta,
-        zeta_delta=p.zeta_delta,
+        phi=real(p.phi),
+        zeta_phi=real(p.zeta_phi),
+        zeta_rho=real(p.zeta_rho),
+        g2=real(p.branch * 2 * p.gamma),
+        branch=real(p.branch),
+        delta=real(p.delta),
+        zeta_delta=real(p.zeta_delta),
     )
     grid = kernel.Grid(
         nx=p.nx,
         n_half=p.n_half,
-        dy=p.dy,
-        theta=p.theta,
+        dy=real(p.dy),
+        theta=real(p.theta),
         conservative=p.conservative,
         wall=WALL_KINDS[p.wall],
     )
@@ -125,8 +133,8 @@ def march(
         correlation(p),
         grid,
         kernel.Streams(realizations.start, k0, k1),
-        np.ascontiguousarray(initial[0], dtype=float),
-        np.ascontiguousarray(initial[1], dtype=float),
+        np.ascontiguousarray(initial[0], dtype=ft),
+        np.ascontiguousarray(initial[1], dtype=ft),
         np.ascontiguousarray(levels, dtype=np.int64),
         np.ascontiguousarray(nodes, dtype=np.int64),
         out["sigma_xy"],
