@@ -46,9 +46,14 @@ HOLD_BYTES = int(os.environ.get("BINSTRESS_HOLD_BYTES", 2**30))
 
 def scene_key(scene: Scene, float32: bool = False) -> str:
     """Identity of a run for its shards: everything that changes their numbers. The
-    canonical scene (seed and chunk included), the stored precision, and the package's
-    source hash (an edited checkout is another code, whatever its version says)."""
-    text = "\n".join([scene_yaml(scene), f"float32={float32}", source_hash()])
+    canonical scene (seed, chunk and the compute precision grid.precision included), the
+    stored dtype (``float32``: rounded on writing), and the package's source hash (an
+    edited checkout is another code, whatever its version says)."""
+    grid = getattr(scene, "grid", None)
+    compute = getattr(grid, "precision", "float64")
+    text = "\n".join(
+        [scene_yaml(scene), f"compute={compute}", f"stored_float32={float32}", source_hash()]
+    )
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

@@ -52,6 +52,10 @@ class ResolutionWarning(UserWarning):
     """A correlation length below the grid spacing: the field is not resolved by the grid."""
 
 
+class PrecisionWarning(UserWarning):
+    """A float32 run whose rounding error is estimated to pass the scheme's error."""
+
+
 class UnboundedMomentWarning(RuntimeWarning):
     """eps^2 >= 2 alpha: the second moment of the friction-noise SDE grows without bound."""
 

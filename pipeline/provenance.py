@@ -145,6 +145,8 @@ def provenance(scene, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
         "scene_yaml": scene.yaml(),
         "seed": str(scene.ensemble.seed),
         "random_stream_scheme": STREAM_SCHEME,
+        # arithmetic of the kernel (grid.precision), not the stored dtype (storage_dtype)
+        "compute_precision": getattr(getattr(scene, "grid", None), "precision", "float64"),
         **code_version(),
         **machine(),
     }

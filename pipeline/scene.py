@@ -252,10 +252,21 @@ class EquilibriumEffects(_Strict):
         return self.density.ell if self.density else None
 
 
+Precision = Literal["float64", "float32"]
+PRECISION_HELP = (
+    "compute precision of the kernel (float32: state, fluxes and random numbers in single "
+    "precision; not the stored dtype, which is binstress run --float32)"
+)
+
+
 class SdeGrid(_Strict):
     depth: Num = Field(default=10.0, gt=0, description="bin depth H [D]")
     dy: Num = Field(default=0.01, gt=0, description="depth step [D]")
     scheme: Literal["euler", "milstein"] = "milstein"
+
+
+class SdeSimulationGrid(SdeGrid):
+    precision: Precision = Field(default="float64", description=PRECISION_HELP)
 
 
 class EquilibriumGrid(_Strict):
@@ -271,6 +282,7 @@ class EquilibriumGrid(_Strict):
     cap_speed: Num | None = Field(
         default=None, ge=1, description="return-map cap, in units of the wall-state speed"
     )
+    precision: Precision = Field(default="float64", description=PRECISION_HELP)
 
     @field_validator("dx")
     @classmethod
@@ -339,7 +351,7 @@ class SdeScene(_SceneBase):
 
     model: Literal["janssen-sde"]
     effects: SdeEffects = SdeEffects()
-    grid: SdeGrid = SdeGrid()
+    grid: SdeSimulationGrid = SdeSimulationGrid()
     output: SdeOutput = SdeOutput()
 
 
@@ -378,6 +390,7 @@ class EquilibriumScene(_SceneBase):
             "ell_phi": e.ell_phi,
             "ell_delta": e.ell_delta,
             "ell_rho": e.ell_rho,
+            "precision": g.precision,
         }
 
 

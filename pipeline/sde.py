@@ -20,8 +20,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from . import typed  # noqa: F401  (numba typing of lit)
 from .errors import NonFiniteError
-from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair, split_seed
+from .precision import lit
+from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair_of, split_seed
 
 
 @dataclass(frozen=True)
@@ -54,12 +56,15 @@ def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
     non-finite value, or (-1, -1)."""
     a, eps_f, eps_d, rho_g, s0 = p[0], p[1], p[2], p[3], p[4]
     n_real = out.shape[1]
+    # the precision of p (grid.precision) throughout; dy is cast to it too
+    dy = lit(dy, a)
+    zero, half = lit(0.0, a), lit(0.5, a)
     s = np.full(n_real, s0)
-    zf_cache = np.zeros(n_real)
-    zd_cache = np.zeros(n_real)
-    sq = np.sqrt(dy / substeps)
-    half_ff = 0.5 * eps_f * eps_f
-    half_fd = 0.5 * eps_f * eps_d * rho_g
+    zf_cache = np.zeros(n_real, p.dtype)
+    zd_cache = np.zeros(n_real, p.dtype)
+    sq = np.sqrt(dy / lit(substeps, a))
+    half_ff = half * eps_f * eps_f
+    half_fd = half * eps_f * eps_d * rho_g
     j = 0
     if keep[0] == 0:
         out[0, :] = s
@@ -67,20 +72,24 @@ def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
     for n in range(nsteps):
         bad = False
         for r in range(n_real):
-            dwf = 0.0
-            dwd = 0.0
+            dwf = zero
+            dwd = zero
             for m in range(substeps):
                 fine = n * substeps + m
                 if eps_f > 0.0:
                     if fine % 2 == 0:
-                        z0, z1 = normal_pair(fine // 2, 0, r0 + r, STREAM_FRICTION_NOISE, k0, k1)
+                        z0, z1 = normal_pair_of(
+                            fine // 2, 0, r0 + r, STREAM_FRICTION_NOISE, k0, k1, a
+                        )
                         dwf += z0
                         zf_cache[r] = z1
                     else:
                         dwf += zf_cache[r]
                 if eps_d > 0.0:
                     if fine % 2 == 0:
-                        z0, z1 = normal_pair(fine // 2, 0, r0 + r, STREAM_DENSITY_NOISE, k0, k1)
+                        z0, z1 = normal_pair_of(
+                            fine // 2, 0, r0 + r, STREAM_DENSITY_NOISE, k0, k1, a
+                        )
                         dwd += z0
                         zd_cache[r] = z1
                     else:
@@ -112,6 +121,7 @@ def simulate(
     scheme: str = "milstein",
     keep: np.ndarray | None = None,
     substeps: int = 1,
+    precision: str = "float64",
 ) -> np.ndarray:
     """Integrate a batch of paths; returns s at the kept levels, shape (len(keep), R).
 
@@ -133,6 +143,9 @@ def simulate(
         Base Wiener increments per step: a step of size dy sums ``substeps`` increments of
         size dy/substeps, so runs with different dy see the same Brownian path (for
         convergence studies; 1 in production).
+    precision : {"float64", "float32"}
+        Compute precision (grid.precision): the state, the increments and the Box-Muller
+        transform in that type (the uniforms are made in double and rounded).
 
     Raises
     ------
@@ -141,10 +154,11 @@ def simulate(
     """
     if scheme not in ("euler", "milstein"):
         raise ValueError(f"scheme = {scheme!r}: must be 'euler' or 'milstein'")
-    keep, out = kept_levels(keep, nsteps, realizations)
+    keep, out = kept_levels(keep, nsteps, realizations, precision)
     k0, k1 = split_seed(seed)
     p = np.array(
-        [problem.alpha, problem.eps_friction, problem.eps_density, problem.rho_g, problem.s0]
+        [problem.alpha, problem.eps_friction, problem.eps_density, problem.rho_g, problem.s0],
+        dtype=precision,
     )
     r_bad, n_bad = _sde_kernel(
         out, keep, p, dy, nsteps, substeps, scheme == "milstein", k0, k1, realizations.start
@@ -153,14 +167,16 @@ def simulate(
     return out
 
 
-def kept_levels(keep, nsteps: int, realizations: range) -> tuple[np.ndarray, np.ndarray]:
+def kept_levels(
+    keep, nsteps: int, realizations: range, precision: str = "float64"
+) -> tuple[np.ndarray, np.ndarray]:
     """The sorted level indices to keep (default: all) and the output array for them."""
     if keep is None:
         keep = np.arange(nsteps + 1)
     keep = np.ascontiguousarray(keep, dtype=np.int64)
     if realizations.step != 1:
         raise ValueError("realizations must be a contiguous range")
-    return keep, np.empty((keep.size, len(realizations)))
+    return keep, np.empty((keep.size, len(realizations)), dtype=precision)
 
 
 def check_finite(r_bad: int, n_bad: int, dy: float) -> None:

@@ -31,8 +31,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from . import typed  # noqa: F401  (numba typing of lit)
+from .precision import lit
 from .sde import check_finite, kept_levels
-from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair, split_seed
+from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair_of, split_seed
 
 
 @dataclass(frozen=True)
@@ -66,8 +68,8 @@ class OuProblem:
 
 
 @numba.njit(nogil=True, cache=True)
-def _z(k, r, stream, k0, k1):
-    z0, z1 = normal_pair(k // 2, 1, r, stream, k0, k1)
+def _z(k, r, stream, k0, k1, like):
+    z0, z1 = normal_pair_of(k // 2, 1, r, stream, k0, k1, like)
     return z0 if k % 2 == 0 else z1
 
 
@@ -79,9 +81,12 @@ def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0, clips):
     a, eps_f, eps_d, ell_f, ell_d, rho_g, s0 = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
     clip = p[7] > 0.0
     n_real = out.shape[1]
-    h = dy / substeps
+    # the precision of p (grid.precision) throughout
+    zero, half, one, two = lit(0.0, a), lit(0.5, a), lit(1.0, a), lit(2.0, a)
+    dy = lit(dy, a)
+    h = dy / lit(substeps, a)
     af, ad = np.exp(-h / ell_f), np.exp(-h / ell_d)
-    cf, cd = np.sqrt((1.0 - af * af) / (2.0 * ell_f)), np.sqrt((1.0 - ad * ad) / (2.0 * ell_d))
+    cf, cd = np.sqrt((one - af * af) / (two * ell_f)), np.sqrt((one - ad * ad) / (two * ell_d))
     j = 0
     if keep[0] == 0:
         out[0, :] = s0
@@ -89,25 +94,31 @@ def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0, clips):
     for r in range(n_real):
         rr = r0 + r
         s = s0
-        ef = _z(0, rr, STREAM_FRICTION_NOISE, k0, k1) / np.sqrt(2.0 * ell_f) if eps_f > 0 else 0.0
-        ed = _z(0, rr, STREAM_DENSITY_NOISE, k0, k1) / np.sqrt(2.0 * ell_d) if eps_d > 0 else 0.0
+        ef = (
+            _z(0, rr, STREAM_FRICTION_NOISE, k0, k1, a) / np.sqrt(two * ell_f)
+            if eps_f > 0
+            else zero
+        )
+        ed = (
+            _z(0, rr, STREAM_DENSITY_NOISE, k0, k1, a) / np.sqrt(two * ell_d) if eps_d > 0 else zero
+        )
         jr = j
         for n in range(nsteps):
             ef1, ed1 = ef, ed
             for m in range(substeps):
                 k = n * substeps + m + 1
                 if eps_f > 0:
-                    ef1 = af * ef1 + cf * _z(k, rr, STREAM_FRICTION_NOISE, k0, k1)
+                    ef1 = af * ef1 + cf * _z(k, rr, STREAM_FRICTION_NOISE, k0, k1, a)
                 if eps_d > 0:
-                    ed1 = ad * ed1 + cd * _z(k, rr, STREAM_DENSITY_NOISE, k0, k1)
+                    ed1 = ad * ed1 + cd * _z(k, rr, STREAM_DENSITY_NOISE, k0, k1, a)
             ra, rb = a + eps_f * ef, a + eps_f * ef1
             if clip:
-                clips[r] += (1.0 if ra < 0.0 else 0.0) + (1.0 if rb < 0.0 else 0.0)
-                ra, rb = max(ra, 0.0), max(rb, 0.0)
-            k1s = rho_g * (1.0 + eps_d * ed) - ra * s
+                clips[r] += (1.0 if ra < zero else 0.0) + (1.0 if rb < zero else 0.0)
+                ra, rb = max(ra, zero), max(rb, zero)
+            k1s = rho_g * (one + eps_d * ed) - ra * s
             pred = s + dy * k1s
-            k2s = rho_g * (1.0 + eps_d * ed1) - rb * pred
-            s = s + 0.5 * dy * (k1s + k2s)
+            k2s = rho_g * (one + eps_d * ed1) - rb * pred
+            s = s + half * dy * (k1s + k2s)
             ef, ed = ef1, ed1
             if not np.isfinite(s):
                 return rr, n + 1
@@ -126,6 +137,7 @@ def simulate_ou(
     keep: np.ndarray | None = None,
     substeps: int = 1,
     clips: np.ndarray | None = None,
+    precision: str = "float64",
 ) -> np.ndarray:
     """Integrate a batch of paths; returns s at the kept levels, shape (len(keep), R).
 
@@ -135,17 +147,21 @@ def simulate_ou(
     ``substeps``: eta is sampled every dy / substeps and the step uses its values at the
     step ends, so runs with different dy see the same eta path (convergence studies).
 
+    ``precision`` (grid.precision): the state, eta and the Box-Muller transform in that
+    type; the clip counts in float64.
+
     Raises
     ------
     NonFiniteError
         Naming the realization and depth where the first NaN or inf appeared.
     """
-    keep, out = kept_levels(keep, nsteps, realizations)
+    keep, out = kept_levels(keep, nsteps, realizations, precision)
     k0, k1 = split_seed(seed)
     pr = problem
     p = np.array(
         [pr.alpha, pr.eps_friction, pr.eps_density, pr.ell_friction, pr.ell_density,
-         pr.rho_g, pr.s0, 1.0 if pr.clip_friction else 0.0]
+         pr.rho_g, pr.s0, 1.0 if pr.clip_friction else 0.0],
+        dtype=precision,
     )  # fmt: skip
     if clips is None:
         clips = np.zeros(len(realizations))

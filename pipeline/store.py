@@ -205,6 +205,9 @@ def write_atomic(
     """Write ``ds`` to NetCDF (netCDF4 engine) via a temporary file and an atomic rename,
     with CF units (:func:`cf_attributes`) and no _FillValue on coordinates (CF forbids it)."""
     ds = cf_attributes(ds)
+    if float32:
+        # what was rounded on writing; the arithmetic is the attribute compute_precision
+        ds = ds.assign_attrs(storage_dtype="float32")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")

@@ -22,6 +22,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from . import typed  # noqa: F401  (numba typing of lit)
+from .precision import lit
+
 # Stream identifiers: one per independent source of randomness.
 STREAM_FRICTION_NOISE = 0  # Janssen SDE, W_f of eq. (randomjansen)
 STREAM_DENSITY_NOISE = 1  # Janssen SDE, W_d of eq. (randomdensity)
@@ -89,14 +92,22 @@ def _open_unit(hi, lo):
 
 
 @numba.njit(inline="always", cache=True)
-def normal_pair(c0, c1, c2, c3, k0, k1):
-    """Two independent standard normals from one Philox block (Box-Muller)."""
+def normal_pair_of(c0, c1, c2, c3, k0, k1, like):
+    """Two independent standard normals from one Philox block (Box-Muller), in the floating
+    type of ``like`` (grid.precision): the two uniforms are made in double and rounded,
+    the logarithm and the angle taken in that type."""
     x0, x1, x2, x3 = philox4x32(c0, c1, c2, c3, k0, k1)
-    u1 = _open_unit(x0, x1)
-    u2 = _open_unit(x2, x3)
-    rad = np.sqrt(-2.0 * np.log(u1))
-    ang = 6.283185307179586 * u2
+    u1 = lit(_open_unit(x0, x1), like)
+    u2 = lit(_open_unit(x2, x3), like)
+    rad = np.sqrt(lit(-2.0, like) * np.log(u1))
+    ang = lit(6.283185307179586, like) * u2
     return rad * np.cos(ang), rad * np.sin(ang)
+
+
+@numba.njit(inline="always", cache=True)
+def normal_pair(c0, c1, c2, c3, k0, k1):
+    """Two independent standard normals from one Philox block (Box-Muller), float64."""
+    return normal_pair_of(c0, c1, c2, c3, k0, k1, 0.0)
 
 
 def split_seed(seed: int) -> tuple[int, int]:

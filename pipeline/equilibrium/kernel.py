@@ -15,6 +15,7 @@ import numba
 import numpy as np
 from numba.extending import overload, register_jitable
 
+from .. import typed  # noqa: F401  (numba typing of lit, tiny)
 from ..streams import (
     STREAM_DENSITY,
     STREAM_DENSITY_FIELD,
@@ -25,7 +26,6 @@ from ..streams import (
 )
 from . import fields as fld
 from . import pointwise as pw
-from . import typed  # noqa: F401  (numba typing of pw.lit, pw.tiny)
 from .noise import fill_uniform, short_offsets, sin_sincos_offset, sincos_offset_jit
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")

@@ -16,8 +16,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .. import typed  # noqa: F401  (numba typing of lit)
 from ..streams import centered_uniform, philox4x32
-from . import typed  # noqa: F401  (numba typing of lit)
 from .pointwise import lit
 
 

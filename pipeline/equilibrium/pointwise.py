@@ -8,10 +8,9 @@ instructions (the two agree for every finite value; non-finite states are caught
 reported where they arise). No numba here: scenes are validated with these bounds without
 loading the kernel.
 
-Precision. Every constant is written ``lit(value, x)``: the value in the floating type of x.
-numpy does that for a bare literal already, but numba types a literal as float64 and would
-promote a float32 kernel (``grid.precision``) to double arithmetic; :mod:`.typed` makes
-``lit`` a compile-time cast there. In float64 it is the literal itself, bit for bit.
+Precision. Every constant is written ``lit(value, x)``: the value in the floating type of x
+(:mod:`pipeline.precision`). A bare literal is float64 in numba and would promote a float32
+kernel (``grid.precision``) to double arithmetic. In float64 it is the literal itself.
 
 Symbols (non-dimensional, stress by rho g D): c = sigma_xy, b = sigma_yy, s = sin(phi),
 q = 1 / (1 - s^2), br = +1 passive / -1 active, t = c / b.
@@ -21,22 +20,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..precision import lit, tiny
+
+__all__ = ["lit", "tiny"]  # the kernels take them from here
+
 # wall kinds, as the kernel receives them
 WALL_COULOMB = 0
 WALL_PAPER = 1
 WALL_PERIODIC = 2
 WALL_KINDS = {"coulomb": WALL_COULOMB, "paper": WALL_PAPER, "periodic": WALL_PERIODIC}
-
-
-def lit(value, like):
-    """``value`` in the floating type of ``like`` (an array or a scalar)."""
-    return np.result_type(like).type(value)
-
-
-def tiny(like):
-    """A positive floor below every squared stress scale, representable in like's type
-    (1e-300 in float64; 1e-30 in float32, whose smallest normal is 1.2e-38)."""
-    return lit(1e-30 if np.result_type(like) == np.float32 else 1e-300, like)
 
 
 def fmin(a, b):

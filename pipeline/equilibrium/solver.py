@@ -38,10 +38,6 @@ def kept_nodes(p: BinProblem, x="all") -> np.ndarray:
 
 
 FIELD_OUTPUTS = ("phi_field", "delta_field", "rho_field")
-# compute precisions of the kernel (grid.precision): the state, fluxes, random numbers and
-# friction coefficients in that type; counters, the load integral and the AR(1) states of
-# correlated fields in float64 (kernel._march_block)
-PRECISIONS = ("float64", "float32")
 
 
 def correlation(p: BinProblem) -> kernel.Correlation:

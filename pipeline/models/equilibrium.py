@@ -16,7 +16,7 @@ import xarray as xr
 
 from ..equilibrium.problem import BinProblem, build_problem
 from ..equilibrium.solver import kept_levels, kept_nodes, march, node_positions
-from ..errors import CapWarning, ResolutionWarning
+from ..errors import CapWarning, PrecisionWarning, ResolutionWarning
 from ..provenance import provenance
 from .base import STRESS_UNITS, Footprint, Model, realization_coord, y_coord
 
@@ -70,9 +70,46 @@ def check_resolution(scene, p: BinProblem) -> None:
             )
 
 
+# Estimates behind the float32 warning (docs/accuracy.md, "Single precision"), measured on
+# the work-precision problem: the float32 - float64 difference of sigma_yy grows like
+# sqrt(n_half) and stayed below ROUNDING_K eps32 sqrt(n_half) of the stress (0.2-3.4 over
+# nx 12-768 at y = 10); the NT scheme's relative L1 error there is about
+# SCHEME_A dx^SCHEME_P (minmod, fitted over nx 12-768).
+ROUNDING_K = 4.0
+SCHEME_A, SCHEME_P = 1.5, 1.36
+
+
+def float32_rounding(n_half: int) -> float:
+    """Estimated relative rounding error of a float32 march of n_half half steps."""
+    return ROUNDING_K * float(np.finfo(np.float32).eps) * np.sqrt(n_half)
+
+
+def scheme_error(dx: float) -> float:
+    """Estimated relative discretization error of the NT scheme at node spacing dx."""
+    return SCHEME_A * dx**SCHEME_P
+
+
+def check_precision(scene, p: BinProblem) -> None:
+    """Warn when a float32 run's estimated rounding error passes the scheme's error: the
+    grid is then finer than single precision can use."""
+    if p.precision != "float32":
+        return
+    rounding, scheme = float32_rounding(p.n_half), scheme_error(p.dx)
+    if rounding > scheme:
+        warnings.warn(
+            f"scene {scene.name!r}: grid.precision = float32 with dx = {p.dx:.4g} over "
+            f"{p.n_half} half steps: estimated rounding error {rounding:.2g} of the stress "
+            f"passes the scheme's error {scheme:.2g} (float64 keeps the accuracy this grid "
+            "buys)",
+            PrecisionWarning,
+            stacklevel=3,
+        )
+
+
 def prepare(scene) -> Prepared:
     p = problem_from_scene(scene)
     check_resolution(scene, p)
+    check_precision(scene, p)
     out = scene.output
     return Prepared(p, kept_levels(p, out.y_every, out.y), kept_nodes(p, out.x))
 

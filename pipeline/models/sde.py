@@ -37,7 +37,9 @@ def run_block(scene, problem: SdeProblem | OuProblem, realizations: range) -> xr
     g = scene.grid
     seed = scene.ensemble.seed
     if isinstance(problem, OuProblem):
-        values = simulate_ou(problem, g.dy, nsteps, realizations, seed, keep).T
+        values = simulate_ou(
+            problem, g.dy, nsteps, realizations, seed, keep, precision=g.precision
+        ).T
         extra = {
             "noise": "ornstein-uhlenbeck",
             "ode_scheme": "heun",
@@ -45,7 +47,9 @@ def run_block(scene, problem: SdeProblem | OuProblem, realizations: range) -> xr
             "calculus": "ODE with random coefficients (its ell -> 0 limit is Stratonovich)",
         }
     else:
-        values = simulate(problem, g.dy, nsteps, realizations, seed, g.scheme, keep).T
+        values = simulate(
+            problem, g.dy, nsteps, realizations, seed, g.scheme, keep, precision=g.precision
+        ).T
         extra = {"sde_scheme": g.scheme, "grid_dy": g.dy, "ito": "yes"}
     ds = xr.Dataset(
         {

@@ -1,9 +1,10 @@
-"""numba typing of :func:`pointwise.lit` and :func:`pointwise.tiny`: compile-time constants
-in the floating type of their second argument, so that a float32 kernel stays in float32
-arithmetic (a bare literal is float64 in numba and promotes everything it touches).
+"""numba typing of :func:`pipeline.precision.lit` and :func:`~pipeline.precision.tiny`:
+compile-time casts into the floating type of their last argument, so that a float32 kernel
+stays in float32 arithmetic (numba types a bare literal as float64, which promotes
+everything it touches).
 
-Imported for its side effect by the modules that compile pointwise formulas
-(:mod:`.noise`, :mod:`.kernel`).
+Imported for its side effect by every module whose kernels use them (the equilibrium
+kernels, the SDE kernels).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from numba.core import types
 from numba.extending import overload
 from numba.np.numpy_support import as_dtype
 
-from . import pointwise as pw
+from . import precision
 
 
 def _float_type(like):
@@ -21,13 +22,13 @@ def _float_type(like):
     return as_dtype(t).type if isinstance(t, types.Float) else np.float64
 
 
-@overload(pw.lit, inline="always")
+@overload(precision.lit, inline="always")
 def _ov_lit(value, like):
     cast = _float_type(like)
     return lambda value, like: cast(value)
 
 
-@overload(pw.tiny, inline="always")
+@overload(precision.tiny, inline="always")
 def _ov_tiny(like):
     cast = _float_type(like)
     floor = cast(1e-30 if cast is np.float32 else 1e-300)
