@@ -2,6 +2,7 @@
 empty NUMBA_CACHE_DIR by tests/test_kernel_guards.py, so that every function is compiled
 here and its IR can be read)."""
 
+import dataclasses
 import json
 import re
 
@@ -35,10 +36,12 @@ NODE_LOOPS = (
 )
 
 
-def body(name: str, module=kernel) -> str:
-    """The IR of the function ``name`` itself (not its callees, not the Python wrapper)."""
+def body(name: str, module=kernel, precision: str = "float64") -> str:
+    """The IR of the function ``name`` itself (not its callees, not the Python wrapper),
+    compiled for arrays of ``precision``."""
     f = getattr(module, name)
-    txt = f.inspect_llvm(f.signatures[0])
+    sig = next(s for s in f.signatures if any(f"array({precision}" in str(a) for a in s))
+    txt = f.inspect_llvm(sig)
     funcs = re.split(r"\n(?=define )", txt)
     pat = re.compile(rf"@_ZN\w*?{len(name)}{name}\w*\(")
     return "\n".join(
@@ -124,6 +127,9 @@ def main() -> None:
         layout="realizations",
     )
     march(p, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",), layout="nodes")
+    p32 = dataclasses.replace(p, precision="float32")
+    for layout in ("realizations", "nodes"):
+        march(p32, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",), layout=layout)
     refcount = re.compile(r"call \w* ?void @NRT_(incref|decref)")
     facts = {}
     for key, module in (("march_block", kernel), ("nodes_march_block", kernel_nodes)):
@@ -147,6 +153,17 @@ def main() -> None:
             "vector_double_ops": len(re.findall(r"<\d+ x double>", ir)),
             "vector_integer_adds": len(re.findall(r"add <\d+ x i64>", ir)),
         }
+    # float32 specializations: double arithmetic inside their loops would mean a constant
+    # or scalar that promotes (pipeline.precision)
+    double = re.compile(r"= (?:fadd|fsub|fmul|fdiv|fpext|fcmp \w+)[^\n]*double")
+    for module, names, prefix in ((kernel, ROWS, ""), (kernel_nodes, NODE_LOOPS, "nodes")):
+        for name in names:
+            bl = blocks(body(name, module, "float32"))
+            loops = loop_blocks(bl)
+            facts[f"float32{prefix}{name}"] = {
+                "vector_float_ops": sum(len(re.findall(r"<\d+ x float>", bl[b][0])) for b in loops),
+                "double_ops_in_loops": sum(len(double.findall(bl[b][0])) for b in loops),
+            }
     # libm as a plain call (erf) or as the LLVM intrinsic numba emits (llvm.log.f64)
     libm = re.compile(r"call [^@]*@(?:llvm\.)?(log|exp|sin|cos|sincos|erf|erfc|pow)(?:\.\w+)?\(")
     for name in FIELD_LOOPS:

@@ -73,3 +73,18 @@ def test_the_field_loops_vectorize_their_polynomials_and_call_no_libm(ir, loop):
     these loops would be a scalar call per realization (docs/fields.md)."""
     assert ir[loop]["vector_fma"] > 0
     assert ir[loop]["libm_calls"] == 0
+
+
+@pytest.mark.parametrize(
+    "loop",
+    ["_cfl_row", "_corr_b_row", "_slope2_row", "_corr_c_coef_row", "_pred_coef_row",
+     "_friction_row", "_flux_row", "nodes_slopes", "nodes_jacobian", "nodes_predict_coef",
+     "nodes_flux", "nodes_friction", "nodes_correct"],
+)  # fmt: skip
+def test_float32_loops_compute_in_float32(ir, loop):
+    """grid.precision = float32 doubles the vector width only if no constant or scalar
+    promotes a loop to double (pipeline.precision.lit). The return-map loops are left
+    out: they count into float64 counters (caps, the non-finite flag) by design."""
+    facts = ir[f"float32{loop}"]
+    assert facts["vector_float_ops"] > 0
+    assert facts["double_ops_in_loops"] == 0
