@@ -218,8 +218,9 @@ def histogram(datasets, labels, title, out) -> list[Path]:
 
 def work_precision(ds: xr.Dataset, out) -> list[Path]:
     """Error at y = 10 against wall-clock seconds (benchmarks/work_precision.py): a row per
-    case, a column per norm, a line per scheme with its fitted order in dx; the reference's
-    own (Richardson) error as a dotted line."""
+    case, a column per norm, a line per scheme with its fitted order in dx (dashed: the
+    same runs in float32, where the study has them); the reference's own (Richardson)
+    error as a dotted line."""
     norms = {"center": "centerline", "wall": "wall", "l1": "L1 of the profile"}
     cases = list(ds.case.values)
     fig, axes = plt.subplots(
@@ -238,6 +239,16 @@ def work_precision(ds: xr.Dataset, out) -> list[Path]:
                     ms=4,
                     label=f"{scheme} (order {order:.2f} in dx)",
                 )
+                if f"error_{k}_float32" in d:
+                    ax.loglog(
+                        d.seconds_float32,
+                        d[f"error_{k}_float32"],
+                        "x--",
+                        color=f"C{i}",
+                        ms=4,
+                        lw=0.8,
+                        label=f"{scheme}, float32" if k == "center" else None,
+                    )
             ax.axhline(
                 float(ds[f"reference_error_{k}"].sel(case=case)),
                 color="k",

@@ -174,8 +174,8 @@ def test_a_float32_shard_is_never_merged_into_a_float64_result(tmp_path):
 
 
 def test_a_float32_grid_finer_than_single_precision_can_use_warns_with_the_numbers():
-    fine = validate(apply_overrides(EQ, ["grid.dx=0.000651041666666666", "grid.depth=10.0"]))
-    with pytest.warns(PrecisionWarning, match=r"float32 with dx = 0\.000651 over \d+ half steps"):
+    fine = validate(apply_overrides(EQ, ["grid.dx=0.000325520833333333", "grid.depth=10.0"]))
+    with pytest.warns(PrecisionWarning, match=r"float32 with dx = 0\.0003255 over \d+ half steps"):
         p = prepare(fine).problem
     assert float32_rounding(p.n_half) > scheme_error(p.dx)
     with warnings.catch_warnings():
@@ -187,3 +187,36 @@ def test_a_float32_grid_finer_than_single_precision_can_use_warns_with_the_numbe
 def test_an_unknown_precision_is_refused_in_one_line():
     with pytest.raises(SceneError, match=r"grid\.precision = 'float16'.*'float64' or 'float32'"):
         validate(apply_overrides(EQ, ["grid.precision=float16"]))
+
+
+@pytest.mark.parametrize("wall", ["coulomb", "paper"])
+@pytest.mark.parametrize("zeta", [0.0, 0.2])
+def test_float32_keeps_the_discrete_force_balance_to_its_rounding(wall, zeta):
+    """As test_equilibrium's float64 test, with eps32: d/dy int sigma_yy dx = 1 - wall
+    shear (the load integral is summed in float64 from the float32 state)."""
+    p = build_problem(
+        30, 15, wall=wall, dx=0.04, depth=3.0, zeta_phi=zeta, zeta_delta=zeta, precision="float32"
+    )
+    d = march(p, range(3), 1, np.array([p.n_half]), np.array([0]), ("sigma_yy",), diagnostics=True)
+    load, shear = d["load"], d["wall_shear"]
+    residual = (load[1:] - load[:-1]) - p.dy * (1.0 - (shear[:, 1] - shear[:, 0]))
+    assert np.max(np.abs(residual)) < 50 * EPS32 * load.max()
+
+
+@pytest.mark.parametrize("wall", ["coulomb", "paper", "periodic"])
+@pytest.mark.parametrize("field", ["node-wise", "correlated"])
+def test_float32_zero_wall_friction_stays_hydrostatic_to_its_rounding(wall, field):
+    """delta = 0 under random internal and wall friction: sigma_yy = y, sigma_xy = 0 to a
+    few ulps (eps32) of y per half step, the float64 test's bound in single precision."""
+    ell = {"ell_phi": (0.1, 0.2), "ell_delta": 0.1} if field == "correlated" else {}
+    p = build_problem(
+        30, 0, wall=wall, dx=0.02, depth=5.0, zeta_phi=0.1, zeta_delta=0.1,
+        precision="float32", **ell,
+    )  # fmt: skip
+    levels = np.arange(0, p.n_half + 1, 2)
+    res = march(p, range(4), 3, levels, np.arange(p.nx + 1), ("sigma_xy", "sigma_yy"))
+    tol = 8 * EPS32 * p.n_half * 5.0
+    y = (levels * p.dy)[:, None, None]
+    assert np.max(np.abs(res["sigma_yy"] - y)) < tol
+    assert np.max(np.abs(res["sigma_xy"])) < tol
+    assert res["caps"].sum() == 0

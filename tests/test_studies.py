@@ -47,6 +47,11 @@ def test_work_precision_study(tmp):
         assert np.isfinite(ds[f"error_{k}"]).all()
         # the reference resolves the errors it is used to measure (coarsest grids)
         assert (ds[f"error_{k}"].isel(dx=0) > ds[f"reference_error_{k}"]).all()
+    # float32 (grid.precision): on the coarsest grid its rounding is far below the scheme's
+    # error, so its error is the float64 one; its runs are timed
+    coarse = ds.isel(dx=0)
+    assert (coarse.float32_rounding < 0.01 * coarse.error_l1).all()
+    assert (ds.seconds_float32 > 0).all()
     # the second-order scheme beats first-order LxF on the finest grid
     lxf, mc = ds.error_l1.sel(scheme="lxf"), ds.error_l1.sel(scheme="nt-mc")
     assert (mc.isel(dx=-1) < lxf.isel(dx=-1)).all()

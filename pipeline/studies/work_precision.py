@@ -16,6 +16,9 @@ that it is smaller than the errors it measures. Seconds are one realization on o
 Also stored: the fitted orders (error ~ dx^p and error ~ seconds^-q, least squares on the
 three finest grids whose error is above 10x the reference error) and the cheapest setting
 that reaches 1%, 0.1% and 0.01% relative error on the centerline.
+
+Each run is repeated with grid.precision = float32 (its errors against the same float64
+reference, its seconds, and its difference from the float64 run: the rounding floor).
 """
 
 from __future__ import annotations
@@ -44,7 +47,7 @@ DEPTH = 10.0
 CFL = 0.45
 
 
-def profile(phi, delta, nx, scheme, limiter) -> tuple[np.ndarray, float]:
+def profile(phi, delta, nx, scheme, limiter, precision="float64") -> tuple[np.ndarray, float]:
     p = build_problem(
         phi,
         delta,
@@ -54,12 +57,13 @@ def profile(phi, delta, nx, scheme, limiter) -> tuple[np.ndarray, float]:
         scheme=scheme,
         limiter=limiter,
         cfl=CFL,
+        precision=precision,
     )
     nodes = np.arange(nx + 1)
     march(p, range(1), 0, np.array([2]), nodes, ("sigma_yy",))  # compile / warm
     t = time.perf_counter()
     d = march(p, range(1), 0, np.array([p.n_half]), nodes, ("sigma_yy",))
-    return d["sigma_yy"][0, :, 0], time.perf_counter() - t
+    return d["sigma_yy"][0, :, 0].astype(np.float64), time.perf_counter() - t
 
 
 def errors(u: np.ndarray, ref: np.ndarray) -> tuple[float, float, float]:
@@ -119,6 +123,9 @@ def main(argv: list[str] | None = None) -> None:
     shape = (len(CASES), len(SCHEMES), len(nxs))
     err = {k: np.full(shape, np.nan) for k in NORMS}
     secs = np.full(shape, np.nan)
+    err32 = {k: np.full(shape, np.nan) for k in NORMS}
+    secs32 = np.full(shape, np.nan)
+    rounding = np.full(shape, np.nan)
     ref_err = {k: np.full(len(CASES), np.nan) for k in NORMS}
     ref_center = np.full(len(CASES), np.nan)
     for ic, (case, (phi, delta)) in enumerate(CASES.items()):
@@ -132,6 +139,11 @@ def main(argv: list[str] | None = None) -> None:
                 for k, v in zip(NORMS, e, strict=True):
                     err[k][ic, js, kn] = v
                 secs[ic, js, kn] = sec
+                u32, sec32 = profile(phi, delta, nx, scheme, limiter, "float32")
+                for k, v in zip(NORMS, errors(u32, ref), strict=True):
+                    err32[k][ic, js, kn] = v
+                secs32[ic, js, kn] = sec32
+                rounding[ic, js, kn] = np.abs(u32 - u).max()
                 print(
                     f"{case} {scheme:3s}/{limiter:6s} nx {nx:4d}: center {e[0]:.2e} "
                     f"wall {e[1]:.2e} L1 {e[2]:.2e}  {sec:.3f} s"
@@ -182,6 +194,22 @@ def main(argv: list[str] | None = None) -> None:
         dims,
         secs,
         {"units": "s", "long_name": "wall-clock time of the run (1 realization, 1 core)"},
+    )
+    for k in NORMS:
+        data[f"error_{k}_float32"] = (
+            dims,
+            err32[k],
+            {"units": "rho g D", "long_name": f"as error_{k}, grid.precision = float32"},
+        )
+    data["seconds_float32"] = (
+        dims,
+        secs32,
+        {"units": "s", "long_name": "wall-clock time of the float32 run (1 realization, 1 core)"},
+    )
+    data["float32_rounding"] = (
+        dims,
+        rounding,
+        {"units": "rho g D", "long_name": "max over nodes of |sigma_yy float32 - float64|"},
     )
     data["reference_center"] = (
         "case",
