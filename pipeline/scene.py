@@ -18,6 +18,7 @@ import re
 import stat
 import warnings
 from collections.abc import Iterable, Mapping
+from functools import cached_property
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -335,6 +336,12 @@ class _SceneBase(_Strict):
 
     def yaml(self) -> str:
         """The scene as canonical YAML text (what a result file records)."""
+        return self._yaml_text
+
+    @cached_property
+    def _yaml_text(self) -> str:
+        # made once per scene (it is frozen): every block's provenance records it, and
+        # serializing it cost 3 ms a block (docs/performance.md, the run path)
         return yaml.safe_dump(self.model_dump(mode="json", exclude_none=True), sort_keys=False)
 
 
