@@ -50,12 +50,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/field_grid.nc"))
     ap.add_argument("--realizations", type=int, default=64)
     ap.add_argument("--max-nx", type=int, default=192, help="finest grid (12 * 2^k)")
+    ap.add_argument("--min-nx", type=int, default=12, help="coarsest grid (12 * 2^k)")
     ap.add_argument("--ell", type=float, nargs="+", default=list(ELLS))
     ap.add_argument("--walls", nargs="+", default=list(WALLS), choices=WALLS)
     ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
     args = ap.parse_args(argv)
     nxs = (
-        [12, 24] if args.quick else [n for n in (12, 24, 48, 96, 192, 384, 768) if n <= args.max_nx]
+        [12, 24]
+        if args.quick
+        else [n for n in (12, 24, 48, 96, 192, 384, 768, 1536) if args.min_nx <= n <= args.max_nx]
     )
     depth = 24.0 if args.quick else Y1
     if args.quick:
