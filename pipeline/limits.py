@@ -44,12 +44,14 @@ def estimate(scene: Scene, float32: bool = False) -> Estimate:
         n, _ = effective_realizations(point)
         chunk = min(n, point.ensemble.chunk)
         reduced = getattr(getattr(point, "output", None), "reduce", "none") == "moments"
-        item = 4 if float32 else 8
+        # a float32 kernel (grid.precision) makes float32 fields and working arrays
+        compute = 4 if getattr(getattr(point, "grid", None), "precision", "") == "float32" else 8
+        item = 4 if float32 else compute
         kept = 3 * f.kept * item + 24 * n if reduced else n * f.kept * item
         steps = max(steps, f.steps)
         cells += n * f.cells
         out += kept
-        task = max(task, chunk * (f.kept + f.working) * 8)
+        task = max(task, chunk * (f.kept + f.working) * compute)
     return Estimate(steps, cells, out, task)
 
 

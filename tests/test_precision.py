@@ -220,3 +220,12 @@ def test_float32_zero_wall_friction_stays_hydrostatic_to_its_rounding(wall, fiel
     assert np.max(np.abs(res["sigma_yy"] - y)) < tol
     assert np.max(np.abs(res["sigma_xy"])) < tol
     assert res["caps"].sum() == 0
+
+
+def test_the_size_estimate_counts_float32_results_at_four_bytes():
+    import pipeline.limits as limits
+
+    f32 = limits.estimate(validate(EQ))
+    f64 = limits.estimate(validate(apply_overrides(EQ, ["grid.precision=float64"])))
+    assert 2 * f32.output_bytes == f64.output_bytes
+    assert 2 * f32.task_bytes == f64.task_bytes
