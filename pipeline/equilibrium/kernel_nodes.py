@@ -223,23 +223,27 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r0, k0, k1, prm, cor, gphi
 def _correct(c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j0, j1, off, shared, br, lam, dy):
     """The corrector of cells j0 <= j < j1, fed by nodes il = j + off and ir = il + 1
     (kernel._corr_c_row or _corr_c_coef_row, then _corr_b_row); returns the count of
-    cells the return map must move or that are not finite. The node indices are unsigned:
-    a signed il = j + off gets numba's negative-index wraparound, a select that turns
-    the loops' contiguous loads into gathers (1.8x slower, docs/performance.md)."""
+    cells the return map must move or that are not finite. The indices are unsigned: a
+    signed index that the compiler cannot prove non-negative (j from a range with a
+    run-time start, il = j + off) gets numba's negative-index wraparound, a select that
+    turns the loops' contiguous loads and stores into gathers and scatters (this function
+    ran at 5.5 ns a cell, 1.4 with unsigned indices: docs/performance.md)."""
     one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
     half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     flag = 0
     for r in range(c.shape[0]):
         if shared:
-            for j in range(j0, j1):
-                il = np.uint64(j + off)
+            for jj in range(j0, j1):
+                j = np.uint64(jj)
+                il = np.uint64(jj + off)
                 ir = il + np.uint64(1)
                 c2[r, j] = half * (
                     (c[r, il] + quarter * sc[r, il]) + (c[r, ir] - quarter * sc[r, ir])
                 ) - lam * (fa[r, ir] - fa[r, il])
         else:
-            for j in range(j0, j1):
-                il = np.uint64(j + off)
+            for jj in range(j0, j1):
+                j = np.uint64(jj)
+                il = np.uint64(jj + off)
                 ir = il + np.uint64(1)
                 sj2 = s2[r, j] * s2[r, j]
                 a = one + sj2
@@ -251,8 +255,9 @@ def _correct(c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j0, j1, off, sha
                     half * ((c[r, il] + quarter * sc[r, il]) + (c[r, ir] - quarter * sc[r, ir]))
                     - lam * diff
                 )
-        for j in range(j0, j1):
-            il = np.uint64(j + off)
+        for jj in range(j0, j1):
+            j = np.uint64(jj)
+            il = np.uint64(jj + off)
             ir = il + np.uint64(1)
             y = (
                 half * ((b[r, il] + quarter * sb[r, il]) + (b[r, ir] - quarter * sb[r, ir]))
@@ -305,7 +310,8 @@ def _cap_apply(c, b, tc, j0, j1, caps, nf):
     for r in range(c.shape[0]):
         n = 0
         bad = 0
-        for j in range(j0, j1):
+        for jj in range(j0, j1):
+            j = np.uint64(jj)  # unsigned: no wraparound select (_correct says why)
             x = c[r, j]
             y = pw.clamp_shear(x, b[r, j], tc[r, j])
             n += 1 if y != x else 0
