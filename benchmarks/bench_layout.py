@@ -46,7 +46,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     nxs = [48, 192] if args.quick else [48, 192, 384, 768]
-    sizes = [1, 4, 16] if args.quick else [1, 4, 16, 20, 32]
+    sizes = [1, 4, 16] if args.quick else [1, 4, 16, 20, 32, 48, 64]
     rows = []
     for effect, kw in EFFECTS.items():
         for nx in nxs:

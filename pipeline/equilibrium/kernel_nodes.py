@@ -51,9 +51,10 @@ from .kernel import (
 from .noise import fill_uniform_nodes, short_offsets, sin_sincos_offset, sincos_offset_jit
 
 # Ensembles of at most this many realizations run here: the crossover measured on the
-# work-precision problem (docs/performance.md). With random friction this layout is 0.87-0.97x
-# the other at 12 realizations and 0.89-0.93x at 16; deterministic scenes run one.
-NODES_UP_TO = 8
+# work-precision problem (docs/performance.md, 2026-12-17, after the unsigned indices of
+# _correct): at 20 realizations this layout is 1.09-1.35x the other (deterministic and
+# random friction, nx 48-768), at 32 0.78-0.89x.
+NODES_UP_TO = 20
 
 # the flags of kernel.py's row functions, so that every expression contracts alike
 _nodes = numba.njit(
