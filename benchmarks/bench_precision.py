@@ -99,13 +99,8 @@ def main() -> None:
     for kind, label in (("white", "Milstein, white noise"), ("ou", "Heun, OU noise")):
         run, steps = sde_case(kind)
         best = {"float64": np.inf, "float32": np.inf}
-        for k in best:  # compile
-            if kind == "white":
-                simulate(SdeProblem(alpha=0.3, eps_friction=0.2), 0.01, 2, range(2), 1, precision=k)
-            else:
-                simulate_ou(
-                    OuProblem(alpha=0.3, eps_friction=0.2), 0.01, 2, range(2), 1, precision=k
-                )
+        for k in best:  # compile and warm
+            run(k)
         for _ in range(args.rounds):
             for k in best:
                 best[k] = min(best[k], run(k))

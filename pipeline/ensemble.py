@@ -30,6 +30,7 @@ import xarray as xr
 
 from .errors import SchedulerError, ShardWarning
 from .models.registry import model_of
+from .precision import compute_precision
 from .products import chunk_moments, combine_moments, finish_moments
 from .runs import blocks, concat_blocks, effective_realizations, run_block
 from .scene import Scene, scene_yaml
@@ -49,10 +50,13 @@ def scene_key(scene: Scene, float32: bool = False) -> str:
     canonical scene (seed, chunk and the compute precision grid.precision included), the
     stored dtype (``float32``: rounded on writing), and the package's source hash (an
     edited checkout is another code, whatever its version says)."""
-    grid = getattr(scene, "grid", None)
-    compute = getattr(grid, "precision", "float64")
     text = "\n".join(
-        [scene_yaml(scene), f"compute={compute}", f"stored_float32={float32}", source_hash()]
+        [
+            scene_yaml(scene),
+            f"compute={compute_precision(scene)}",
+            f"stored_float32={float32}",
+            source_hash(),
+        ]
     )
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .errors import SceneError
 from .models.registry import model_of
+from .precision import compute_precision
 from .scene import Scene, sweep_points
 
 # soft limits, raised by --allow-large
@@ -45,7 +46,7 @@ def estimate(scene: Scene, float32: bool = False) -> Estimate:
         chunk = min(n, point.ensemble.chunk)
         reduced = getattr(getattr(point, "output", None), "reduce", "none") == "moments"
         # a float32 kernel (grid.precision) makes float32 fields and working arrays
-        compute = 4 if getattr(getattr(point, "grid", None), "precision", "") == "float32" else 8
+        compute = 4 if compute_precision(point) == "float32" else 8
         item = 4 if float32 else compute
         kept = 3 * f.kept * item + 24 * n if reduced else n * f.kept * item
         steps = max(steps, f.steps)

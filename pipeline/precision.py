@@ -13,14 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
-# the precisions a kernel computes in; float64 is the default and the reference
-PRECISIONS = ("float64", "float32")
-
 
 def lit(value, like):
     """``value`` in the floating type of ``like`` (an array or a scalar): a literal, or a
     float64 value to round (a random number made in double)."""
     return np.result_type(like).type(value)
+
+
+def compute_precision(scene) -> str:
+    """The kernel arithmetic a scene asks for (``grid.precision``; float64 for models without
+    it, such as the closed forms)."""
+    return getattr(getattr(scene, "grid", None), "precision", "float64")
 
 
 def tiny(like):

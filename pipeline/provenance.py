@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from .precision import compute_precision
 from .sources import source_hash
 from .streams import STREAM_SCHEME
 
@@ -146,7 +147,7 @@ def provenance(scene, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
         "seed": str(scene.ensemble.seed),
         "random_stream_scheme": STREAM_SCHEME,
         # arithmetic of the kernel (grid.precision), not the stored dtype (storage_dtype)
-        "compute_precision": getattr(getattr(scene, "grid", None), "precision", "float64"),
+        "compute_precision": compute_precision(scene),
         **code_version(),
         **machine(),
     }

@@ -818,7 +818,7 @@ def _march_block(
             jr = m_dst - 1
             kl, kwl = (1, 0) if on_nodes else (0, 0)
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
-            lam_e = lam if on_nodes else (one + one) * lam
+            lam_e = lam if on_nodes else pw.lit(2.0, lam) * lam
             _edge_row(
                 c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 0, s2, q2, tc2, w2,
                 0, kl, kwl, -one, on_nodes, lam_e, dy, shared, br,

@@ -82,7 +82,7 @@ def march(
     Both give the same numbers.
     """
     m_nodes = p.nx if p.periodic else p.nx + 1
-    ft = np.dtype(p.precision)  # the kernel computes in the state's type (PRECISIONS)
+    ft = np.dtype(p.precision)  # the kernel computes in the state's type
     real = ft.type
     if initial is None:
         initial = (np.zeros(m_nodes), np.full(m_nodes, float(p.surcharge)))
