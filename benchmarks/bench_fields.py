@@ -8,7 +8,9 @@ node-wise noise and with ell = 0.1 on all three effects, alternated, best of 3 e
 ratio is the cost per cell update (issue #12 asks for at most 1.3). Then where the field's
 time goes, per point of one level and realization: the normals of the AR(1) recursion
 (two half-node points per node), Phi at the points read, against the uniforms of the
-node-wise noise. Writes data/benchmarks/correlated_fields.json.
+node-wise noise, and the Philox words alone. From these, the bound: how much time the floor
+leaves per node and field for everything but the random words (docs/fields.md, "Cost").
+Writes data/benchmarks/correlated_fields.json.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from pipeline.equilibrium import fields as fld
@@ -26,10 +29,25 @@ from pipeline.equilibrium.noise import fill_uniform
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 from pipeline.provenance import machine_line
+from pipeline.streams import centered_uniform, philox4x32
 from pipeline.studies.timing import march_threads
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "correlated_fields.json"
 REPEAT = 3
+FLOOR = 1.3  # issue #12: cost per cell update at most 1.3x the node-wise run's
+
+
+@numba.njit(nogil=True)
+def words_only(G, level, r0, stream, k0, k1):
+    """The Philox words a field's half level needs (one per half-node point), nothing else."""
+    for b in range(G.shape[0] // 4):
+        i = 4 * b
+        for r in range(G.shape[1]):
+            x0, x1, x2, x3 = philox4x32(b, level, r0 + r, stream, k0, k1)
+            G[i, r] = centered_uniform(x0)
+            G[i + 1, r] = centered_uniform(x1)
+            G[i + 2, r] = centered_uniform(x2)
+            G[i + 3, r] = centered_uniform(x3)
 
 
 def problem(ell: float | None, depth: float):
@@ -77,10 +95,32 @@ def main() -> None:
             fld.advance, (G, Z, 3, 0, 7, 1, 2, 0.9, 0.4, 0.9, 0.4), G.shape[0] * r
         ),
         "phi_ns_per_point_read": per_point(fld.read, (out, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r),
-        "uniform_ns_per_node_nodewise": per_point(fill_uniform, (out, 3, 0, 2, 1, 2), (nx + 1) * r),
+        # scale and offset passed: numba's dispatch of omitted defaults costs ~40 us a call
+        "uniform_ns_per_node_nodewise": per_point(
+            fill_uniform, (out, 3, 0, 2, 1, 2, 1.0, 0.0), (nx + 1) * r
+        ),
+        "philox_ns_per_word": per_point(words_only, (G, 3, 0, 7, 1, 2), G.shape[0] * r),
     }
     for k, v in parts.items():
         print(f"  {k}: {v:.2f} ns (one thread)")
+    # per node and half level, one thread: the node-wise run's cell update; the floor's
+    # budget; what a 2-D field needs beyond its two Philox words (two normals, two AR(1)
+    # steps, one Phi) if the floor is to hold, against what it costs now
+    cell = 2e9 / best["node-wise"]
+    words = 2 * parts["philox_ns_per_word"]
+    left = ((FLOOR - 1) * cell + 2 * parts["uniform_ns_per_node_nodewise"] - 2 * words) / 2
+    now = 2 * parts["normals_and_ar1_ns_per_half_node_point"] + parts["phi_ns_per_point_read"]
+    bound = {
+        "node_wise_cell_update_ns": cell,
+        "philox_words_per_field_node_ns": words,
+        "floor_leaves_per_field_node_ns": left,
+        "normals_ar1_phi_per_field_node_ns_now": now - words,
+    }
+    print(
+        f"  the floor {FLOOR} leaves {left:.2f} ns a node and field for two normals, two "
+        f"AR(1) steps and one Phi beyond the words ({words:.2f} ns); they cost "
+        f"{now - words:.2f} ns now"
+    )
     record = {
         "benchmark": "correlated random fields: cost per cell update against node-wise noise",
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
@@ -90,6 +130,7 @@ def main() -> None:
         "cell_updates_per_s": best,
         "cost_ratio": ratio,
         "parts_one_thread": parts,
+        "bound_one_thread": bound,
     }
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(record, indent=2))

@@ -107,10 +107,14 @@ def _compute_shard(
     keep: bool = False,
     hold: bool = False,
     compress: int = 0,
+    parts: list[xr.Dataset] | None = None,
 ) -> str | xr.Dataset:
     """Compute a block and write its shard; return the path, or with ``hold`` the dataset
-    that was written (the combine then takes it from memory instead of reading it back)."""
-    ds = run_block(scene, block)
+    that was written (the combine then takes it from memory instead of reading it back).
+    ``parts``: the block already computed as consecutive sub-blocks (:func:`split_block`),
+    which are the same numbers as the whole block (realization r does not depend on the
+    block it runs in), so the shard is the same file."""
+    ds = run_block(scene, block) if parts is None else concat_blocks(list(parts))
     if _reduced(scene):
         ds = chunk_moments(ds)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
@@ -125,6 +129,18 @@ def _compute_shard(
         complevel=compress if keep else 0,
     )
     return ds if hold else path
+
+
+def split_block(block: range, parts: int) -> list[range]:
+    """``block`` as at most ``parts`` consecutive sub-ranges of near-equal size."""
+    parts = max(1, min(parts, len(block)))
+    q, r = divmod(len(block), parts)
+    out, a = [], block.start
+    for i in range(parts):
+        b = a + q + (i < r)
+        out.append(range(a, b))
+        a = b
+    return out
 
 
 def connect(workers: int | None = None, scheduler: str | None = None):
@@ -187,9 +203,22 @@ def run_ensemble(
             n = threads or max(1, os.cpu_count() or 1)
             while batch := list(itertools.islice(pending, 2 * n)):
                 hold = held is not None
+                # fewer blocks than threads (a run's last round, or a run of one chunk):
+                # each block is computed in pieces on the idle threads, one shard as before
+                pieces = n // len(batch)
                 tasks = [
                     dask.delayed(_compute_shard)(
-                        scene, b, str(p), key, float32, keep_shards, hold=hold, compress=compress
+                        scene,
+                        b,
+                        str(p),
+                        key,
+                        float32,
+                        keep_shards,
+                        hold=hold,
+                        compress=compress,
+                        parts=None
+                        if pieces < 2 or len(b) < 2
+                        else [dask.delayed(run_block)(scene, s) for s in split_block(b, pieces)],
                     )
                     for b, p in batch
                 ]

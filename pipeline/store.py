@@ -167,7 +167,7 @@ def data_checksum(ds: xr.Dataset, float32: bool = False) -> str:
         if arr.dtype.kind in "OUS":
             arr = np.asarray(arr, dtype=str).astype("U")
         h.update(f"{name}|{arr.dtype.str}|{arr.shape}|".encode())
-        h.update(arr.tobytes())
+        h.update(memoryview(arr).cast("B"))  # the bytes of tobytes(), without the copy
     return h.hexdigest()
 
 

@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for
+from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for, split_block
 from pipeline.errors import SchedulerError
 from pipeline.runs import run, run_block
 from pipeline.scene import apply_overrides, validate
@@ -60,6 +60,59 @@ def test_result_is_identical_on_one_and_two_worker_processes(tmp_path):
     threads = run_ensemble(scene, tmp_path / "threads.nc")
     xr.testing.assert_identical(data(one).sigma_yy, data(two).sigma_yy)
     xr.testing.assert_identical(data(one).sigma_yy, data(threads).sigma_yy)
+
+
+def test_split_block_covers_the_block_in_near_equal_consecutive_pieces():
+    assert split_block(range(10, 17), 2) == [range(10, 14), range(14, 17)]
+    assert split_block(range(3), 5) == [range(0, 1), range(1, 2), range(2, 3)]
+    assert split_block(range(4, 5), 2) == [range(4, 5)]
+    pieces = split_block(range(0, 1001), 7)
+    assert [r for p in pieces for r in p] == list(range(1001))
+    assert max(map(len, pieces)) - min(map(len, pieces)) <= 1
+
+
+@pytest.mark.parametrize("raw", [SDE, EQ])
+def test_last_round_split_over_idle_threads_writes_the_same_file_and_shards(
+    tmp_path, raw, monkeypatch
+):
+    # on 2 threads a last block that would run alone, and a run of one block, are computed
+    # in pieces on both threads; one thread never splits
+    import pipeline.ensemble as ens
+
+    computed = []
+
+    def counted(scene, block):
+        computed.append(block)
+        return run_block(scene, block)
+
+    monkeypatch.setattr(ens, "run_block", counted)
+    # five blocks: a round of four, then one block alone; a run of one block
+    for overrides, last in (
+        (["ensemble.realizations=10", "ensemble.chunk=2"], range(8, 10)),
+        (["ensemble.realizations=7", "ensemble.chunk=100"], range(0, 7)),
+    ):
+        scene = validate(apply_overrides(raw, overrides))
+        computed.clear()
+        one = run_ensemble(scene, tmp_path / "one.nc", threads=1, keep_shards=True)
+        assert last in computed
+        computed.clear()
+        two = run_ensemble(scene, tmp_path / "two.nc", threads=2, keep_shards=True)
+        assert last not in computed
+        pieces = sorted((b for b in computed if b.start >= last.start), key=lambda b: b.start)
+        assert len(pieces) == 2 and [r for b in pieces for r in b] == list(last)
+        names = sorted(p.name for p in one.glob("*.nc"))
+        assert names == sorted(p.name for p in two.glob("*.nc"))
+        for name in names:
+            a, b = data(one / name), data(two / name)
+            a.attrs.pop("history"), b.attrs.pop("history")
+            xr.testing.assert_identical(a, b)  # data_sha256 included
+        for folder in (one, two):
+            for f in folder.glob("*.nc"):
+                f.unlink()
+            folder.rmdir()
+        a = run_ensemble(scene, tmp_path / "one.nc", threads=1)
+        b = run_ensemble(scene, tmp_path / "two.nc", threads=2)
+        xr.testing.assert_identical(data(a).drop_attrs(), data(b).drop_attrs())
 
 
 def test_every_attribute_round_trips_and_matches_the_in_memory_run(tmp_path):
