@@ -50,11 +50,12 @@ def words_only(G, level, r0, stream, k0, k1):
             G[i + 3, r] = centered_uniform(x3)
 
 
-def problem(ell: float | None, depth: float):
+def problem(ell: float | None, depth: float, precision: str = "float64"):
     kw = {"ell_phi": (ell, ell), "ell_delta": ell, "ell_rho": (ell, ell)} if ell else {}
     return build_problem(
-        30, 15, wall="paper", dx=0.02, depth=depth, zeta_phi=0.1, zeta_delta=0.1, zeta_rho=0.1, **kw
-    )
+        30, 15, wall="paper", dx=0.02, depth=depth, zeta_phi=0.1, zeta_delta=0.1, zeta_rho=0.1,
+        precision=precision, **kw,
+    )  # fmt: skip
 
 
 def rate(p, n_real: int) -> float:
@@ -77,24 +78,40 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     n_real, depth = (2000, 0.05) if args.quick else (10000, 0.1)
-    node, corr = problem(None, depth), problem(0.1, depth)
-    best = {"node-wise": 0.0, "correlated": 0.0}
+    cases = {
+        "node-wise": problem(None, depth),
+        "correlated": problem(0.1, depth),
+        "node-wise float32": problem(None, depth, "float32"),
+        "correlated float32": problem(0.1, depth, "float32"),
+    }
+    best = dict.fromkeys(cases, 0.0)
     for _ in range(REPEAT):
-        best["node-wise"] = max(best["node-wise"], rate(node, n_real))
-        best["correlated"] = max(best["correlated"], rate(corr, n_real))
+        for name, p in cases.items():
+            best[name] = max(best[name], rate(p, n_real))
     ratio = best["node-wise"] / best["correlated"]
+    ratio32 = best["node-wise float32"] / best["correlated float32"]
     print(
         f"R={n_real}: node-wise {best['node-wise']:.3g}/s, ell 0.1 {best['correlated']:.3g}/s, "
-        f"cost per cell update x{ratio:.2f}"
+        f"cost per cell update x{ratio:.2f}; grid.precision float32: node-wise "
+        f"{best['node-wise float32']:.3g}/s, ell 0.1 {best['correlated float32']:.3g}/s, "
+        f"x{ratio32:.2f} (fields float32/float64 "
+        f"{best['correlated float32'] / best['correlated']:.2f}x)"
     )
-    r, nx = 512, corr.nx
+    r, nx = 512, cases["correlated"].nx
     G, Z = np.zeros((fld.n_points(nx), r)), np.zeros((5, r))
     out = np.empty((nx + 1, r))
+    out32 = np.empty((nx + 1, r), np.float32)
     parts = {
         "normals_and_ar1_ns_per_half_node_point": per_point(
-            fld.advance, (G, Z, 3, 0, 7, 1, 2, 0.9, 0.4, 0.9, 0.4), G.shape[0] * r
+            fld.advance, (G, Z, 3, 0, 7, 1, 2, 0.9, 0.4, 0.9, 0.4, out), G.shape[0] * r
         ),
         "phi_ns_per_point_read": per_point(fld.read, (out, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r),
+        "normals_and_ar1_ns_per_half_node_point_float32": per_point(
+            fld.advance, (G, Z, 3, 0, 7, 1, 2, 0.9, 0.4, 0.9, 0.4, out32), G.shape[0] * r
+        ),
+        "phi_ns_per_point_read_float32": per_point(
+            fld.read, (out32, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r
+        ),
         # scale and offset passed: numba's dispatch of omitted defaults costs ~40 us a call
         "uniform_ns_per_node_nodewise": per_point(
             fill_uniform, (out, 3, 0, 2, 1, 2, 1.0, 0.0), (nx + 1) * r
@@ -129,6 +146,7 @@ def main() -> None:
         f"{n_real} realizations, 2 threads, best of {REPEAT} alternated",
         "cell_updates_per_s": best,
         "cost_ratio": ratio,
+        "cost_ratio_float32": ratio32,
         "parts_one_thread": parts,
         "bound_one_thread": bound,
     }

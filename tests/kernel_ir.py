@@ -24,7 +24,8 @@ ROWS = (
 )
 
 
-FIELD_LOOPS = ("advance", "read")
+FIELD_LOOPS = ("normals64", "read64", "advance")
+FIELD_LOOPS32 = ("normals32", "read32")
 NODE_LOOPS = (
     "_slopes",
     "_jacobian",
@@ -130,6 +131,8 @@ def main() -> None:
     p32 = dataclasses.replace(p, precision="float32")
     for layout in ("realizations", "nodes"):
         march(p32, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",), layout=layout)
+    corr32 = dataclasses.replace(corr, precision="float32")
+    march(corr32, range(3), 1, np.array([corr.n_half]), np.array([5]), ("sigma_yy",))
     refcount = re.compile(r"call \w* ?void @NRT_(incref|decref)")
     facts = {}
     for key, module in (("march_block", kernel), ("nodes_march_block", kernel_nodes)):
@@ -170,6 +173,13 @@ def main() -> None:
         ir = body(name, fields)
         facts[name] = {
             "vector_fma": len(re.findall(r"@llvm\.fma\.v\d+f64", ir)),
+            "libm_calls": len(libm.findall(ir)),
+        }
+    for name in FIELD_LOOPS32:
+        ir = body(name, fields, "float32")
+        facts[name] = {
+            "vector_fma": len(re.findall(r"@llvm\.fma\.v\d+f32", ir)),
+            "eight_float_lanes": len(re.findall(r"<(?:8|16) x float>", ir)),
             "libm_calls": len(libm.findall(ir)),
         }
     print(json.dumps(facts))

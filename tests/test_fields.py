@@ -61,6 +61,59 @@ def test_box_muller_parts_match_libm():
     np.testing.assert_allclose(ex, np.exp(x), rtol=1e-13, atol=0)
 
 
+EPS32 = float(np.finfo(np.float32).eps)
+
+
+def test_float32_building_blocks_are_accurate_to_a_few_float32_ulps():
+    """grid.precision float32 makes the fields' normals and Phi in float32 polynomials.
+    Bounds: log and exp within 3 ulps relative; sin/cos within 3 ulps of 1 absolute (the
+    angle pi v itself is rounded to float32); Phi - 1/2 within Abramowitz & Stegun 7.1.26's
+    1.5e-7 of erf, halved, plus the rounding of t P(t) exp(-z^2) (about 4 ulps: polynomial,
+    product, exp), halved: near g = 0, 1/2 - (t P e)/2 cancels to the absolute error."""
+    import numba
+
+    @numba.njit
+    def parts(u, v, x, g):
+        f = np.float32
+        a, b, c = np.empty(u.size, f), np.empty(u.size, f), np.empty(u.size, f)
+        d, e = np.empty(x.size, f), np.empty(g.size, f)
+        for i in range(u.size):
+            a[i] = fld.log_unit32(u[i])
+            b[i], c[i] = fld.sincos_2pi32(v[i])
+        for i in range(x.size):
+            d[i] = fld.exp32(x[i])
+        for i in range(g.size):
+            e[i] = fld.centered_cdf32(g[i])
+        return a, b, c, d, e
+
+    u = np.geomspace(2.0**-33, 1.0, 100_001).astype(np.float32)
+    v = np.linspace(-0.5, 0.5, 100_001).astype(np.float32)
+    x = np.linspace(-87.0, 0.0, 100_001).astype(np.float32)
+    g = np.linspace(-9.0, 9.0, 180_001).astype(np.float32)
+    lg, sn, cs, ex, ph = parts(u, v, x, g)
+    u, v, x, g = (t.astype(float) for t in (u, v, x, g))
+    assert np.all(np.abs(lg - np.log(u)) <= 3 * EPS32 * np.maximum(np.abs(np.log(u)), 1.0))
+    assert np.abs(sn - np.sin(2 * np.pi * v)).max() < 3 * EPS32
+    assert np.abs(cs - np.cos(2 * np.pi * v)).max() < 3 * EPS32
+    assert np.all(np.abs(ex - np.exp(x)) <= 3 * EPS32 * np.exp(x))
+    assert np.abs(ph - (sp.ndtr(g) - 0.5)).max() < 0.75e-7 + 4 * EPS32 * 0.5
+    assert np.array_equal(ph[::-1], -ph)  # odd, exactly
+
+
+def test_float32_normals_are_the_float64_normals_rounded():
+    """The same Philox words through float32 Box-Muller: the uniforms are rounded once
+    (eps32/2), the angle 2 pi v to a few ulps, so |dz| stays within a few ulps of the pair's
+    radius (rms), far below the normal's own scale."""
+    n_real = 4000
+    n64, n32 = np.zeros((5, n_real)), np.zeros((8, n_real), np.float32)
+    fld.normals64(n64, 3, 7, 0, 5, 1, 2)
+    fld.normals32(n32, 3, 7, 0, 5, 1, 2)
+    z, dz = n64[:4], n32[:4].astype(float) - n64[:4]
+    rad = np.repeat(np.hypot(z[0::2], z[1::2]), 2, axis=0)
+    assert np.sqrt(np.mean(dz**2)) < 4 * EPS32 * np.sqrt(np.mean(rad**2))
+    assert 0 < np.abs(dz).max() < 1e-3  # rounded, not equal; never a different normal
+
+
 # --- the kernel against the numpy oracle -----------------------------------------------------
 
 

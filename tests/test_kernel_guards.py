@@ -66,13 +66,20 @@ def test_every_row_loop_vectorizes(ir, row):
     assert ir[row]["vector_double_ops"] > 0
 
 
-@pytest.mark.parametrize("loop", ["advance", "read"])
+@pytest.mark.parametrize("loop", ["normals64", "read64", "advance", "normals32", "read32"])
 def test_the_field_loops_vectorize_their_polynomials_and_call_no_libm(ir, loop):
     """The correlated fields' normals and Phi (pipeline.equilibrium.fields) are polynomials
     with explicit FMAs so that they vectorize over realizations: a libm log, exp or sin in
     these loops would be a scalar call per realization (docs/fields.md)."""
     assert ir[loop]["vector_fma"] > 0
     assert ir[loop]["libm_calls"] == 0
+
+
+@pytest.mark.parametrize("loop", ["normals32", "read32"])
+def test_the_float32_field_loops_run_eight_lanes(ir, loop):
+    """The float32 normals and Phi pay only if their loops are all float32: a float64
+    value in them (the uniforms, the state G) would keep the loop at four lanes."""
+    assert ir[loop]["eight_float_lanes"] > 0
 
 
 @pytest.mark.parametrize(

@@ -222,6 +222,32 @@ def test_float32_zero_wall_friction_stays_hydrostatic_to_its_rounding(wall, fiel
     assert res["caps"].sum() == 0
 
 
+def test_float32_fields_are_their_float64_twins_to_float32_rounding():
+    """Correlated fields in float32 (normals and Phi in float32, the states in float64):
+    the angle fields differ from float64's by the float32 rounding of the angle (a few
+    eps32 of it) and the density factor by that of 1 + zeta u, i.e. the offsets u agree to
+    a few ulps. Realizations are the same whatever the block they run in."""
+    kw = dict(
+        wall="coulomb", dx=1 / 24, depth=1.0, zeta_phi=0.1, zeta_delta=0.1, zeta_rho=0.1,
+        ell_phi=(0.1, 0.2), ell_delta=0.1, ell_rho=(0.2, 0.1),
+    )  # fmt: skip
+    fields = ("phi_field", "delta_field", "rho_field", "sigma_yy")
+    res = {}
+    for prec in ("float64", "float32"):
+        p = build_problem(30, 15, precision=prec, **kw)
+        res[prec] = march(p, range(2, 39), 5, kept_levels(p), kept_nodes(p), fields)
+    for name, top in (("phi_field", 33.0), ("delta_field", 16.5), ("rho_field", 1.1)):
+        a, b = res["float64"][name], res["float32"][name]
+        assert b.dtype == np.float32
+        assert 0 < np.abs(b - a).max() < 8 * EPS32 * top, name
+    lv, nodes = kept_levels(p), kept_nodes(p)
+    parts = [march(p, r, 5, lv, nodes, fields) for r in (range(2, 15), range(15, 39))]
+    for name in fields:
+        np.testing.assert_array_equal(
+            res["float32"][name], np.concatenate([q[name] for q in parts], axis=-1), err_msg=name
+        )
+
+
 def test_the_size_estimate_counts_float32_results_at_four_bytes():
     import pipeline.limits as limits
 

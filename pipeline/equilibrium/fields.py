@@ -40,7 +40,7 @@ import numba
 import numpy as np
 from llvmlite import ir
 from numba.core import types
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 from ..streams import centered_uniform, philox4x32
 
@@ -56,15 +56,34 @@ def fma(typingctx, a, b, c):
     both, and as fast as the contracted build."""
     if not all(isinstance(x, types.Float) for x in (a, b, c)):
         return None
+    single = all(x == types.float32 for x in (a, b, c))  # float32 only if all three are
+    ty = types.float32 if single else types.float64
 
     def codegen(context, builder, signature, args):
-        f64 = ir.DoubleType()
-        fn = builder.module.declare_intrinsic(
-            "llvm.fma", [f64], ir.FunctionType(f64, [f64, f64, f64])
-        )
-        return builder.call(fn, [builder.fpext(x, f64) if x.type != f64 else x for x in args])
+        ft = ir.FloatType() if single else ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [ft], ir.FunctionType(ft, [ft] * 3))
+        return builder.call(fn, [builder.fpext(x, ft) if x.type != ft else x for x in args])
 
-    return types.float64(types.float64, types.float64, types.float64), codegen
+    return ty(ty, ty, ty), codegen
+
+
+@intrinsic
+def _pow2_f32(typingctx, n):
+    """2^n as float32 for an integer n in [-126, 127], by building its exponent bits."""
+    if not isinstance(n, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        i32 = ir.IntType(32)
+        v = args[0]
+        if v.type.width > 32:
+            v = builder.trunc(v, i32)
+        elif v.type.width < 32:
+            v = builder.sext(v, i32)
+        bits = builder.shl(builder.add(v, ir.Constant(i32, 127)), ir.Constant(i32, 23))
+        return builder.bitcast(bits, ir.FloatType())
+
+    return types.float32(n), codegen
 
 
 LN2 = 0.6931471805599453
@@ -207,7 +226,9 @@ def centered_cdf(g):
     b3 = fma(c[14], s2, fma(c[13], s, c[12]))
     p = fma(fma(b3, s4, b2), s4 * s4, fma(b1, s4, b0))
     half = 0.5 - 0.5 * t * exp_neg(p - z * z)
-    return half if g >= 0.0 else -half
+    # the sign as a factor, not a conditional expression: the same bits, and no branch
+    # variable for numba's IR inlining to trip over (the field loops inline this twice)
+    return (np.float64(g >= 0.0) * 2.0 - 1.0) * half
 
 
 @_jit
@@ -219,6 +240,171 @@ def normal4(block, level, rr, stream, k0, k1):
     s0, c0 = sincos_2pi(centered_uniform(x1))
     s1, c1 = sincos_2pi(centered_uniform(x3))
     return rad0 * c0, rad0 * s0, rad1 * c1, rad1 * s1
+
+
+# --- single precision (grid.precision = float32) ---------------------------------------------
+# The normals and Phi of a float32 run are computed in float32 (twice the vector lanes,
+# about half the terms); the field states G and the AR(1) recursions stay in float64 (rho_y
+# is within 1e-5 of 1 at large ell, where float32 would misplace 1 - rho_y by 0.6%).
+# Accuracy (tests): log and sin/cos within 3e-7 relative/absolute, Phi - 1/2 within 1.5e-7
+# absolute. The uniforms are the float64 twin's, rounded, so a float32 realization draws its
+# float64 twin's normals to within float32 rounding.
+
+F32 = np.float32
+_ATANH32 = tuple(F32(1.0 / (2 * j + 1)) for j in range(5))  # truncation t^10/11 < 3e-9
+_SIN32 = tuple(F32((-1.0) ** j / math.factorial(2 * j + 1)) for j in range(7))  # x^15: 6e-10
+_COS32 = tuple(F32((-1.0) ** j / math.factorial(2 * j)) for j in range(8))  # x^16: 7e-11
+# Cephes expf on |r| <= ln2/2 (about 1 ulp); Cody-Waite split of ln 2
+_EXP32 = tuple(
+    F32(c)
+    for c in (
+        5.0000001201e-1,
+        1.6666665459e-1,
+        4.1665795894e-2,
+        8.3334519073e-3,
+        1.3981999507e-3,
+        1.9875691500e-4,
+    )
+)
+_LN2_HI32, _LN2_LO32, _LOG2E32 = F32(0.693359375), F32(-2.12194440e-4), F32(1.4426950408889634)
+# Abramowitz & Stegun 7.1.26 (Hastings): erf z = 1 - t P(t) exp(-z^2), t = 1/(1 + p z),
+# |error| <= 1.5e-7 for z >= 0
+_AS_P32 = F32(0.3275911)
+_AS32 = tuple(F32(c) for c in (0.254829592, -0.284496736, 1.421413741, -1.453152027, 1.061405429))
+_ONE32, _HALF32, _TWO32 = F32(1.0), F32(0.5), F32(2.0)
+_SQRT_HALF32, _LN2_32 = F32(SQRT_HALF), F32(LN2)
+
+
+@_jit
+def log_unit32(u):
+    """log u for float32 u in [2^-33, 1]: the scaling of :func:`log_unit`, five atanh terms."""
+    k = F32(0.0)
+    if u < F32(2.3283064365386963e-10):
+        u = u * F32(4294967296.0)
+        k = k + F32(32.0)
+    if u < F32(1.52587890625e-05):
+        u = u * F32(65536.0)
+        k = k + F32(16.0)
+    if u < F32(0.00390625):
+        u = u * F32(256.0)
+        k = k + F32(8.0)
+    if u < F32(0.0625):
+        u = u * F32(16.0)
+        k = k + F32(4.0)
+    if u < F32(0.25):
+        u = u * F32(4.0)
+        k = k + F32(2.0)
+    if u < _HALF32:
+        u = u * _TWO32
+        k = k + _ONE32
+    if u < _SQRT_HALF32:
+        u = u * _TWO32
+        k = k + _ONE32
+    t = (u - _ONE32) / (u + _ONE32)
+    t2 = t * t
+    c = _ATANH32
+    p = fma(fma(fma(fma(c[4], t2, c[3]), t2, c[2]), t2, c[1]), t2, c[0])
+    return _TWO32 * t * p - k * _LN2_32
+
+
+@_jit
+def sincos_2pi32(v):
+    """(sin 2 pi v, cos 2 pi v) in float32 for |v| <= 1/2: Taylor polynomials at half the
+    angle (|x| <= pi/2; truncation below 1e-9), then the double-angle formulas once."""
+    x = F32(3.141592653589793) * v
+    x2 = x * x
+    s, c = _SIN32, _COS32
+    sn = fma(
+        fma(fma(fma(fma(fma(s[6], x2, s[5]), x2, s[4]), x2, s[3]), x2, s[2]), x2, s[1]), x2, s[0]
+    )
+    cs = fma(
+        fma(
+            fma(fma(fma(fma(fma(c[7], x2, c[6]), x2, c[5]), x2, c[4]), x2, c[3]), x2, c[2]),
+            x2,
+            c[1],
+        ),
+        x2,
+        c[0],
+    )
+    sn = sn * x
+    return _TWO32 * sn * cs, (cs - sn) * (cs + sn)
+
+
+@_jit
+def exp32(x):
+    """exp x in float32 for x in [-87, 0]: x = n ln 2 + r, |r| <= ln2/2 (Cody-Waite), Cephes'
+    polynomial for exp r, 2^n from its exponent bits."""
+    n = np.floor(fma(x, _LOG2E32, _HALF32))
+    r = fma(n, -_LN2_LO32, fma(n, -_LN2_HI32, x))
+    c = _EXP32
+    p = fma(fma(fma(fma(fma(c[5], r, c[4]), r, c[3]), r, c[2]), r, c[1]), r, c[0])
+    e = fma(p, r * r, r) + _ONE32
+    return e * _pow2_f32(np.int32(n))
+
+
+@_jit
+def centered_cdf32(g):
+    """Phi(g) - 1/2 in float32 (absolute error below 1.5e-7): erf(|g|/sqrt 2)/2 by
+    Abramowitz & Stegun 7.1.26, the sign of g."""
+    z = abs(g) * _SQRT_HALF32
+    t = _ONE32 / fma(_AS_P32, z, _ONE32)
+    a = _AS32
+    p = fma(fma(fma(fma(a[4], t, a[3]), t, a[2]), t, a[1]), t, a[0]) * t
+    half = _HALF32 - _HALF32 * p * exp32(-(z * z))
+    return (F32(g >= F32(0.0)) * _TWO32 - _ONE32) * half
+
+
+@_jit
+def normal4_32(block, level, rr, stream, k0, k1):
+    """:func:`normal4` in float32 arithmetic, from the same words (uniforms rounded)."""
+    x0, x1, x2, x3 = philox4x32(block, level, rr, stream, k0, k1)
+    rad0 = np.sqrt(F32(-2.0) * log_unit32(F32(centered_uniform(x0) + 0.5)))
+    rad1 = np.sqrt(F32(-2.0) * log_unit32(F32(centered_uniform(x2) + 0.5)))
+    s0, c0 = sincos_2pi32(F32(centered_uniform(x1)))
+    s1, c1 = sincos_2pi32(F32(centered_uniform(x3)))
+    return rad0 * c0, rad0 * s0, rad1 * c1, rad1 * s1
+
+
+def normal4_of(block, level, rr, stream, k0, k1, like):
+    """:func:`normal4`, or :func:`normal4_32` when ``like`` (an array or scalar of the
+    compute type) is float32: chosen when numba compiles the caller."""
+    return normal4(block, level, rr, stream, k0, k1)
+
+
+def centered_cdf_of(g, like):
+    """:func:`centered_cdf`, or :func:`centered_cdf32` of float32(g) when ``like`` is
+    float32."""
+    return centered_cdf(g)
+
+
+def _is_f32(like):
+    t = like.dtype if isinstance(like, types.Array) else like
+    return t == types.float32
+
+
+@overload(normal4_of, inline="always")
+def _ov_normal4_of(block, level, rr, stream, k0, k1, like):
+    fn = normal4_32 if _is_f32(like) else normal4
+
+    def impl(block, level, rr, stream, k0, k1, like):
+        return fn(block, level, rr, stream, k0, k1)
+
+    return impl
+
+
+@overload(centered_cdf_of, inline="always")
+def _ov_centered_cdf_of(g, like):
+    if _is_f32(like):
+
+        def impl32(g, like):
+            return centered_cdf32(F32(g))
+
+        return impl32
+
+    def impl(g, like):
+        return centered_cdf(g)
+
+    return impl
 
 
 def ar1(spacing: float, ell: float) -> tuple[float, float]:
@@ -233,33 +419,36 @@ def n_points(nx: int) -> int:
 
 
 @_loop
-def advance(G, Z, level, r0, stream, k0, k1, rx, sx, ry, sy):
+def advance(G, Z, level, r0, stream, k0, k1, rx, sx, ry, sy, like):
     """G <- ry G + sy W of one half level (ry = 0, sy = 1 with G zero: the first level).
 
     G : (n_points, R), rows the half-node points; Z : (5, R) scratch, the block's normals
-    and (row 4) the row's AR(1) W. The normals are made in a loop of their own: fused with
-    the recursion the loop ran 3x slower (measured, docs/performance.md).
+    and (row 4) the row's AR(1) W; ``like``: anything of the compute type. In float32 the
+    normals are made in float32 (:func:`normal4_32`) into a float32 scratch of their own,
+    so that their loop is all float32 (twice the lanes); the recursion stays in float64.
+    The normals are made in a loop of their own: fused with the recursion the loop ran 3x
+    slower (measured, docs/performance.md).
     """
     n_real = G.shape[1]
+    N = normal_scratch(Z, like)
     for b in range(G.shape[0] // 4):
         i = 4 * b
-        for r in range(n_real):
-            Z[0, r], Z[1, r], Z[2, r], Z[3, r] = normal4(b, level, r0 + r, stream, k0, k1)
+        normals_of(N, b, level, r0, stream, k0, k1)
         if b == 0:
             for r in range(n_real):
-                Z[4, r] = Z[0, r]
-                G[0, r] = fma(ry, G[0, r], sy * Z[0, r])
+                Z[4, r] = np.float64(N[0, r])
+                G[0, r] = fma(ry, G[0, r], sy * np.float64(N[0, r]))
         else:
             for r in range(n_real):
-                w = fma(rx, Z[4, r], sx * Z[0, r])
+                w = fma(rx, Z[4, r], sx * np.float64(N[0, r]))
                 Z[4, r] = w
                 G[i, r] = fma(ry, G[i, r], sy * w)
         for r in range(n_real):
-            w = fma(rx, Z[4, r], sx * Z[1, r])
+            w = fma(rx, Z[4, r], sx * np.float64(N[1, r]))
             G[i + 1, r] = fma(ry, G[i + 1, r], sy * w)
-            w = fma(rx, w, sx * Z[2, r])
+            w = fma(rx, w, sx * np.float64(N[2, r]))
             G[i + 2, r] = fma(ry, G[i + 2, r], sy * w)
-            w = fma(rx, w, sx * Z[3, r])
+            w = fma(rx, w, sx * np.float64(N[3, r]))
             G[i + 3, r] = fma(ry, G[i + 3, r], sy * w)
             Z[4, r] = w
 
@@ -267,7 +456,12 @@ def advance(G, Z, level, r0, stream, k0, k1, rx, sx, ry, sy):
 @_loop
 def read(out, G, parity, m, scale, offset):
     """out[k, r] = offset + scale (Phi(G[2k + parity, r]) - 1/2) for the m rows of a level
-    (parity 0: nodes, 1: cell centres)."""
+    (parity 0: nodes, 1: cell centres); Phi in out's type (:func:`read64`, :func:`read32`)."""
+    read_of(out, G, parity, m, scale, offset)
+
+
+@_loop
+def read64(out, G, parity, m, scale, offset):
     for k in range(m):
         i = 2 * k + parity
         for r in range(out.shape[1]):
@@ -275,10 +469,87 @@ def read(out, G, parity, m, scale, offset):
 
 
 @_loop
-def advance_walls(gw, level, r0, stream, k0, k1, ry, sy):
-    """The two walls' fields, gw (2, R): one half level on (ry = 0, sy = 1: the first)."""
+def read32(out, G, parity, m, scale, offset):
+    """:func:`read64` in float32: a row of G rounded into a scratch first, so that the loop
+    of Phi is all float32 (twice the lanes)."""
+    sc, of = F32(scale), F32(offset)
+    g = np.empty(out.shape[1], np.float32)
+    for k in range(m):
+        i = 2 * k + parity
+        for r in range(out.shape[1]):
+            g[r] = F32(G[i, r])
+        for r in range(out.shape[1]):
+            out[k, r] = fma(sc, centered_cdf32(g[r]), of)
+
+
+@_loop
+def normals64(N, b, level, r0, stream, k0, k1):
+    """N[0:4] <- the four normals of Philox block b of every realization."""
+    for r in range(N.shape[1]):
+        N[0, r], N[1, r], N[2, r], N[3, r] = normal4(b, level, r0 + r, stream, k0, k1)
+
+
+@_loop
+def normals32(N, b, level, r0, stream, k0, k1):
+    """:func:`normals64` in float32, N (8, R): the uniforms (rows 4-7, the float64 twin's
+    rounded) in one loop with the 64-bit products of Philox, then Box-Muller in a loop
+    that is all float32, twice the lanes."""
+    n_real = N.shape[1]
+    for r in range(n_real):
+        x0, x1, x2, x3 = philox4x32(b, level, r0 + r, stream, k0, k1)
+        N[4, r] = F32(centered_uniform(x0) + 0.5)
+        N[5, r] = F32(centered_uniform(x1))
+        N[6, r] = F32(centered_uniform(x2) + 0.5)
+        N[7, r] = F32(centered_uniform(x3))
+    for r in range(n_real):
+        rad0 = np.sqrt(F32(-2.0) * log_unit32(N[4, r]))
+        rad1 = np.sqrt(F32(-2.0) * log_unit32(N[6, r]))
+        s0, c0 = sincos_2pi32(N[5, r])
+        s1, c1 = sincos_2pi32(N[7, r])
+        N[0, r], N[1, r], N[2, r], N[3, r] = rad0 * c0, rad0 * s0, rad1 * c1, rad1 * s1
+
+
+def normal_scratch(Z, like):
+    """Where :func:`advance` makes its normals: Z's rows 0-3 in float64, a float32 array
+    of its own in float32 (with room for the uniforms)."""
+    return Z
+
+
+def normals_of(N, b, level, r0, stream, k0, k1):
+    """:func:`normals64` or :func:`normals32`, by the type of ``N``."""
+    return normals64(N, b, level, r0, stream, k0, k1)
+
+
+@overload(normals_of)
+def _ov_normals_of(N, b, level, r0, stream, k0, k1):
+    fn = normals32 if _is_f32(N) else normals64
+    return lambda N, b, level, r0, stream, k0, k1: fn(N, b, level, r0, stream, k0, k1)
+
+
+def read_of(out, G, parity, m, scale, offset):
+    """:func:`read64` or :func:`read32`, by the type of ``out``."""
+    return read64(out, G, parity, m, scale, offset)
+
+
+@overload(normal_scratch)
+def _ov_normal_scratch(Z, like):
+    if _is_f32(like):
+        return lambda Z, like: np.empty((8, Z.shape[1]), np.float32)
+    return lambda Z, like: Z
+
+
+@overload(read_of)
+def _ov_read_of(out, G, parity, m, scale, offset):
+    fn = read32 if _is_f32(out) else read64
+    return lambda out, G, parity, m, scale, offset: fn(out, G, parity, m, scale, offset)
+
+
+@_loop
+def advance_walls(gw, level, r0, stream, k0, k1, ry, sy, like):
+    """The two walls' fields, gw (2, R): one half level on (ry = 0, sy = 1: the first);
+    normals in the type of ``like``."""
     for r in range(gw.shape[1]):
-        z0, z1, _, _ = normal4(0, level, r0 + r, stream, k0, k1)
+        z0, z1, _, _ = normal4_of(0, level, r0 + r, stream, k0, k1, like)
         gw[0, r] = fma(ry, gw[0, r], sy * z0)
         gw[1, r] = fma(ry, gw[1, r], sy * z1)
 
@@ -286,8 +557,8 @@ def advance_walls(gw, level, r0, stream, k0, k1, ry, sy):
 @_loop
 def read_walls(xiw, gw):
     for r in range(gw.shape[1]):
-        xiw[0, r] = centered_cdf(gw[0, r])
-        xiw[1, r] = centered_cdf(gw[1, r])
+        xiw[0, r] = centered_cdf_of(gw[0, r], xiw)
+        xiw[1, r] = centered_cdf_of(gw[1, r], xiw)
 
 
 # --- numpy forms, for the oracle and the tests --------------------------------------------

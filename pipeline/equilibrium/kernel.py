@@ -103,14 +103,14 @@ class Streams(NamedTuple):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _advance_field(G, wrow, level, r0, stream, k0, k1, ax, ay):
+def _advance_field(G, wrow, level, r0, stream, k0, k1, ax, ay, like):
     """The field state G to half level ``level`` (level 0: drawn afresh, so a repeat is
-    harmless; any other level is called once, in order)."""
+    harmless; any other level is called once, in order); normals in the type of ``like``."""
     if level == 0:
         G[:] = 0.0
-        fld.advance(G, wrow, 0, r0, stream, k0, k1, ax[0], ax[1], 0.0, 1.0)
+        fld.advance(G, wrow, 0, r0, stream, k0, k1, ax[0], ax[1], 0.0, 1.0, like)
     else:
-        fld.advance(G, wrow, level, r0, stream, k0, k1, ax[0], ax[1], ay[0], ay[1])
+        fld.advance(G, wrow, level, r0, stream, k0, k1, ax[0], ax[1], ay[0], ay[1], like)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -124,8 +124,9 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm, cor, gphi, grho, wro
     if zphi > 0.0:
         if cor.phi:
             _advance_field(
-                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x, cor.phi_y
-            )
+                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x,
+                cor.phi_y, xi,
+            )  # fmt: skip
             fld.read(xi, gphi, parity, m, 1.0, 0.0)
         else:
             fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
@@ -141,7 +142,7 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm, cor, gphi, grho, wro
     if zrho > 0.0:
         if cor.rho:
             _advance_field(
-                grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y
+                grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y, w
             )
             fld.read(w, grho, parity, m, zrho, 1.0)
         else:
@@ -163,11 +164,13 @@ def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_
         if cor.delta:
             ay = cor.delta_y
             if wl[0] < 0:
-                fld.advance_walls(gw, 0, r0, STREAM_WALL_FRICTION_FIELD, k0, k1, 0.0, 1.0)
+                fld.advance_walls(gw, 0, r0, STREAM_WALL_FRICTION_FIELD, k0, k1, 0.0, 1.0, xiw)
                 wl[0] = 0
             while wl[0] < level:
                 wl[0] += 1
-                fld.advance_walls(gw, wl[0], r0, STREAM_WALL_FRICTION_FIELD, k0, k1, ay[0], ay[1])
+                fld.advance_walls(
+                    gw, wl[0], r0, STREAM_WALL_FRICTION_FIELD, k0, k1, ay[0], ay[1], xiw
+                )
             fld.read_walls(xiw, gw)
         else:
             fill_uniform(xiw, level, r0, STREAM_WALL_FRICTION, k0, k1)

@@ -197,8 +197,9 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r0, k0, k1, prm, cor, gphi
     if zphi > 0.0:
         if cor.phi:
             _advance_field(
-                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x, cor.phi_y
-            )
+                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x,
+                cor.phi_y, xi_v,
+            )  # fmt: skip
             fld.read(xi_v, gphi, parity, m, 1.0, 0.0)
         else:
             fill_uniform_nodes(xi, m, level, r0, STREAM_INTERNAL_FRICTION, k0, k1, 1.0, 0.0)
@@ -211,7 +212,7 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r0, k0, k1, prm, cor, gphi
     if zrho > 0.0:
         if cor.rho:
             _advance_field(
-                grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y
+                grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y, w_v
             )
             fld.read(w_v, grho, parity, m, zrho, 1.0)
         else:
@@ -332,11 +333,13 @@ def _walls(rw, xiw, level, s, tc, kr, r0, prm, k0, k1, wall, caps_w, cor, gw, wl
         if cor.delta:
             ay = cor.delta_y
             if wl[0] < 0:
-                fld.advance_walls(gw, 0, r0, STREAM_WALL_FRICTION_FIELD, k0, k1, 0.0, 1.0)
+                fld.advance_walls(gw, 0, r0, STREAM_WALL_FRICTION_FIELD, k0, k1, 0.0, 1.0, xiw)
                 wl[0] = 0
             while wl[0] < level:
                 wl[0] += 1
-                fld.advance_walls(gw, wl[0], r0, STREAM_WALL_FRICTION_FIELD, k0, k1, ay[0], ay[1])
+                fld.advance_walls(
+                    gw, wl[0], r0, STREAM_WALL_FRICTION_FIELD, k0, k1, ay[0], ay[1], xiw
+                )
             fld.read_walls(xiw, gw)
         else:
             for r in range(xiw.shape[1]):
