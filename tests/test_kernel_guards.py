@@ -2,34 +2,14 @@
 made of them: a change that undoes one fails here, not only in a benchmark.
 
 The kernel is compiled afresh in a subprocess (empty NUMBA_CACHE_DIR) and its LLVM IR read
-by tests/kernel_ir.py. Checked by mutation when written: passing a view inside the march
-loop puts refcount calls into its loop blocks; a float counter in _cfl_row removes its
-vector integer adds and most of its vector arithmetic.
+by tests/kernel_ir.py; the fixture ``ir`` (tests/conftest.py) starts it when the suite is
+collected, so that it compiles on the second core while the other tests run. Checked by
+mutation when written: passing a view inside the march loop puts refcount calls into its
+loop blocks; a float counter in _cfl_row removes its vector integer adds and most of its
+vector arithmetic.
 """
 
-import json
-import os
-import subprocess
-import sys
-from pathlib import Path
-
 import pytest
-
-HERE = Path(__file__).resolve().parent
-
-
-@pytest.fixture(scope="module")
-def ir(tmp_path_factory):
-    cache = tmp_path_factory.mktemp("numba_cache")
-    res = subprocess.run(
-        [sys.executable, str(HERE / "kernel_ir.py")],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env={**os.environ, "NUMBA_CACHE_DIR": str(cache)},
-        check=True,
-    )
-    return json.loads(res.stdout.strip().splitlines()[-1])
 
 
 @pytest.mark.parametrize("layout", ["march_block", "nodes_march_block"])
