@@ -69,37 +69,45 @@ def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
     if keep[0] == 0:
         out[0, :] = s
         j = 1
+    # each step's normals for all paths in loops of their own, then the update: loops that
+    # vectorize over paths (the same arithmetic per path as one loop over paths would do)
+    dwf = np.zeros(n_real, p.dtype)
+    dwd = np.zeros(n_real, p.dtype)
     for n in range(nsteps):
-        bad = False
-        for r in range(n_real):
-            dwf = zero
-            dwd = zero
-            for m in range(substeps):
-                fine = n * substeps + m
-                if eps_f > 0.0:
-                    if fine % 2 == 0:
+        dwf[:] = zero
+        dwd[:] = zero
+        for m in range(substeps):
+            fine = n * substeps + m
+            if eps_f > 0.0:
+                if fine % 2 == 0:
+                    for r in range(n_real):
                         z0, z1 = normal_pair_of(
                             fine // 2, 0, r0 + r, STREAM_FRICTION_NOISE, k0, k1, a
                         )
-                        dwf += z0
+                        dwf[r] += z0
                         zf_cache[r] = z1
-                    else:
-                        dwf += zf_cache[r]
-                if eps_d > 0.0:
-                    if fine % 2 == 0:
+                else:
+                    for r in range(n_real):
+                        dwf[r] += zf_cache[r]
+            if eps_d > 0.0:
+                if fine % 2 == 0:
+                    for r in range(n_real):
                         z0, z1 = normal_pair_of(
                             fine // 2, 0, r0 + r, STREAM_DENSITY_NOISE, k0, k1, a
                         )
-                        dwd += z0
+                        dwd[r] += z0
                         zd_cache[r] = z1
-                    else:
-                        dwd += zd_cache[r]
-            dwf *= sq
-            dwd *= sq
+                else:
+                    for r in range(n_real):
+                        dwd[r] += zd_cache[r]
+        bad = False
+        for r in range(n_real):
+            wf = dwf[r] * sq
+            wd = dwd[r] * sq
             x = s[r]
-            xn = x + (rho_g - a * x) * dy - eps_f * x * dwf + eps_d * rho_g * dwd
+            xn = x + (rho_g - a * x) * dy - eps_f * x * wf + eps_d * rho_g * wd
             if milstein:
-                xn += half_ff * x * (dwf * dwf - dy) - half_fd * dwf * dwd
+                xn += half_ff * x * (wf * wf - dy) - half_fd * wf * wd
             s[r] = xn
             bad |= not np.isfinite(xn)
         if bad:

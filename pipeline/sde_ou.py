@@ -68,12 +68,6 @@ class OuProblem:
 
 
 @numba.njit(nogil=True, cache=True)
-def _z(k, r, stream, k0, k1, like):
-    z0, z1 = normal_pair_of(k // 2, 1, r, stream, k0, k1, like)
-    return z0 if k % 2 == 0 else z1
-
-
-@numba.njit(nogil=True, cache=True)
 def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0, clips):
     """Advance paths r0 .. r0+R-1 by Heun steps of dy on eta sampled every dy / substeps;
     out[j, r] = s at level keep[j]; clips[r] counts the clipped rates (p[7] > 0: clip).
@@ -94,23 +88,32 @@ def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0, clips):
     for r in range(n_real):
         rr = r0 + r
         s = s0
-        ef = (
-            _z(0, rr, STREAM_FRICTION_NOISE, k0, k1, a) / np.sqrt(two * ell_f)
-            if eps_f > 0
-            else zero
-        )
-        ed = (
-            _z(0, rr, STREAM_DENSITY_NOISE, k0, k1, a) / np.sqrt(two * ell_d) if eps_d > 0 else zero
-        )
+        # normal k of a path is normal k % 2 of Philox pair (k // 2, 1, r); k runs 0, 1, 2, ...
+        # so each pair is drawn once and its second normal kept for the next k
+        ef, ed, zf_next, zd_next = zero, zero, zero, zero
+        if eps_f > 0:
+            z0, zf_next = normal_pair_of(0, 1, rr, STREAM_FRICTION_NOISE, k0, k1, a)
+            ef = z0 / np.sqrt(two * ell_f)
+        if eps_d > 0:
+            z0, zd_next = normal_pair_of(0, 1, rr, STREAM_DENSITY_NOISE, k0, k1, a)
+            ed = z0 / np.sqrt(two * ell_d)
         jr = j
         for n in range(nsteps):
             ef1, ed1 = ef, ed
             for m in range(substeps):
                 k = n * substeps + m + 1
                 if eps_f > 0:
-                    ef1 = af * ef1 + cf * _z(k, rr, STREAM_FRICTION_NOISE, k0, k1, a)
+                    zf = zf_next
+                    if k % 2 == 0:
+                        zf, zf_next = normal_pair_of(
+                            k // 2, 1, rr, STREAM_FRICTION_NOISE, k0, k1, a
+                        )
+                    ef1 = af * ef1 + cf * zf
                 if eps_d > 0:
-                    ed1 = ad * ed1 + cd * _z(k, rr, STREAM_DENSITY_NOISE, k0, k1, a)
+                    zd = zd_next
+                    if k % 2 == 0:
+                        zd, zd_next = normal_pair_of(k // 2, 1, rr, STREAM_DENSITY_NOISE, k0, k1, a)
+                    ed1 = ad * ed1 + cd * zd
             ra, rb = a + eps_f * ef, a + eps_f * ef1
             if clip:
                 clips[r] += (1.0 if ra < zero else 0.0) + (1.0 if rb < zero else 0.0)

@@ -38,63 +38,33 @@ import math
 
 import numba
 import numpy as np
-from llvmlite import ir
 from numba.core import types
-from numba.extending import intrinsic, overload
+from numba.extending import overload
 
 from ..streams import centered_uniform, philox4x32
+from ..vecmath import (
+    F32,
+    HALF32,
+    ONE32,
+    SQRT_HALF,
+    SQRT_HALF32,
+    TWO32,
+    exp32,
+    exp_neg,
+    fma,
+    log_unit,
+    log_unit32,
+    sincos_2pi,
+    sincos_2pi32,
+)
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 _loop = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
-@intrinsic
-def fma(typingctx, a, b, c):
-    """a b + c rounded once (llvm.fma). The loops here are compiled without FMA contraction:
-    contraction let the vector body and the scalar remainder of a loop round differently
-    (a realization depended on its block's size); explicit FMAs are the same instruction in
-    both, and as fast as the contracted build."""
-    if not all(isinstance(x, types.Float) for x in (a, b, c)):
-        return None
-    single = all(x == types.float32 for x in (a, b, c))  # float32 only if all three are
-    ty = types.float32 if single else types.float64
-
-    def codegen(context, builder, signature, args):
-        ft = ir.FloatType() if single else ir.DoubleType()
-        fn = builder.module.declare_intrinsic("llvm.fma", [ft], ir.FunctionType(ft, [ft] * 3))
-        return builder.call(fn, [builder.fpext(x, ft) if x.type != ft else x for x in args])
-
-    return ty(ty, ty, ty), codegen
-
-
-@intrinsic
-def _pow2_f32(typingctx, n):
-    """2^n as float32 for an integer n in [-126, 127], by building its exponent bits."""
-    if not isinstance(n, types.Integer):
-        return None
-
-    def codegen(context, builder, signature, args):
-        i32 = ir.IntType(32)
-        v = args[0]
-        if v.type.width > 32:
-            v = builder.trunc(v, i32)
-        elif v.type.width < 32:
-            v = builder.sext(v, i32)
-        bits = builder.shl(builder.add(v, ir.Constant(i32, 127)), ir.Constant(i32, 23))
-        return builder.bitcast(bits, ir.FloatType())
-
-    return types.float32(n), codegen
-
-
-LN2 = 0.6931471805599453
-SQRT_HALF = 0.7071067811865476
 # erfc is taken with z = |g|/sqrt 2 clamped here: erfc(6) = 2e-17 is below the resolution
 # of 1/2, so Phi(g) - 1/2 is exact to rounding beyond it.
 Z_CLAMP = 6.0
-_ATANH = tuple(1.0 / (2 * j + 1) for j in range(11))  # atanh t / t = sum t^2j / (2j + 1)
-_EXP = tuple(1.0 / math.factorial(j) for j in range(16))
-_SIN = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(8))  # sin x / x in x^2
-_COS = tuple((-1.0) ** j / math.factorial(2 * j) for j in range(9))
 # log(erfcx(z) (1 + z/2)) as a polynomial of s = (8t - 5)/3, t = 1/(1 + z/2) in [1/4, 1]
 # (z in [0, 6]): the degree-14 Chebyshev interpolant of scipy.special.erfcx on 4001
 # Chebyshev points, in monomial form, its constant shifted so that P(1) = 0 (Phi(0) = 1/2);
@@ -116,97 +86,6 @@ _ERFC_POLY = (
     -3.6796600757250925e-07,
     -7.773313394683183e-08,
 )
-
-
-@_jit
-def log_unit(u):
-    """log u for u in [2^-63, 1], by exact scaling into [sqrt(1/2), sqrt 2) and the atanh
-    series (11 terms: truncation below 1e-17)."""
-    k = 0.0
-    if u < 2.3283064365386963e-10:  # 2^-32
-        u = u * 4294967296.0
-        k = k + 32.0
-    if u < 1.52587890625e-05:  # 2^-16
-        u = u * 65536.0
-        k = k + 16.0
-    if u < 0.00390625:
-        u = u * 256.0
-        k = k + 8.0
-    if u < 0.0625:
-        u = u * 16.0
-        k = k + 4.0
-    if u < 0.25:
-        u = u * 4.0
-        k = k + 2.0
-    if u < 0.5:
-        u = u * 2.0
-        k = k + 1.0
-    if u < SQRT_HALF:
-        u = u * 2.0
-        k = k + 1.0
-    t = (u - 1.0) / (u + 1.0)
-    t2 = t * t
-    c = _ATANH  # unrolled: a tuple indexed by a loop variable is a call per element
-    p = c[10]
-    p = fma(p, t2, c[9])
-    p = fma(p, t2, c[8])
-    p = fma(p, t2, c[7])
-    p = fma(p, t2, c[6])
-    p = fma(p, t2, c[5])
-    p = fma(p, t2, c[4])
-    p = fma(p, t2, c[3])
-    p = fma(p, t2, c[2])
-    p = fma(p, t2, c[1])
-    p = fma(p, t2, c[0])
-    return 2.0 * t * p - k * LN2
-
-
-@_jit
-def sincos_2pi(v):
-    """(sin 2 pi v, cos 2 pi v) for |v| <= 1/2: Taylor polynomials at a quarter of the angle
-    (|x| <= pi/4, truncation below 1e-16), then the double-angle formulas twice."""
-    x = 1.5707963267948966 * v
-    x2 = x * x
-    s, c = _SIN, _COS
-    sn = s[7]
-    sn = fma(sn, x2, s[6])
-    sn = fma(sn, x2, s[5])
-    sn = fma(sn, x2, s[4])
-    sn = fma(sn, x2, s[3])
-    sn = fma(sn, x2, s[2])
-    sn = fma(sn, x2, s[1])
-    sn = fma(sn, x2, s[0]) * x
-    cs = c[8]
-    cs = fma(cs, x2, c[7])
-    cs = fma(cs, x2, c[6])
-    cs = fma(cs, x2, c[5])
-    cs = fma(cs, x2, c[4])
-    cs = fma(cs, x2, c[3])
-    cs = fma(cs, x2, c[2])
-    cs = fma(cs, x2, c[1])
-    cs = fma(cs, x2, c[0])
-    sn, cs = 2.0 * sn * cs, (cs - sn) * (cs + sn)
-    return 2.0 * sn * cs, (cs - sn) * (cs + sn)
-
-
-@_jit
-def exp_neg(x):
-    """exp x for x in [-40, 0]: Taylor (degree 15) of exp(x/64), squared six times."""
-    y = x * 0.015625
-    c = _EXP
-    y2 = y * y
-    y4 = y2 * y2
-    d0 = fma(fma(c[3], y, c[2]), y2, fma(c[1], y, c[0]))
-    d1 = fma(fma(c[7], y, c[6]), y2, fma(c[5], y, c[4]))
-    d2 = fma(fma(c[11], y, c[10]), y2, fma(c[9], y, c[8]))
-    d3 = fma(fma(c[15], y, c[14]), y2, fma(c[13], y, c[12]))
-    p = fma(fma(d3, y4, d2), y4 * y4, fma(d1, y4, d0))
-    p = p * p
-    p = p * p
-    p = p * p
-    p = p * p
-    p = p * p
-    return p * p
 
 
 @_jit
@@ -250,108 +129,22 @@ def normal4(block, level, rr, stream, k0, k1):
 # absolute. The uniforms are the float64 twin's, rounded, so a float32 realization draws its
 # float64 twin's normals to within float32 rounding.
 
-F32 = np.float32
-_ATANH32 = tuple(F32(1.0 / (2 * j + 1)) for j in range(5))  # truncation t^10/11 < 3e-9
-_SIN32 = tuple(F32((-1.0) ** j / math.factorial(2 * j + 1)) for j in range(7))  # x^15: 6e-10
-_COS32 = tuple(F32((-1.0) ** j / math.factorial(2 * j)) for j in range(8))  # x^16: 7e-11
-# Cephes expf on |r| <= ln2/2 (about 1 ulp); Cody-Waite split of ln 2
-_EXP32 = tuple(
-    F32(c)
-    for c in (
-        5.0000001201e-1,
-        1.6666665459e-1,
-        4.1665795894e-2,
-        8.3334519073e-3,
-        1.3981999507e-3,
-        1.9875691500e-4,
-    )
-)
-_LN2_HI32, _LN2_LO32, _LOG2E32 = F32(0.693359375), F32(-2.12194440e-4), F32(1.4426950408889634)
 # Abramowitz & Stegun 7.1.26 (Hastings): erf z = 1 - t P(t) exp(-z^2), t = 1/(1 + p z),
 # |error| <= 1.5e-7 for z >= 0
 _AS_P32 = F32(0.3275911)
 _AS32 = tuple(F32(c) for c in (0.254829592, -0.284496736, 1.421413741, -1.453152027, 1.061405429))
-_ONE32, _HALF32, _TWO32 = F32(1.0), F32(0.5), F32(2.0)
-_SQRT_HALF32, _LN2_32 = F32(SQRT_HALF), F32(LN2)
-
-
-@_jit
-def log_unit32(u):
-    """log u for float32 u in [2^-33, 1]: the scaling of :func:`log_unit`, five atanh terms."""
-    k = F32(0.0)
-    if u < F32(2.3283064365386963e-10):
-        u = u * F32(4294967296.0)
-        k = k + F32(32.0)
-    if u < F32(1.52587890625e-05):
-        u = u * F32(65536.0)
-        k = k + F32(16.0)
-    if u < F32(0.00390625):
-        u = u * F32(256.0)
-        k = k + F32(8.0)
-    if u < F32(0.0625):
-        u = u * F32(16.0)
-        k = k + F32(4.0)
-    if u < F32(0.25):
-        u = u * F32(4.0)
-        k = k + F32(2.0)
-    if u < _HALF32:
-        u = u * _TWO32
-        k = k + _ONE32
-    if u < _SQRT_HALF32:
-        u = u * _TWO32
-        k = k + _ONE32
-    t = (u - _ONE32) / (u + _ONE32)
-    t2 = t * t
-    c = _ATANH32
-    p = fma(fma(fma(fma(c[4], t2, c[3]), t2, c[2]), t2, c[1]), t2, c[0])
-    return _TWO32 * t * p - k * _LN2_32
-
-
-@_jit
-def sincos_2pi32(v):
-    """(sin 2 pi v, cos 2 pi v) in float32 for |v| <= 1/2: Taylor polynomials at half the
-    angle (|x| <= pi/2; truncation below 1e-9), then the double-angle formulas once."""
-    x = F32(3.141592653589793) * v
-    x2 = x * x
-    s, c = _SIN32, _COS32
-    sn = fma(
-        fma(fma(fma(fma(fma(s[6], x2, s[5]), x2, s[4]), x2, s[3]), x2, s[2]), x2, s[1]), x2, s[0]
-    )
-    cs = fma(
-        fma(
-            fma(fma(fma(fma(fma(c[7], x2, c[6]), x2, c[5]), x2, c[4]), x2, c[3]), x2, c[2]),
-            x2,
-            c[1],
-        ),
-        x2,
-        c[0],
-    )
-    sn = sn * x
-    return _TWO32 * sn * cs, (cs - sn) * (cs + sn)
-
-
-@_jit
-def exp32(x):
-    """exp x in float32 for x in [-87, 0]: x = n ln 2 + r, |r| <= ln2/2 (Cody-Waite), Cephes'
-    polynomial for exp r, 2^n from its exponent bits."""
-    n = np.floor(fma(x, _LOG2E32, _HALF32))
-    r = fma(n, -_LN2_LO32, fma(n, -_LN2_HI32, x))
-    c = _EXP32
-    p = fma(fma(fma(fma(fma(c[5], r, c[4]), r, c[3]), r, c[2]), r, c[1]), r, c[0])
-    e = fma(p, r * r, r) + _ONE32
-    return e * _pow2_f32(np.int32(n))
 
 
 @_jit
 def centered_cdf32(g):
     """Phi(g) - 1/2 in float32 (absolute error below 1.5e-7): erf(|g|/sqrt 2)/2 by
     Abramowitz & Stegun 7.1.26, the sign of g."""
-    z = abs(g) * _SQRT_HALF32
-    t = _ONE32 / fma(_AS_P32, z, _ONE32)
+    z = abs(g) * SQRT_HALF32
+    t = ONE32 / fma(_AS_P32, z, ONE32)
     a = _AS32
     p = fma(fma(fma(fma(a[4], t, a[3]), t, a[2]), t, a[1]), t, a[0]) * t
-    half = _HALF32 - _HALF32 * p * exp32(-(z * z))
-    return (F32(g >= F32(0.0)) * _TWO32 - _ONE32) * half
+    half = HALF32 - HALF32 * p * exp32(-(z * z))
+    return (F32(g >= F32(0.0)) * TWO32 - ONE32) * half
 
 
 @_jit

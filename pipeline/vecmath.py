@@ -1,0 +1,246 @@
+"""Elementary functions as polynomials that vectorize: log, sin/cos and exp in float64 and
+float32, and a fused multiply-add both build on.
+
+A libm call in a loop over realizations is a scalar call per element (numba from PyPI has no
+SVML): it stops vectorization and costs about 3x (docs/performance.md). These are the
+building blocks of the random numbers of the equilibrium kernel's correlated fields
+(:mod:`pipeline.equilibrium.fields`); each is checked against numpy in the tests
+(tests/test_fields.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from llvmlite import ir
+from numba.core import types
+from numba.extending import intrinsic
+
+_jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
+
+
+@intrinsic
+def fma(typingctx, a, b, c):
+    """a b + c rounded once (llvm.fma). The loops here are compiled without FMA contraction:
+    contraction let the vector body and the scalar remainder of a loop round differently
+    (a realization depended on its block's size); explicit FMAs are the same instruction in
+    both, and as fast as the contracted build."""
+    if not all(isinstance(x, types.Float) for x in (a, b, c)):
+        return None
+    single = all(x == types.float32 for x in (a, b, c))  # float32 only if all three are
+    ty = types.float32 if single else types.float64
+
+    def codegen(context, builder, signature, args):
+        ft = ir.FloatType() if single else ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [ft], ir.FunctionType(ft, [ft] * 3))
+        return builder.call(fn, [builder.fpext(x, ft) if x.type != ft else x for x in args])
+
+    return ty(ty, ty, ty), codegen
+
+
+@intrinsic
+def _pow2_f32(typingctx, n):
+    """2^n as float32 for an integer n in [-126, 127], by building its exponent bits."""
+    if not isinstance(n, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        i32 = ir.IntType(32)
+        v = args[0]
+        if v.type.width > 32:
+            v = builder.trunc(v, i32)
+        elif v.type.width < 32:
+            v = builder.sext(v, i32)
+        bits = builder.shl(builder.add(v, ir.Constant(i32, 127)), ir.Constant(i32, 23))
+        return builder.bitcast(bits, ir.FloatType())
+
+    return types.float32(n), codegen
+
+
+LN2 = 0.6931471805599453
+SQRT_HALF = 0.7071067811865476
+_ATANH = tuple(1.0 / (2 * j + 1) for j in range(11))  # atanh t / t = sum t^2j / (2j + 1)
+_EXP = tuple(1.0 / math.factorial(j) for j in range(16))
+_SIN = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(8))  # sin x / x in x^2
+_COS = tuple((-1.0) ** j / math.factorial(2 * j) for j in range(9))
+
+
+@_jit
+def log_unit(u):
+    """log u for u in [2^-63, 1], by exact scaling into [sqrt(1/2), sqrt 2) and the atanh
+    series (11 terms: truncation below 1e-17)."""
+    k = 0.0
+    if u < 2.3283064365386963e-10:  # 2^-32
+        u = u * 4294967296.0
+        k = k + 32.0
+    if u < 1.52587890625e-05:  # 2^-16
+        u = u * 65536.0
+        k = k + 16.0
+    if u < 0.00390625:
+        u = u * 256.0
+        k = k + 8.0
+    if u < 0.0625:
+        u = u * 16.0
+        k = k + 4.0
+    if u < 0.25:
+        u = u * 4.0
+        k = k + 2.0
+    if u < 0.5:
+        u = u * 2.0
+        k = k + 1.0
+    if u < SQRT_HALF:
+        u = u * 2.0
+        k = k + 1.0
+    t = (u - 1.0) / (u + 1.0)
+    t2 = t * t
+    c = _ATANH  # unrolled: a tuple indexed by a loop variable is a call per element
+    p = c[10]
+    p = fma(p, t2, c[9])
+    p = fma(p, t2, c[8])
+    p = fma(p, t2, c[7])
+    p = fma(p, t2, c[6])
+    p = fma(p, t2, c[5])
+    p = fma(p, t2, c[4])
+    p = fma(p, t2, c[3])
+    p = fma(p, t2, c[2])
+    p = fma(p, t2, c[1])
+    p = fma(p, t2, c[0])
+    return 2.0 * t * p - k * LN2
+
+
+@_jit
+def sincos_2pi(v):
+    """(sin 2 pi v, cos 2 pi v) for |v| <= 1/2: Taylor polynomials at a quarter of the angle
+    (|x| <= pi/4, truncation below 1e-16), then the double-angle formulas twice."""
+    x = 1.5707963267948966 * v
+    x2 = x * x
+    s, c = _SIN, _COS
+    sn = s[7]
+    sn = fma(sn, x2, s[6])
+    sn = fma(sn, x2, s[5])
+    sn = fma(sn, x2, s[4])
+    sn = fma(sn, x2, s[3])
+    sn = fma(sn, x2, s[2])
+    sn = fma(sn, x2, s[1])
+    sn = fma(sn, x2, s[0]) * x
+    cs = c[8]
+    cs = fma(cs, x2, c[7])
+    cs = fma(cs, x2, c[6])
+    cs = fma(cs, x2, c[5])
+    cs = fma(cs, x2, c[4])
+    cs = fma(cs, x2, c[3])
+    cs = fma(cs, x2, c[2])
+    cs = fma(cs, x2, c[1])
+    cs = fma(cs, x2, c[0])
+    sn, cs = 2.0 * sn * cs, (cs - sn) * (cs + sn)
+    return 2.0 * sn * cs, (cs - sn) * (cs + sn)
+
+
+@_jit
+def exp_neg(x):
+    """exp x for x in [-40, 0]: Taylor (degree 15) of exp(x/64), squared six times."""
+    y = x * 0.015625
+    c = _EXP
+    y2 = y * y
+    y4 = y2 * y2
+    d0 = fma(fma(c[3], y, c[2]), y2, fma(c[1], y, c[0]))
+    d1 = fma(fma(c[7], y, c[6]), y2, fma(c[5], y, c[4]))
+    d2 = fma(fma(c[11], y, c[10]), y2, fma(c[9], y, c[8]))
+    d3 = fma(fma(c[15], y, c[14]), y2, fma(c[13], y, c[12]))
+    p = fma(fma(d3, y4, d2), y4 * y4, fma(d1, y4, d0))
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    return p * p
+
+
+F32 = np.float32
+_ATANH32 = tuple(F32(1.0 / (2 * j + 1)) for j in range(5))  # truncation t^10/11 < 3e-9
+_SIN32 = tuple(F32((-1.0) ** j / math.factorial(2 * j + 1)) for j in range(7))  # x^15: 6e-10
+_COS32 = tuple(F32((-1.0) ** j / math.factorial(2 * j)) for j in range(8))  # x^16: 7e-11
+# Cephes expf on |r| <= ln2/2 (about 1 ulp); Cody-Waite split of ln 2
+_EXP32 = tuple(
+    F32(c)
+    for c in (
+        5.0000001201e-1,
+        1.6666665459e-1,
+        4.1665795894e-2,
+        8.3334519073e-3,
+        1.3981999507e-3,
+        1.9875691500e-4,
+    )
+)
+_LN2_HI32, _LN2_LO32, _LOG2E32 = F32(0.693359375), F32(-2.12194440e-4), F32(1.4426950408889634)
+ONE32, HALF32, TWO32 = F32(1.0), F32(0.5), F32(2.0)
+SQRT_HALF32, _LN2_32 = F32(SQRT_HALF), F32(LN2)
+
+
+@_jit
+def log_unit32(u):
+    """log u for float32 u in [2^-33, 1]: the scaling of :func:`log_unit`, five atanh terms."""
+    k = F32(0.0)
+    if u < F32(2.3283064365386963e-10):
+        u = u * F32(4294967296.0)
+        k = k + F32(32.0)
+    if u < F32(1.52587890625e-05):
+        u = u * F32(65536.0)
+        k = k + F32(16.0)
+    if u < F32(0.00390625):
+        u = u * F32(256.0)
+        k = k + F32(8.0)
+    if u < F32(0.0625):
+        u = u * F32(16.0)
+        k = k + F32(4.0)
+    if u < F32(0.25):
+        u = u * F32(4.0)
+        k = k + F32(2.0)
+    if u < HALF32:
+        u = u * TWO32
+        k = k + ONE32
+    if u < SQRT_HALF32:
+        u = u * TWO32
+        k = k + ONE32
+    t = (u - ONE32) / (u + ONE32)
+    t2 = t * t
+    c = _ATANH32
+    p = fma(fma(fma(fma(c[4], t2, c[3]), t2, c[2]), t2, c[1]), t2, c[0])
+    return TWO32 * t * p - k * _LN2_32
+
+
+@_jit
+def sincos_2pi32(v):
+    """(sin 2 pi v, cos 2 pi v) in float32 for |v| <= 1/2: Taylor polynomials at half the
+    angle (|x| <= pi/2; truncation below 1e-9), then the double-angle formulas once."""
+    x = F32(3.141592653589793) * v
+    x2 = x * x
+    s, c = _SIN32, _COS32
+    sn = fma(
+        fma(fma(fma(fma(fma(s[6], x2, s[5]), x2, s[4]), x2, s[3]), x2, s[2]), x2, s[1]), x2, s[0]
+    )
+    cs = fma(
+        fma(
+            fma(fma(fma(fma(fma(c[7], x2, c[6]), x2, c[5]), x2, c[4]), x2, c[3]), x2, c[2]),
+            x2,
+            c[1],
+        ),
+        x2,
+        c[0],
+    )
+    sn = sn * x
+    return TWO32 * sn * cs, (cs - sn) * (cs + sn)
+
+
+@_jit
+def exp32(x):
+    """exp x in float32 for x in [-87, 0]: x = n ln 2 + r, |r| <= ln2/2 (Cody-Waite), Cephes'
+    polynomial for exp r, 2^n from its exponent bits."""
+    n = np.floor(fma(x, _LOG2E32, HALF32))
+    r = fma(n, -_LN2_LO32, fma(n, -_LN2_HI32, x))
+    c = _EXP32
+    p = fma(fma(fma(fma(fma(c[5], r, c[4]), r, c[3]), r, c[2]), r, c[1]), r, c[0])
+    e = fma(p, r * r, r) + ONE32
+    return e * _pow2_f32(np.int32(n))
