@@ -51,6 +51,20 @@ class SdeProblem:
 
 
 @numba.njit(nogil=True, cache=True)
+def _add_normals(dw, cache, fine, r0, stream, k0, k1, like):
+    """dw[r] += normal ``fine`` of path r0 + r of ``stream``: on an even ``fine`` the Philox
+    pair is drawn and its second normal kept in ``cache`` for the odd ``fine`` after it."""
+    if fine % 2 == 0:
+        for r in range(dw.shape[0]):
+            z0, z1 = normal_pair_of(fine // 2, 0, r0 + r, stream, k0, k1, like)
+            dw[r] += z0
+            cache[r] = z1
+    else:
+        for r in range(dw.shape[0]):
+            dw[r] += cache[r]
+
+
+@numba.njit(nogil=True, cache=True)
 def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
     """Advance paths r0 .. r0+R-1; out[j, r] = s at level keep[j]. Returns (r, step) of a
     non-finite value, or (-1, -1)."""
@@ -79,27 +93,9 @@ def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
         for m in range(substeps):
             fine = n * substeps + m
             if eps_f > 0.0:
-                if fine % 2 == 0:
-                    for r in range(n_real):
-                        z0, z1 = normal_pair_of(
-                            fine // 2, 0, r0 + r, STREAM_FRICTION_NOISE, k0, k1, a
-                        )
-                        dwf[r] += z0
-                        zf_cache[r] = z1
-                else:
-                    for r in range(n_real):
-                        dwf[r] += zf_cache[r]
+                _add_normals(dwf, zf_cache, fine, r0, STREAM_FRICTION_NOISE, k0, k1, a)
             if eps_d > 0.0:
-                if fine % 2 == 0:
-                    for r in range(n_real):
-                        z0, z1 = normal_pair_of(
-                            fine // 2, 0, r0 + r, STREAM_DENSITY_NOISE, k0, k1, a
-                        )
-                        dwd[r] += z0
-                        zd_cache[r] = z1
-                else:
-                    for r in range(n_real):
-                        dwd[r] += zd_cache[r]
+                _add_normals(dwd, zd_cache, fine, r0, STREAM_DENSITY_NOISE, k0, k1, a)
         bad = False
         for r in range(n_real):
             wf = dwf[r] * sq

@@ -67,6 +67,16 @@ class OuProblem:
     clip_friction: bool = False
 
 
+@numba.njit(inline="always", nogil=True, cache=True)
+def _next_normal(k, kept, r, stream, k0, k1, like):
+    """(normal k of path r, the normal to keep for k + 1): normal k is normal k % 2 of
+    Philox pair (k // 2, 1, r), and k runs 0, 1, 2, ..., so a pair is drawn on even k and
+    its second normal, ``kept``, used on the odd k after it."""
+    if k % 2 == 0:
+        return normal_pair_of(k // 2, 1, r, stream, k0, k1, like)
+    return kept, kept
+
+
 @numba.njit(nogil=True, cache=True)
 def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0, clips):
     """Advance paths r0 .. r0+R-1 by Heun steps of dy on eta sampled every dy / substeps;
@@ -88,14 +98,12 @@ def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0, clips):
     for r in range(n_real):
         rr = r0 + r
         s = s0
-        # normal k of a path is normal k % 2 of Philox pair (k // 2, 1, r); k runs 0, 1, 2, ...
-        # so each pair is drawn once and its second normal kept for the next k
         ef, ed, zf_next, zd_next = zero, zero, zero, zero
         if eps_f > 0:
-            z0, zf_next = normal_pair_of(0, 1, rr, STREAM_FRICTION_NOISE, k0, k1, a)
+            z0, zf_next = _next_normal(0, zero, rr, STREAM_FRICTION_NOISE, k0, k1, a)
             ef = z0 / np.sqrt(two * ell_f)
         if eps_d > 0:
-            z0, zd_next = normal_pair_of(0, 1, rr, STREAM_DENSITY_NOISE, k0, k1, a)
+            z0, zd_next = _next_normal(0, zero, rr, STREAM_DENSITY_NOISE, k0, k1, a)
             ed = z0 / np.sqrt(two * ell_d)
         jr = j
         for n in range(nsteps):
@@ -103,16 +111,10 @@ def _ou_kernel(out, keep, p, dy, nsteps, substeps, k0, k1, r0, clips):
             for m in range(substeps):
                 k = n * substeps + m + 1
                 if eps_f > 0:
-                    zf = zf_next
-                    if k % 2 == 0:
-                        zf, zf_next = normal_pair_of(
-                            k // 2, 1, rr, STREAM_FRICTION_NOISE, k0, k1, a
-                        )
+                    zf, zf_next = _next_normal(k, zf_next, rr, STREAM_FRICTION_NOISE, k0, k1, a)
                     ef1 = af * ef1 + cf * zf
                 if eps_d > 0:
-                    zd = zd_next
-                    if k % 2 == 0:
-                        zd, zd_next = normal_pair_of(k // 2, 1, rr, STREAM_DENSITY_NOISE, k0, k1, a)
+                    zd, zd_next = _next_normal(k, zd_next, rr, STREAM_DENSITY_NOISE, k0, k1, a)
                     ed1 = ad * ed1 + cd * zd
             ra, rb = a + eps_f * ef, a + eps_f * ef1
             if clip:

@@ -17,19 +17,21 @@ from numba.np.numpy_support import as_dtype
 from . import precision
 
 
-def _float_type(like):
+def float_type(like):
+    """The numpy floating type of a numba type (an array's dtype, or a scalar), float64 for
+    anything else."""
     t = like.dtype if isinstance(like, types.Array) else like
     return as_dtype(t).type if isinstance(t, types.Float) else np.float64
 
 
 @overload(precision.lit, inline="always")
 def _ov_lit(value, like):
-    cast = _float_type(like)
+    cast = float_type(like)
     return lambda value, like: cast(value)
 
 
 @overload(precision.tiny, inline="always")
 def _ov_tiny(like):
-    cast = _float_type(like)
+    cast = float_type(like)
     floor = cast(1e-30 if cast is np.float32 else 1e-300)
     return lambda like: floor

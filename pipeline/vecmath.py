@@ -18,6 +18,9 @@ from llvmlite import ir
 from numba.core import types
 from numba.extending import intrinsic
 
+from . import typed  # noqa: F401  (numba typing of lit)
+from .precision import lit
+
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 
 
@@ -68,31 +71,40 @@ _COS = tuple((-1.0) ** j / math.factorial(2 * j) for j in range(9))
 
 
 @_jit
+def scale_unit(u):
+    """(v, k) with u = v 2^-k, v in [sqrt(1/2), sqrt 2), for u in [2^-63, 1], in u's type:
+    exact, by multiplications with powers of two (the first step of :func:`log_unit`,
+    :func:`log_unit32`)."""
+    k = lit(0.0, u)
+    if u < lit(2.3283064365386963e-10, u):  # 2^-32
+        u = u * lit(4294967296.0, u)
+        k = k + lit(32.0, u)
+    if u < lit(1.52587890625e-05, u):  # 2^-16
+        u = u * lit(65536.0, u)
+        k = k + lit(16.0, u)
+    if u < lit(0.00390625, u):
+        u = u * lit(256.0, u)
+        k = k + lit(8.0, u)
+    if u < lit(0.0625, u):
+        u = u * lit(16.0, u)
+        k = k + lit(4.0, u)
+    if u < lit(0.25, u):
+        u = u * lit(4.0, u)
+        k = k + lit(2.0, u)
+    if u < lit(0.5, u):
+        u = u * lit(2.0, u)
+        k = k + lit(1.0, u)
+    if u < lit(SQRT_HALF, u):
+        u = u * lit(2.0, u)
+        k = k + lit(1.0, u)
+    return u, k
+
+
+@_jit
 def log_unit(u):
     """log u for u in [2^-63, 1], by exact scaling into [sqrt(1/2), sqrt 2) and the atanh
     series (11 terms: truncation below 1e-17)."""
-    k = 0.0
-    if u < 2.3283064365386963e-10:  # 2^-32
-        u = u * 4294967296.0
-        k = k + 32.0
-    if u < 1.52587890625e-05:  # 2^-16
-        u = u * 65536.0
-        k = k + 16.0
-    if u < 0.00390625:
-        u = u * 256.0
-        k = k + 8.0
-    if u < 0.0625:
-        u = u * 16.0
-        k = k + 4.0
-    if u < 0.25:
-        u = u * 4.0
-        k = k + 2.0
-    if u < 0.5:
-        u = u * 2.0
-        k = k + 1.0
-    if u < SQRT_HALF:
-        u = u * 2.0
-        k = k + 1.0
+    u, k = scale_unit(u)
     t = (u - 1.0) / (u + 1.0)
     t2 = t * t
     c = _ATANH  # unrolled: a tuple indexed by a loop variable is a call per element
@@ -182,28 +194,7 @@ SQRT_HALF32, _LN2_32 = F32(SQRT_HALF), F32(LN2)
 @_jit
 def log_unit32(u):
     """log u for float32 u in [2^-33, 1]: the scaling of :func:`log_unit`, five atanh terms."""
-    k = F32(0.0)
-    if u < F32(2.3283064365386963e-10):
-        u = u * F32(4294967296.0)
-        k = k + F32(32.0)
-    if u < F32(1.52587890625e-05):
-        u = u * F32(65536.0)
-        k = k + F32(16.0)
-    if u < F32(0.00390625):
-        u = u * F32(256.0)
-        k = k + F32(8.0)
-    if u < F32(0.0625):
-        u = u * F32(16.0)
-        k = k + F32(4.0)
-    if u < F32(0.25):
-        u = u * F32(4.0)
-        k = k + F32(2.0)
-    if u < HALF32:
-        u = u * TWO32
-        k = k + ONE32
-    if u < SQRT_HALF32:
-        u = u * TWO32
-        k = k + ONE32
+    u, k = scale_unit(u)
     t = (u - ONE32) / (u + ONE32)
     t2 = t * t
     c = _ATANH32

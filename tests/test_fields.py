@@ -103,7 +103,9 @@ def test_float32_building_blocks_are_accurate_to_a_few_float32_ulps():
 def test_float32_normals_are_the_float64_normals_rounded():
     """The same Philox words through float32 Box-Muller: the uniforms are rounded once
     (eps32/2), the angle 2 pi v to a few ulps, so |dz| stays within a few ulps of the pair's
-    radius (rms), far below the normal's own scale."""
+    radius (rms), far below the normal's own scale. The largest |dz| is bounded by a
+    uniform within 2^-25 of 1 that rounds to 1 in float32: radius sqrt(2 * 2^-24) = 3.5e-4
+    becomes 0."""
     n_real = 4000
     n64, n32 = np.zeros((5, n_real)), np.zeros((8, n_real), np.float32)
     fld.normals64(n64, 3, 7, 0, 5, 1, 2)

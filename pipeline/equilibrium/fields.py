@@ -38,10 +38,10 @@ import math
 
 import numba
 import numpy as np
-from numba.core import types
 from numba.extending import overload
 
 from ..streams import centered_uniform, philox4x32
+from ..typed import float_type
 from ..vecmath import (
     F32,
     HALF32,
@@ -170,9 +170,8 @@ def centered_cdf_of(g, like):
     return centered_cdf(g)
 
 
-def _is_f32(like):
-    t = like.dtype if isinstance(like, types.Array) else like
-    return t == types.float32
+def _is_f32(like) -> bool:
+    return float_type(like) is np.float32
 
 
 @overload(normal4_of, inline="always")
@@ -308,6 +307,13 @@ def normal_scratch(Z, like):
     return Z
 
 
+@overload(normal_scratch)
+def _ov_normal_scratch(Z, like):
+    if _is_f32(like):
+        return lambda Z, like: np.empty((8, Z.shape[1]), np.float32)
+    return lambda Z, like: Z
+
+
 def normals_of(N, b, level, r0, stream, k0, k1):
     """:func:`normals64` or :func:`normals32`, by the type of ``N``."""
     return normals64(N, b, level, r0, stream, k0, k1)
@@ -322,13 +328,6 @@ def _ov_normals_of(N, b, level, r0, stream, k0, k1):
 def read_of(out, G, parity, m, scale, offset):
     """:func:`read64` or :func:`read32`, by the type of ``out``."""
     return read64(out, G, parity, m, scale, offset)
-
-
-@overload(normal_scratch)
-def _ov_normal_scratch(Z, like):
-    if _is_f32(like):
-        return lambda Z, like: np.empty((8, Z.shape[1]), np.float32)
-    return lambda Z, like: Z
 
 
 @overload(read_of)
