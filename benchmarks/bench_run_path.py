@@ -6,8 +6,8 @@ Problem (issue #14): paper wall, phi 30 / delta 15, zeta 0.1 on internal and wal
 dx 0.02, depth 5, the centreline kept at every level. `binstress run` is called in-process
 (pipeline.cli.main) at two ensemble sizes, so that start-up and compile cancel in the
 marginal rate; the bare kernel runs on two dask threads (pipeline.studies.timing). Where the
-run path's time goes is measured by timing its parts (shard writes, the final combine and
-write) with wrappers. Writes data/benchmarks/run_path.json.
+run path's time goes is measured by timing its parts (shard writes, block writes into the
+result file, its finish at the run's end) with wrappers. Writes data/benchmarks/run_path.json.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import tempfile
+import threading
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -23,6 +24,8 @@ import numpy as np
 import yaml
 
 import pipeline.ensemble as ens
+import pipeline.models.equilibrium as eq_model
+from pipeline.blockfile import BlockFile
 from pipeline.cli import main as cli
 from pipeline.models.equilibrium import problem_from_scene
 from pipeline.provenance import machine_line
@@ -43,37 +46,41 @@ SCENE = {
 
 
 class Parts:
-    """Seconds spent in the shard writes and in the final combine-and-write."""
+    """Seconds spent in the shard writes, in writing blocks into the result file, and in
+    finishing it (the run's serial end)."""
 
     def __init__(self):
         self.shard_write = 0.0
-        self.combine = 0.0
+        self.block_write = 0.0
+        self.finish = 0.0
+        self.march = 0.0  # thread-seconds in the kernel, summed over the run's threads
+
+    def _timed(self, owner, name, part):
+        real = getattr(owner, name)
+
+        def timed(*a, **k):
+            t = time.perf_counter()
+            try:
+                return real(*a, **k)
+            finally:
+                with self._lock:
+                    setattr(self, part, getattr(self, part) + time.perf_counter() - t)
+
+        self._saved.append((owner, name, real))
+        setattr(owner, name, timed)
 
     def __enter__(self):
-        self._write, self._combine = ens.write_atomic, ens.combine_shards
-
-        def write(ds, path, **kw):
-            t = time.perf_counter()
-            try:
-                return self._write(ds, path, **kw)
-            finally:
-                if ".shards" in str(path):
-                    self.shard_write += time.perf_counter() - t
-                else:
-                    self.combine += time.perf_counter() - t
-
-        def combine(*a, **k):
-            t = time.perf_counter()
-            try:
-                return self._combine(*a, **k)
-            finally:
-                self.combine += time.perf_counter() - t
-
-        ens.write_atomic, ens.combine_shards = write, combine
+        self._saved = []
+        self._lock = threading.Lock()
+        self._timed(ens, "write_atomic", "shard_write")
+        self._timed(BlockFile, "write", "block_write")
+        self._timed(BlockFile, "close", "finish")
+        self._timed(eq_model, "march", "march")
         return self
 
     def __exit__(self, *exc):
-        ens.write_atomic, ens.combine_shards = self._write, self._combine
+        for owner, name, real in reversed(self._saved):
+            setattr(owner, name, real)
 
 
 def run_seconds(n: int, folder: Path) -> tuple[float, Parts]:
@@ -93,7 +100,7 @@ def run_seconds(n: int, folder: Path) -> tuple[float, Parts]:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=11)
     args = ap.parse_args()
     small, large = (100, 600) if args.quick else (200, 2200)
     p = problem_from_scene(validate(SCENE))
@@ -104,8 +111,11 @@ def main() -> None:
         run_seconds(small, folder)  # compile, caches
         rows = []
         for _ in range(args.rounds):
-            t_small, _ = run_seconds(small, folder)
+            t_small, parts_small = run_seconds(small, folder)
             t_large, parts = run_seconds(large, folder)
+            # the share of the marginal wall time the two threads spent in the kernel: what
+            # the run path costs, free of the host's speed changing between measurements
+            share = (parts.march - parts_small.march) / 2 / (t_large - t_small)
             _, t_kernel = march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)
             run_rate = (large - small) * cells / (t_large - t_small)
             kernel_rate = (large - small) * cells / t_kernel
@@ -114,20 +124,24 @@ def main() -> None:
                     "run_marginal_rate": run_rate,
                     "kernel_rate": kernel_rate,
                     "ratio": run_rate / kernel_rate,
+                    "kernel_share": share,
                     "seconds_large": t_large,
                     "shard_write_seconds": parts.shard_write,
-                    "combine_seconds": parts.combine,
+                    "block_write_seconds": parts.block_write,
+                    "finish_seconds": parts.finish,
                 }
             )
             print(
                 f"run {run_rate:.3g}/s  kernel {kernel_rate:.3g}/s  "
-                f"ratio {run_rate / kernel_rate:.3f}"
-                f"  (R={large}: {t_large:.2f} s, shard writes {parts.shard_write:.2f} s, "
-                f"combine+write {parts.combine:.2f} s)"
+                f"ratio {run_rate / kernel_rate:.3f}  kernel share {share:.3f}"
+                f"  (R={large}: {t_large:.2f} s; shard writes {parts.shard_write:.3f} s, "
+                f"block writes {parts.block_write:.3f} s, finish {parts.finish:.3f} s)"
             )
     ratios = sorted(r["ratio"] for r in rows)
     median = float(np.median(ratios))
+    share = float(np.median([r["kernel_share"] for r in rows]))
     print(f"ratio median {median:.3f} over {len(rows)} rounds (min {ratios[0]:.3f})")
+    print(f"kernel share median {share:.3f}")
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(
         json.dumps(
@@ -140,6 +154,7 @@ def main() -> None:
                 "sizes": [small, large],
                 "rows": rows,
                 "median_ratio": median,
+                "median_kernel_share": share,
                 "min_ratio": ratios[0],
                 "max_ratio": ratios[-1],
             },

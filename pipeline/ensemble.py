@@ -5,8 +5,9 @@ runs the kernel (which releases the GIL) for its block and writes a shard to a t
 that is then renamed, so a shard that exists is complete. A run that is interrupted and started
 again keeps every valid shard and computes only the missing ones; a shard that is truncated,
 unreadable or made by another scene, seed or block is recomputed, never merged. The result is
-one NetCDF file (default) or the shard folder itself, which ``xarray.open_mfdataset`` opens as
-one dataset.
+one NetCDF file (default), written block by block as the shards land
+(:class:`~pipeline.blockfile.BlockFile`), or the shard folder itself, which
+``xarray.open_mfdataset`` opens as one dataset.
 
 Schedulers: dask's threaded scheduler on this machine's cores (default); a local
 ``dask.distributed`` cluster of N single-threaded worker processes (``workers``); or an existing
@@ -21,13 +22,16 @@ import hashlib
 import itertools
 import os
 import shutil
+import threading
 import warnings
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import dask
 import xarray as xr
+from dask.callbacks import Callback
 
+from .blockfile import SHARD_ATTRS, BlockFile
 from .errors import SchedulerError, ShardWarning
 from .models.registry import model_of
 from .precision import compute_precision
@@ -39,10 +43,8 @@ from .store import data_checksum, write_atomic
 
 SCHEDULER_TIMEOUT_S = 5
 
-# A threaded run holds the blocks it computes in memory up to this many bytes and combines
-# them from there; reading its own shards back cost 0.1-0.2 s a run (docs/performance.md).
-# Beyond it the blocks are dropped and the result streams from the shards.
-HOLD_BYTES = int(os.environ.get("BINSTRESS_HOLD_BYTES", 2**30))
+# Blocks per thread computed in one dask.compute (a window): its end is the only barrier.
+WINDOW_PER_THREAD = 8
 
 
 def scene_key(scene: Scene, float32: bool = False) -> str:
@@ -105,12 +107,13 @@ def _compute_shard(
     key: str,
     float32: bool,
     keep: bool = False,
-    hold: bool = False,
     compress: int = 0,
     parts: list[xr.Dataset] | None = None,
-) -> str | xr.Dataset:
-    """Compute a block and write its shard; return the path, or with ``hold`` the dataset
-    that was written (the combine then takes it from memory instead of reading it back).
+    done: Callable[[int], None] | None = None,
+    sink: BlockFile | None = None,
+) -> str:
+    """Compute a block, write its shard and return the shard's path; then write the block
+    into the run's result file ``sink``, if any, and call ``done(len(block))``.
     ``parts``: the block already computed as consecutive sub-blocks (:func:`split_block`),
     which are the same numbers as the whole block (realization r does not depend on the
     block it runs in), so the shard is the same file."""
@@ -128,7 +131,11 @@ def _compute_shard(
         realization_chunk=len(block),
         complevel=compress if keep else 0,
     )
-    return ds if hold else path
+    if sink is not None:
+        sink.write(block, ds)
+    if done is not None:
+        done(len(block))
+    return path
 
 
 def split_block(block: range, parts: int) -> list[range]:
@@ -141,6 +148,70 @@ def split_block(block: range, parts: int) -> list[range]:
         out.append(range(a, b))
         a = b
     return out
+
+
+def _locked(progress: Callable[[int], None] | None) -> Callable[[int], None] | None:
+    """``progress`` made safe to call from the task threads."""
+    if progress is None:
+        return None
+    lock = threading.Lock()
+
+    def done(n: int) -> None:
+        with lock:
+            progress(n)
+
+    return done
+
+
+class _StartOrder(Callback):
+    """Start a dask computation's ready tasks in the order of ``keys`` (the threaded
+    scheduler pops its ready stack from the end; its own order, dask.order, may start a
+    window's pieces before its whole blocks)."""
+
+    def __init__(self, keys: list[str]):
+        super().__init__()
+        self._rank = {k: i for i, k in enumerate(keys)}
+
+    def _start_state(self, dsk, state) -> None:
+        state["ready"].sort(key=lambda k: self._rank.get(k, -1), reverse=True)
+
+
+def _window_tasks(scene, batch, n, done, sink, key, float32, keep, compress):
+    """One dask task per block of a window of ``batch`` blocks for ``n`` threads, and the
+    order to start them in (for :class:`_StartOrder`).
+
+    A window is computed in one ``dask.compute``, so a thread that finishes a block starts
+    the next at once; only the window's end is a barrier. To keep every thread busy up to
+    it, the window's last ``n`` blocks are computed in pieces of about 1/n**2 of their
+    realizations (one shard each, as always), started after every whole block and largest
+    first, so the threads end the window within a piece of each other instead of one
+    idling behind the last whole block. A run of one block is all pieces."""
+    tail = len(batch) - min(n, len(batch)) if n > 1 else len(batch)
+    piece = max(1, -(-sum(len(b) for b, _ in batch[tail:]) // (n * n)))
+    tasks, wholes, pieces = [], [], []
+    for i, (b, p) in enumerate(batch):
+        k = -(-len(b) // piece) if i >= tail else 1
+        parts = None
+        if k > 1:
+            parts = [dask.delayed(run_block)(scene, s) for s in split_block(b, k)]
+            pieces += [(len(s), d.key) for s, d in zip(split_block(b, k), parts, strict=True)]
+        task = dask.delayed(_compute_shard)(
+            scene,
+            b,
+            str(p),
+            key,
+            float32,
+            keep,
+            compress=compress,
+            parts=parts,
+            done=done,
+            sink=sink,
+        )
+        if parts is None:
+            wholes.append(task.key)
+        tasks.append(task)
+    pieces.sort(key=lambda sk: -sk[0])  # stable: block order among equal sizes
+    return tasks, wholes + [k for _, k in pieces]
 
 
 def connect(workers: int | None = None, scheduler: str | None = None):
@@ -192,47 +263,41 @@ def run_ensemble(
     key = scene_key(scene, float32)
     n_real, _ = effective_realizations(scene)
     recomputed = {"foreign": [0, []], "damaged": [0, []]}
+    # the result file is written as blocks land, unless the shards are the result or the
+    # blocks are moments to combine (a few numbers each: combined at the end)
+    sink = None
+    if not keep_shards and not _reduced(scene):
+        sink = BlockFile(
+            out,
+            n_real,
+            float32=float32,
+            realization_chunk=scene.ensemble.chunk,
+            complevel=compress,
+        )
+    kept: list[tuple[range, Path]] = []
     # blocks are checked and scheduled lazily: the chunk list of a large run is never held
-    pending = _pending(scene, folder, key, n_real, progress, recomputed)
-    held: dict[Path, xr.Dataset] | None = None if keep_shards else {}
-    held_bytes = 0
+    pending = _pending(scene, folder, key, n_real, progress, recomputed, kept)
     try:
         if client is None:
-            # batches of two tasks per core (a task that ends early leaves its thread less
-            # idle at the barrier), so progress advances as shards land
             n = threads or max(1, os.cpu_count() or 1)
-            while batch := list(itertools.islice(pending, 2 * n)):
-                hold = held is not None
-                # fewer blocks than threads (a run's last round, or a run of one chunk):
-                # each block is computed in pieces on the idle threads, one shard as before
-                pieces = n // len(batch)
-                tasks = [
-                    dask.delayed(_compute_shard)(
-                        scene,
-                        b,
-                        str(p),
-                        key,
-                        float32,
-                        keep_shards,
-                        hold=hold,
-                        compress=compress,
-                        parts=None
-                        if pieces < 2 or len(b) < 2
-                        else [dask.delayed(run_block)(scene, s) for s in split_block(b, pieces)],
-                    )
-                    for b, p in batch
-                ]
-                done = dask.compute(*tasks, scheduler="threads", num_workers=n)
-                if hold:
-                    held.update({p: ds for (_, p), ds in zip(batch, done, strict=True)})
-                    held_bytes += sum(ds.nbytes for ds in done)
-                    if held_bytes > HOLD_BYTES:
-                        held = None
-                if progress is not None:
-                    progress(sum(len(b) for b, _ in batch))
+            done = _locked(progress)
+            while batch := list(itertools.islice(pending, WINDOW_PER_THREAD * n)):
+                tasks, order = _window_tasks(
+                    scene, batch, n, done, sink, key, float32, keep_shards, compress
+                )
+                with _StartOrder(order):
+                    dask.compute(*tasks, scheduler="threads", num_workers=n)
         else:
-            _run_distributed(client, scene, pending, key, float32, keep_shards, progress, compress)
+            _run_distributed(
+                client, scene, pending, key, float32, keep_shards, progress, compress, sink
+            )
+        if sink is not None:
+            for block, path in kept:  # finished by an earlier, interrupted run
+                sink.write_shard(block, path)
+            sink.close(lambda ds: model_of(scene).finish(scene, ds, True))
     except BaseException:
+        if sink is not None:
+            sink.discard()
         # a failure keeps the finished shards for a rerun; a folder with none goes
         with contextlib.suppress(OSError):
             folder.rmdir()
@@ -258,30 +323,34 @@ def run_ensemble(
                 )
     if keep_shards:
         return folder
-    paths = [shard_path(folder, b) for b in blocks(range(n_real), scene.ensemble.chunk)]
-    combined = combine_shards(paths, scene, held)
-    try:
-        write_atomic(
-            combined,
-            out,
-            float32=float32,
-            realization_chunk=scene.ensemble.chunk,
-            complevel=compress,
-        )
-    finally:
-        combined.close()
+    if sink is None:
+        paths = [shard_path(folder, b) for b in blocks(range(n_real), scene.ensemble.chunk)]
+        combined = combine_shards(paths, scene)
+        try:
+            write_atomic(
+                combined,
+                out,
+                float32=float32,
+                realization_chunk=scene.ensemble.chunk,
+                complevel=compress,
+            )
+        finally:
+            combined.close()
     shutil.rmtree(folder)
     return out
 
 
-def _pending(scene, folder, key, n_real, progress, recomputed) -> Iterator[tuple[range, Path]]:
-    """The blocks still to compute, in order: a valid shard is kept (and counted as done),
-    any other file under a block's name is deleted, never merged."""
+def _pending(
+    scene, folder, key, n_real, progress, recomputed, kept
+) -> Iterator[tuple[range, Path]]:
+    """The blocks still to compute, in order: a valid shard is kept (appended to ``kept``
+    and counted as done), any other file under a block's name is deleted, never merged."""
     for block in blocks(range(n_real), scene.ensemble.chunk):
         path = shard_path(folder, block)
         if path.exists():
             status = shard_status(path, key, block)
             if status == "valid":
+                kept.append((block, path))
                 if progress is not None:
                     progress(len(block))
                 continue
@@ -293,12 +362,13 @@ def _pending(scene, folder, key, n_real, progress, recomputed) -> Iterator[tuple
         yield block, path
 
 
-def _run_distributed(client, scene, pending, key, float32, keep, progress, compress) -> None:
-    """Keep about two tasks per worker thread in flight, submitting as they finish."""
+def _run_distributed(client, scene, pending, key, float32, keep, progress, compress, sink) -> None:
+    """Keep about two tasks per worker thread in flight, submitting as they finish; this
+    process writes each finished shard into the result file ``sink`` meanwhile."""
     from distributed import as_completed
 
     window = 2 * max(1, sum(client.nthreads().values()))
-    sizes = {}
+    todo = {}
 
     def submit(item):
         block, path = item
@@ -313,14 +383,17 @@ def _run_distributed(client, scene, pending, key, float32, keep, progress, compr
             compress=compress,
             pure=False,
         )
-        sizes[fut.key] = len(block)
+        todo[fut.key] = block, path
         return fut
 
     running = as_completed([submit(item) for item in itertools.islice(pending, window)])
     for fut in running:
         fut.result()
+        block, path = todo.pop(fut.key)
+        if sink is not None:
+            sink.write_shard(block, path)
         if progress is not None:
-            progress(sizes.pop(fut.key))
+            progress(len(block))
         nxt = next(pending, None)
         if nxt is not None:
             running.add(submit(nxt))
@@ -354,22 +427,16 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
     return out
 
 
-def combine_shards(
-    paths: list[Path], scene: Scene, held: dict[Path, xr.Dataset] | None = None
-) -> xr.Dataset:
+def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
     """The finished result from a run's shards: realizations concatenated (or moments
     combined), then finished by the model, so totals cover every chunk whatever the output
     mode; the provenance is the run's, not a shard's.
 
-    A shard in ``held`` (its path -> the dataset this process wrote
-    into it) is taken from there. The others stay lazy (one dask chunk per shard), so
-    writing the combined file streams shard by shard instead of holding the whole
-    ensemble; the caller writes it and then closes the shards (``ds.close()``)."""
-    held = held or {}
+    Shards of realizations stay lazy (one dask chunk per shard), so writing the combined
+    file streams shard by shard instead of holding the whole ensemble; the caller writes it
+    and then closes the shards (``ds.close()``)."""
 
     def part(p: Path, lazy: bool) -> xr.Dataset:
-        if p in held:
-            return held[p]
         if lazy:
             return xr.open_dataset(p, engine="netcdf4", chunks={})
         with xr.open_dataset(p, engine="netcdf4") as ds:
@@ -383,6 +450,6 @@ def combine_shards(
         ds = concat_blocks(parts)
         if len(parts) > 1:  # one part is the dataset itself, which closes its own file
             ds.set_close(lambda: [p.close() for p in parts])
-    for k in ("shard_key", "shard_start", "shard_stop", "data_sha256"):
+    for k in SHARD_ATTRS:
         ds.attrs.pop(k, None)
     return model_of(scene).finish(scene, ds, True)

@@ -177,22 +177,50 @@ COMPLEVEL = 1
 
 
 def encoding_for(
-    ds: xr.Dataset, float32: bool = False, realization_chunk: int = 256, complevel: int = COMPLEVEL
+    ds: xr.Dataset,
+    float32: bool = False,
+    realization_chunk: int = 256,
+    complevel: int = COMPLEVEL,
+    realizations: int | None = None,
 ) -> dict[str, dict[str, Any]]:
     """zlib-compressed variables (``complevel`` 0: none), chunked along realization as the
-    ensemble was."""
+    ensemble was; ``realizations``: the size along realization the file will have, if not
+    the dataset's (a :class:`~pipeline.blockfile.BlockFile` is defined from one block)."""
     enc: dict[str, dict[str, Any]] = {}
     for name, var in ds.data_vars.items():
         e: dict[str, Any] = {"zlib": True, "complevel": complevel} if complevel else {"zlib": False}
         if float32 and var.dtype == np.float64:
             e["dtype"] = "float32"
         if var.ndim:
+            sizes = dict(var.sizes)
+            if realizations is not None and "realization" in sizes:
+                sizes["realization"] = realizations
             e["chunksizes"] = tuple(
-                max(1, min(n, 4096 if d != "realization" else realization_chunk))
-                for d, n in zip(var.dims, var.shape, strict=True)
+                max(1, min(n, realization_chunk if d == "realization" else 4096))
+                for d, n in sizes.items()
             )
         enc[name] = e
     return enc
+
+
+def prepared_for_writing(
+    ds: xr.Dataset,
+    float32: bool = False,
+    realization_chunk: int = 256,
+    complevel: int = COMPLEVEL,
+    realizations: int | None = None,
+) -> tuple[xr.Dataset, dict[str, dict[str, Any]]]:
+    """``ds`` with CF units (:func:`cf_attributes`) and the storage dtype recorded, and its
+    encoding: :func:`encoding_for`, and no _FillValue on coordinates (CF forbids it)."""
+    ds = cf_attributes(ds)
+    if float32:
+        # what was rounded on writing; the arithmetic is the attribute compute_precision
+        ds = ds.assign_attrs(storage_dtype="float32")
+    encoding = {
+        **{c: {"_FillValue": None} for c in ds.coords if ds[c].dtype.kind == "f"},
+        **encoding_for(ds, float32, realization_chunk, complevel, realizations),
+    }
+    return ds, encoding
 
 
 def write_atomic(
@@ -203,24 +231,14 @@ def write_atomic(
     complevel: int = COMPLEVEL,
 ) -> Path:
     """Write ``ds`` to NetCDF (netCDF4 engine) via a temporary file and an atomic rename,
-    with CF units (:func:`cf_attributes`) and no _FillValue on coordinates (CF forbids it)."""
-    ds = cf_attributes(ds)
-    if float32:
-        # what was rounded on writing; the arithmetic is the attribute compute_precision
-        ds = ds.assign_attrs(storage_dtype="float32")
+    as :func:`prepared_for_writing` prepares it."""
+    ds, encoding = prepared_for_writing(ds, float32, realization_chunk, complevel)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with _HDF5_WRITE_LOCK:
-            ds.to_netcdf(
-                tmp,
-                engine="netcdf4",
-                encoding={
-                    **{c: {"_FillValue": None} for c in ds.coords if ds[c].dtype.kind == "f"},
-                    **encoding_for(ds, float32, realization_chunk, complevel),
-                },
-            )
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
         os.replace(tmp, path)
     finally:
         if tmp.exists():

@@ -13,7 +13,7 @@ import yaml
 
 from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for, split_block
 from pipeline.errors import SchedulerError
-from pipeline.runs import run, run_block
+from pipeline.runs import chunks, run, run_block
 from pipeline.scene import apply_overrides, validate
 
 SDE = {
@@ -72,34 +72,36 @@ def test_split_block_covers_the_block_in_near_equal_consecutive_pieces():
 
 
 @pytest.mark.parametrize("raw", [SDE, EQ])
-def test_last_round_split_over_idle_threads_writes_the_same_file_and_shards(
+def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_and_file(
     tmp_path, raw, monkeypatch
 ):
-    # on 2 threads a last block that would run alone, and a run of one block, are computed
-    # in pieces on both threads; one thread never splits
+    # on n = 2 threads the last n blocks of a window are computed in pieces of about 1/n^2
+    # of their realizations, started after every whole block (so the threads end together);
+    # a run of one block is all pieces; one thread never splits. Shards and file: the same.
     import pipeline.ensemble as ens
 
-    computed = []
+    started = []
 
     def counted(scene, block):
-        computed.append(block)
+        started.append(block)
         return run_block(scene, block)
 
     monkeypatch.setattr(ens, "run_block", counted)
-    # five blocks: a round of four, then one block alone; a run of one block
-    for overrides, last in (
-        (["ensemble.realizations=10", "ensemble.chunk=2"], range(8, 10)),
-        (["ensemble.realizations=7", "ensemble.chunk=100"], range(0, 7)),
+    for overrides, tail, pieces in (
+        # five blocks of 2: the last two in pieces of ceil(4 / 4) = 1
+        (["ensemble.realizations=10", "ensemble.chunk=2"], range(6, 10), 4),
+        # one block of 7: pieces of ceil(7 / 4) = 2
+        (["ensemble.realizations=7", "ensemble.chunk=100"], range(0, 7), 4),
     ):
         scene = validate(apply_overrides(raw, overrides))
-        computed.clear()
+        started.clear()
         one = run_ensemble(scene, tmp_path / "one.nc", threads=1, keep_shards=True)
-        assert last in computed
-        computed.clear()
+        assert sorted(started, key=lambda b: b.start) == chunks(tail.stop, scene.ensemble.chunk)
+        started.clear()
         two = run_ensemble(scene, tmp_path / "two.nc", threads=2, keep_shards=True)
-        assert last not in computed
-        pieces = sorted((b for b in computed if b.start >= last.start), key=lambda b: b.start)
-        assert len(pieces) == 2 and [r for b in pieces for r in b] == list(last)
+        split = [b for b in started if b.start >= tail.start]
+        assert len(split) == pieces and sorted(r for b in split for r in b) == list(tail)
+        assert max(map(len, split)) <= -(-len(tail) // 4)
         names = sorted(p.name for p in one.glob("*.nc"))
         assert names == sorted(p.name for p in two.glob("*.nc"))
         for name in names:
@@ -113,6 +115,25 @@ def test_last_round_split_over_idle_threads_writes_the_same_file_and_shards(
         a = run_ensemble(scene, tmp_path / "one.nc", threads=1)
         b = run_ensemble(scene, tmp_path / "two.nc", threads=2)
         xr.testing.assert_identical(data(a).drop_attrs(), data(b).drop_attrs())
+
+
+def test_a_windows_whole_blocks_start_first_then_its_pieces_largest_first(tmp_path, monkeypatch):
+    # dask's own order (dask.order) may start pieces first; _StartOrder sets it. One worker
+    # thread starts tasks exactly in the order the scheduler pops them.
+    import dask
+
+    import pipeline.ensemble as ens
+
+    started = []
+    monkeypatch.setattr(ens, "run_block", lambda scene, b: started.append(b) or run_block(scene, b))
+    scene = validate(apply_overrides(EQ, ["ensemble.realizations=13", "ensemble.chunk=5"]))
+    batch = [(b, tmp_path / f"{b.start}.nc") for b in chunks(13, 5)]  # 5, 5, 3
+    tasks, order = ens._window_tasks(scene, batch, 2, None, None, "k", False, False, 0)
+    with ens._StartOrder(order):
+        dask.compute(*tasks, scheduler="threads", num_workers=1)
+    # the last two blocks (5 + 3) in pieces of at most ceil(8 / 4) = 2: 2 + 2 + 1 and 2 + 1
+    assert started == [range(0, 5), range(5, 7), range(7, 9), range(10, 12), range(9, 10),
+                       range(12, 13)]  # fmt: skip
 
 
 def test_every_attribute_round_trips_and_matches_the_in_memory_run(tmp_path):
@@ -129,21 +150,41 @@ def test_every_attribute_round_trips_and_matches_the_in_memory_run(tmp_path):
     np.testing.assert_array_equal(ds.sigma_yy.values, mem.sigma_yy.values)
 
 
-@pytest.mark.parametrize("raw", [EQ, {**EQ, "output": {**EQ["output"], "reduce": "moments"}}])
-def test_a_result_combined_in_memory_is_the_file_combined_from_its_shards(
-    tmp_path, monkeypatch, raw
+@pytest.mark.parametrize(
+    "raw,stored32,level", [(EQ, False, 0), (SDE, False, 0), (EQ, True, 1), (SDE, True, 0)]
+)
+def test_the_file_written_block_by_block_is_the_file_combined_from_the_shards(
+    tmp_path, raw, stored32, level
 ):
-    # the blocks a run holds in memory and the shards it wrote are the same data: the file
-    # must not depend on which the combine read (HOLD_BYTES 0 drops them after one batch)
-    import pipeline.ensemble as ens
+    # the result file is filled as blocks land, in any order (two threads, seven blocks);
+    # it must be what concatenating the shards and writing them gives: values, attributes
+    # and encoding, realization only made unlimited
+    import netCDF4
 
-    scene = validate(raw)
-    held = data(run_ensemble(scene, tmp_path / "held.nc"))
-    monkeypatch.setattr(ens, "HOLD_BYTES", 0)
-    streamed = data(run_ensemble(scene, tmp_path / "streamed.nc"))
-    for ds in (held, streamed):
+    from pipeline.ensemble import combine_shards
+    from pipeline.store import write_atomic
+
+    scene = validate(apply_overrides(raw, ["ensemble.realizations=13", "ensemble.chunk=2"]))
+    kw = {"float32": stored32, "compress": level, "threads": 2}
+    blocks_file = run_ensemble(scene, tmp_path / "blocks.nc", **kw)
+    folder = run_ensemble(scene, tmp_path / "s.nc", keep_shards=True, **kw)
+    combined = combine_shards(sorted(folder.glob("r*.nc")), scene)
+    write_atomic(combined, tmp_path / "combined.nc", stored32, 2, level)
+    combined.close()
+    a, b = data(blocks_file), data(tmp_path / "combined.nc")
+    for ds in (a, b):
         ds.attrs.pop("history")
-    xr.testing.assert_identical(held, streamed)
+    xr.testing.assert_identical(a, b)
+    for name in a.variables:
+        ea, eb = a[name].encoding, b[name].encoding
+        keys = ["dtype", "zlib", "complevel", "_FillValue"]
+        if name in a.data_vars:  # a coordinate along an unlimited dimension must be chunked
+            keys += ["chunksizes", "contiguous"]
+        for k in keys:
+            assert str(ea.get(k)) == str(eb.get(k)), (name, k, ea.get(k), eb.get(k))
+    with netCDF4.Dataset(blocks_file) as f, netCDF4.Dataset(tmp_path / "combined.nc") as g:
+        assert [d for d in f.dimensions if f.dimensions[d].isunlimited()] == ["realization"]
+        assert set(f.ncattrs()) == set(g.ncattrs())
 
 
 def test_results_are_uncompressed_unless_asked(tmp_path):

@@ -402,21 +402,23 @@ def test_float32_shards_are_not_merged_into_a_float64_result(tmp_path):
             np.testing.assert_array_equal(ds.sigma_yy.values, c.sigma_yy.values)
 
 
-def test_a_crash_in_the_final_combine_leaves_a_resumable_run(tmp_path, monkeypatch):
+def test_a_crash_in_the_final_step_leaves_a_resumable_run_and_no_partial_file(
+    tmp_path, monkeypatch
+):
+    from pipeline.blockfile import BlockFile
+
     scene = validate(EQ)
-    real = ens.combine_shards
+    real = BlockFile.close
 
     def crash(*a, **k):
-        raise RuntimeError("killed in the combine")
+        raise RuntimeError("killed while finishing the result file")
 
-    monkeypatch.setattr(ens, "combine_shards", crash)
+    monkeypatch.setattr(BlockFile, "close", crash)
     with pytest.raises(RuntimeError):
         run_ensemble(scene, tmp_path / "r.nc")
-    assert (
-        not (tmp_path / "r.nc").exists()
-        and len(list(shard_dir_for(tmp_path / "r.nc").iterdir())) == 4
-    )
-    monkeypatch.setattr(ens, "combine_shards", real)
+    assert not (tmp_path / "r.nc").exists() and not list(tmp_path.glob(".r.nc*"))
+    assert len(list(shard_dir_for(tmp_path / "r.nc").iterdir())) == 4
+    monkeypatch.setattr(BlockFile, "close", real)
     with warnings.catch_warnings():
         warnings.simplefilter("error", ShardWarning)  # all four are reused, none recomputed
         out = run_ensemble(scene, tmp_path / "r.nc")

@@ -1,0 +1,166 @@
+"""A run's result file, written block by block while the ensemble is still computing.
+
+A threaded run used to write each chunk's shard, then at its end concatenate every block
+and write the whole result again, on one thread with the others idle (the combine and the
+final write were 3-5 % of a 2,000-realization run, docs/performance.md). A
+:class:`BlockFile` is that final file built as the blocks land: each task thread writes its
+block's realizations into their slice right after its shard, so the run's end only sets
+the attributes that need every realization and renames the file into place.
+
+The file is the one :func:`pipeline.store.write_atomic` writes for the concatenated
+dataset (same variables, encoding, chunks and attributes), except that ``realization`` is
+an unlimited dimension: the file is defined, with no realization in it yet, from the first
+block that arrives (by xarray, so encoding and CF attributes are xarray's), and each
+block's realization-dependent variables are then written into their slice with netCDF4,
+encoded as xarray would (cast to the stored dtype; nothing masked or scaled). Blocks may
+arrive in any order. The file lives at a temporary name until :meth:`BlockFile.close`
+has every realization in it, so a file at the result's path is complete.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import xarray as xr
+
+from .store import _HDF5_WRITE_LOCK, prepared_for_writing
+
+#: attributes a block carries for its shard only
+SHARD_ATTRS = ("shard_key", "shard_start", "shard_stop", "data_sha256")
+
+
+class BlockFile:
+    """The result file at ``path`` of a run of ``n_real`` realizations, written by blocks.
+
+    Parameters
+    ----------
+    path : Path
+        Where the finished file goes.
+    n_real : int
+        Realizations the run has (0 ... n_real - 1); :meth:`close` refuses a file that
+        lacks any of them.
+    float32, realization_chunk, complevel
+        As for :func:`pipeline.store.write_atomic`.
+
+    :meth:`write` may be called from several threads (HDF5 calls take the one HDF5 lock).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        n_real: int,
+        *,
+        float32: bool = False,
+        realization_chunk: int = 256,
+        complevel: int = 0,
+    ):
+        self.path = Path(path)
+        self.n_real = n_real
+        self.float32 = float32
+        self.realization_chunk = realization_chunk
+        self.complevel = complevel
+        self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
+        self._nc: netCDF4.Dataset | None = None
+        self._along: dict[str, int] = {}  # variable -> axis of realization
+        self._written = 0
+        self._closed = False
+
+    def __dask_tokenize__(self):  # an argument of dask tasks: one token per file, no pickle
+        return ("BlockFile", id(self))
+
+    def write(self, block: range, ds: xr.Dataset) -> None:
+        """Write the realizations ``block`` of ``ds`` (a block's labelled dataset)."""
+        with _HDF5_WRITE_LOCK:
+            if self._closed:  # a run that failed elsewhere; its file is gone
+                return
+            if self._nc is None:
+                self._define(ds)
+            for name, axis in self._along.items():
+                var = self._nc.variables[name]
+                index = [slice(None)] * var.ndim
+                index[axis] = slice(block.start, block.stop)
+                var[tuple(index)] = np.asarray(ds[name].values, dtype=var.dtype)
+            self._written += len(block)
+
+    def write_shard(self, block: range, shard: str | Path) -> None:
+        """Write a block from its shard file (a block this run did not compute)."""
+        with _HDF5_WRITE_LOCK, xr.open_dataset(shard, engine="netcdf4") as ds:
+            ds = ds.load()  # under the lock: HDF5 is not thread-safe for reads either
+        self.write(block, ds)
+
+    def _define(self, ds: xr.Dataset) -> None:
+        """Make the file from a block's structure: every variable, no realization yet."""
+        along = [n for n, v in ds.variables.items() if "realization" in v.dims]
+        bad = [n for n in along if ds[n].dtype.kind not in "biuf"]
+        if bad:
+            raise TypeError(f"BlockFile writes numbers only along realization, not {bad}")
+        ds = ds.copy(deep=False)
+        ds.attrs = {k: v for k, v in ds.attrs.items() if k not in SHARD_ATTRS}
+        ds, encoding = prepared_for_writing(
+            ds, self.float32, self.realization_chunk, self.complevel, realizations=self.n_real
+        )
+        self.tmp.parent.mkdir(parents=True, exist_ok=True)
+        ds.isel(realization=slice(0, 0)).to_netcdf(
+            self.tmp, engine="netcdf4", encoding=encoding, unlimited_dims=["realization"]
+        )
+        self._along = {
+            str(n): v.dims.index("realization")
+            for n, v in ds.variables.items()
+            if "realization" in v.dims
+        }
+        self._nc = netCDF4.Dataset(self.tmp, "a")
+        self._nc.set_auto_maskandscale(False)  # values go in as encoded, like xarray's
+        for name in self._along:
+            # no chunk cache: a block goes to the file (compressed, if so) by the thread
+            # that wrote it, not all at once when the file is closed
+            self._nc.variables[name].set_var_chunk_cache(size=0)
+
+    def close(self, finish: Callable[[xr.Dataset], xr.Dataset]) -> Path:
+        """Set the attributes ``finish`` (the model's, on the whole result) adds or changes,
+        and move the file into place; the file must hold every realization."""
+        if self._written != self.n_real:
+            raise RuntimeError(
+                f"{self.path}: {self._written} of {self.n_real} realizations written"
+            )
+        with _HDF5_WRITE_LOCK:
+            nc, self._nc = self._nc, None
+            # read through the open handle (lazily, not dask: a distributed client must not
+            # open the file), so the file is opened and closed once
+            with xr.open_dataset(xr.backends.NetCDF4DataStore(nc)) as ds:
+                before = dict(ds.attrs)
+                names = set(ds.variables)
+                done = finish(ds)
+                if set(done.variables) != names:
+                    raise RuntimeError("a model's finish may only set attributes of a BlockFile")
+                after = dict(done.attrs)
+                for k in set(before) - set(after):
+                    nc.delncattr(k)
+                for k, v in after.items():
+                    if k not in before or not _same(before[k], v):
+                        nc.setncattr(k, v)
+        os.replace(self.tmp, self.path)
+        self._closed = True
+        return self.path
+
+    def discard(self) -> None:
+        """Remove the unfinished file (a failed or interrupted run)."""
+        with _HDF5_WRITE_LOCK:
+            self._closed = True
+            nc, self._nc = self._nc, None
+            if nc is not None:
+                with contextlib.suppress(RuntimeError, OSError):
+                    nc.close()
+        with contextlib.suppress(FileNotFoundError):
+            self.tmp.unlink()
+
+
+def _same(a, b) -> bool:
+    try:
+        return bool(np.all(np.asarray(a) == np.asarray(b))) and np.shape(a) == np.shape(b)
+    except (TypeError, ValueError):
+        return False
