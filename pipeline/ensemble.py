@@ -44,7 +44,12 @@ from .store import data_checksum, write_atomic
 SCHEDULER_TIMEOUT_S = 5
 
 # Blocks per thread computed in one dask.compute (a window): its end is the only barrier.
-WINDOW_PER_THREAD = 8
+# Nothing of a finished block stays in memory, so a window only bounds the task graph.
+WINDOW_PER_THREAD = 256
+# A window's last blocks run in pieces of at least this many realizations: the
+# realization-innermost kernel is within 3% of its large-R rate at 64, 15% slower at 32
+# (docs/performance.md).
+MIN_PIECE = 64
 
 
 def scene_key(scene: Scene, float32: bool = False) -> str:
@@ -182,12 +187,14 @@ def _window_tasks(scene, batch, n, done, sink, key, float32, keep, compress):
 
     A window is computed in one ``dask.compute``, so a thread that finishes a block starts
     the next at once; only the window's end is a barrier. To keep every thread busy up to
-    it, the window's last ``n`` blocks are computed in pieces of about 1/n**2 of their
-    realizations (one shard each, as always), started after every whole block and largest
-    first, so the threads end the window within a piece of each other instead of one
-    idling behind the last whole block. A run of one block is all pieces."""
+    it, the window's last ``n`` blocks are computed in pieces (one shard each, as always)
+    of 1/(4 n**2) of their realizations, four pieces a thread, but not below
+    :data:`MIN_PIECE`; they start after every whole block and largest first, so the threads
+    end the window within a piece of each other instead of one idling behind the last whole
+    block. A run of one block is all pieces."""
     tail = len(batch) - min(n, len(batch)) if n > 1 else len(batch)
-    piece = max(1, -(-sum(len(b) for b, _ in batch[tail:]) // (n * n)))
+    total = sum(len(b) for b, _ in batch[tail:])
+    piece = max(1, min(MIN_PIECE, total), -(-total // (4 * n * n)))
     tasks, wholes, pieces = [], [], []
     for i, (b, p) in enumerate(batch):
         k = -(-len(b) // piece) if i >= tail else 1

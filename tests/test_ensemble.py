@@ -75,11 +75,12 @@ def test_split_block_covers_the_block_in_near_equal_consecutive_pieces():
 def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_and_file(
     tmp_path, raw, monkeypatch
 ):
-    # on n = 2 threads the last n blocks of a window are computed in pieces of about 1/n^2
-    # of their realizations, started after every whole block (so the threads end together);
-    # a run of one block is all pieces; one thread never splits. Shards and file: the same.
+    # on n = 2 threads the last n blocks of a window are computed in pieces of 1/(4 n^2) of
+    # their realizations (MIN_PIECE 1 here, to split small blocks); a run of one block is
+    # all pieces; one thread never splits. Shards and file: the same.
     import pipeline.ensemble as ens
 
+    monkeypatch.setattr(ens, "MIN_PIECE", 1)
     started = []
 
     def counted(scene, block):
@@ -88,10 +89,10 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
 
     monkeypatch.setattr(ens, "run_block", counted)
     for overrides, tail, pieces in (
-        # five blocks of 2: the last two in pieces of ceil(4 / 4) = 1
+        # five blocks of 2: the last two in pieces of ceil(4 / 16) = 1
         (["ensemble.realizations=10", "ensemble.chunk=2"], range(6, 10), 4),
-        # one block of 7: pieces of ceil(7 / 4) = 2
-        (["ensemble.realizations=7", "ensemble.chunk=100"], range(0, 7), 4),
+        # one block of 20: pieces of ceil(20 / 16) = 2
+        (["ensemble.realizations=20", "ensemble.chunk=100"], range(0, 20), 10),
     ):
         scene = validate(apply_overrides(raw, overrides))
         started.clear()
@@ -101,7 +102,7 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
         two = run_ensemble(scene, tmp_path / "two.nc", threads=2, keep_shards=True)
         split = [b for b in started if b.start >= tail.start]
         assert len(split) == pieces and sorted(r for b in split for r in b) == list(tail)
-        assert max(map(len, split)) <= -(-len(tail) // 4)
+        assert max(map(len, split)) <= -(-len(tail) // 16)
         names = sorted(p.name for p in one.glob("*.nc"))
         assert names == sorted(p.name for p in two.glob("*.nc"))
         for name in names:
@@ -117,6 +118,21 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
         xr.testing.assert_identical(data(a).drop_attrs(), data(b).drop_attrs())
 
 
+def test_a_run_over_several_windows_is_the_same_file_and_reports_every_block(
+    tmp_path, monkeypatch
+):
+    import pipeline.ensemble as ens
+
+    scene = validate(apply_overrides(EQ, ["ensemble.realizations=11", "ensemble.chunk=2"]))
+    one = data(run_ensemble(scene, tmp_path / "one.nc", threads=1))
+    monkeypatch.setattr(ens, "WINDOW_PER_THREAD", 1)  # windows of two blocks: 2, 2, 2
+    monkeypatch.setattr(ens, "MIN_PIECE", 1)
+    reported = []
+    two = data(run_ensemble(scene, tmp_path / "two.nc", threads=2, progress=reported.append))
+    assert sorted(reported) == [1] + [2] * 5  # once a block, pieces or not
+    xr.testing.assert_identical(one.drop_attrs(), two.drop_attrs())
+
+
 def test_a_windows_whole_blocks_start_first_then_its_pieces_largest_first(tmp_path, monkeypatch):
     # dask's own order (dask.order) may start pieces first; _StartOrder sets it. One worker
     # thread starts tasks exactly in the order the scheduler pops them.
@@ -126,12 +142,14 @@ def test_a_windows_whole_blocks_start_first_then_its_pieces_largest_first(tmp_pa
 
     started = []
     monkeypatch.setattr(ens, "run_block", lambda scene, b: started.append(b) or run_block(scene, b))
+    monkeypatch.setattr(ens, "MIN_PIECE", 2)
     scene = validate(apply_overrides(EQ, ["ensemble.realizations=13", "ensemble.chunk=5"]))
     batch = [(b, tmp_path / f"{b.start}.nc") for b in chunks(13, 5)]  # 5, 5, 3
     tasks, order = ens._window_tasks(scene, batch, 2, None, None, "k", False, False, 0)
     with ens._StartOrder(order):
         dask.compute(*tasks, scheduler="threads", num_workers=1)
-    # the last two blocks (5 + 3) in pieces of at most ceil(8 / 4) = 2: 2 + 2 + 1 and 2 + 1
+    # the last two blocks (5 + 3) in pieces of MIN_PIECE = 2 (8 / 16 is less): 2 + 2 + 1 and
+    # 2 + 1, whole block first, then the pieces largest first
     assert started == [range(0, 5), range(5, 7), range(7, 9), range(10, 12), range(9, 10),
                        range(12, 13)]  # fmt: skip
 
