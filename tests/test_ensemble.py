@@ -118,9 +118,7 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
         xr.testing.assert_identical(data(a).drop_attrs(), data(b).drop_attrs())
 
 
-def test_a_run_over_several_windows_is_the_same_file_and_reports_every_block(
-    tmp_path, monkeypatch
-):
+def test_a_run_over_several_windows_is_the_same_file_and_reports_every_block(tmp_path, monkeypatch):
     import pipeline.ensemble as ens
 
     scene = validate(apply_overrides(EQ, ["ensemble.realizations=11", "ensemble.chunk=2"]))
