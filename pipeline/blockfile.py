@@ -2,7 +2,7 @@
 
 A threaded run used to write each chunk's shard, then at its end concatenate every block
 and write the whole result again, on one thread with the others idle (the combine and the
-final write were 3-5 % of a 2,000-realization run, docs/performance.md). A
+final write were 3-8 % of a 2,200-realization run, docs/performance.md). A
 :class:`BlockFile` is that final file built as the blocks land: each task thread writes its
 block's realizations into their slice right after its shard, so the run's end only sets
 the attributes that need every realization and renames the file into place.
@@ -88,7 +88,8 @@ class BlockFile:
             self._written += len(block)
 
     def write_shard(self, block: range, shard: str | Path) -> None:
-        """Write a block from its shard file (a block this run did not compute)."""
+        """Write a block from its shard file (finished by an earlier, interrupted run, or by
+        a distributed worker)."""
         with _HDF5_WRITE_LOCK, xr.open_dataset(shard, engine="netcdf4") as ds:
             ds = ds.load()  # under the lock: HDF5 is not thread-safe for reads either
         self.write(block, ds)
