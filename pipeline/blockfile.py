@@ -28,7 +28,7 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
-from .store import _HDF5_WRITE_LOCK, prepared_for_writing
+from .store import _HDF5_WRITE_LOCK, prepared_for_writing, temporary_path
 
 #: attributes a block carries for its shard only
 SHARD_ATTRS = ("shard_key", "shard_start", "shard_stop", "data_sha256")
@@ -64,7 +64,7 @@ class BlockFile:
         self.float32 = float32
         self.realization_chunk = realization_chunk
         self.complevel = complevel
-        self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
+        self.tmp = temporary_path(self.path)
         self._nc: netCDF4.Dataset | None = None
         self._along: dict[str, int] = {}  # variable -> axis of realization
         self._written = 0
@@ -96,7 +96,11 @@ class BlockFile:
 
     def _define(self, ds: xr.Dataset) -> None:
         """Make the file from a block's structure: every variable, no realization yet."""
-        along = [n for n, v in ds.variables.items() if "realization" in v.dims]
+        along = {
+            str(n): v.dims.index("realization")
+            for n, v in ds.variables.items()
+            if "realization" in v.dims
+        }
         bad = [n for n in along if ds[n].dtype.kind not in "biuf"]
         if bad:
             raise TypeError(f"BlockFile writes numbers only along realization, not {bad}")
@@ -109,11 +113,7 @@ class BlockFile:
         ds.isel(realization=slice(0, 0)).to_netcdf(
             self.tmp, engine="netcdf4", encoding=encoding, unlimited_dims=["realization"]
         )
-        self._along = {
-            str(n): v.dims.index("realization")
-            for n, v in ds.variables.items()
-            if "realization" in v.dims
-        }
+        self._along = along
         self._nc = netCDF4.Dataset(self.tmp, "a")
         self._nc.set_auto_maskandscale(False)  # values go in as encoded, like xarray's
         for name in self._along:

@@ -200,8 +200,9 @@ def _window_tasks(scene, batch, n, done, sink, key, float32, keep, compress):
         k = -(-len(b) // piece) if i >= tail else 1
         parts = None
         if k > 1:
-            parts = [dask.delayed(run_block)(scene, s) for s in split_block(b, k)]
-            pieces += [(len(s), d.key) for s, d in zip(split_block(b, k), parts, strict=True)]
+            subs = split_block(b, k)
+            parts = [dask.delayed(run_block)(scene, s) for s in subs]
+            pieces += [(len(s), d.key) for s, d in zip(subs, parts, strict=True)]
         task = dask.delayed(_compute_shard)(
             scene,
             b,

@@ -131,6 +131,12 @@ def output_lock(out: str | Path) -> Iterator[None]:
         os.close(fd)
 
 
+def temporary_path(path: Path) -> Path:
+    """Where ``path`` is written before its rename: ``.NAME.PID.tmp`` beside it, the name
+    :func:`clean_stale_temps` recognises."""
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
+
+
 def clean_stale_temps(out: str | Path) -> int:
     """Remove temporary files that a killed run left beside ``out`` (``.NAME.PID.tmp`` of a
     process that no longer runs); return how many."""
@@ -235,7 +241,7 @@ def write_atomic(
     ds, encoding = prepared_for_writing(ds, float32, realization_chunk, complevel)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = temporary_path(path)
     try:
         with _HDF5_WRITE_LOCK:
             ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
