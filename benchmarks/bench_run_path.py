@@ -5,7 +5,8 @@
 Problem (issue #14): paper wall, phi 30 / delta 15, zeta 0.1 on internal and wall friction,
 dx 0.02, depth 5, the centreline kept at every level. `binstress run` is called in-process
 (pipeline.cli.main) at two ensemble sizes, so that start-up and compile cancel in the
-marginal rate; the bare kernel runs on two dask threads (pipeline.studies.timing). Where the
+marginal rate; the bare kernel runs on two dask threads (pipeline.studies.timing), before and
+after every run. ``--chunks`` compares ensemble.chunk settings in the same rounds. Where the
 run path's time goes is measured by timing its parts (shard writes, block writes into the
 result file, its finish at the run's end) with wrappers. Writes data/benchmarks/run_path.json.
 """
@@ -13,6 +14,8 @@ result file, its finish at the run's end) with wrappers. Writes data/benchmarks/
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import tempfile
 import threading
@@ -40,7 +43,7 @@ SCENE = {
     "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
     "grid": {"dx": 0.02, "depth": 5.0},
     "wall": "paper",
-    "ensemble": {"realizations": 200, "chunk": 256, "seed": 1},
+    "ensemble": {"realizations": 200, "seed": 1},
     "output": {"fields": ["sigma_yy"], "x": [0.0], "y_every": 1},
 }
 
@@ -83,13 +86,14 @@ class Parts:
             setattr(owner, name, real)
 
 
-def run_seconds(n: int, folder: Path) -> tuple[float, Parts]:
-    scene = folder / f"s{n}.yaml"
-    scene.write_text(
-        yaml.safe_dump({**SCENE, "ensemble": {**SCENE["ensemble"], "realizations": n}})
-    )
-    out = folder / f"r{n}.nc"
-    with Parts() as parts:
+def run_seconds(n: int, chunk: str, folder: Path) -> tuple[float, Parts]:
+    scene = folder / f"s{n}_{chunk}.yaml"
+    ensemble = {**SCENE["ensemble"], "realizations": n}
+    if chunk != "auto":
+        ensemble["chunk"] = int(chunk)
+    scene.write_text(yaml.safe_dump({**SCENE, "ensemble": ensemble}))
+    out = folder / f"r{n}_{chunk}.nc"
+    with Parts() as parts, contextlib.redirect_stdout(io.StringIO()):
         t = time.perf_counter()
         assert cli(["run", str(scene), "--threads", "2", "-o", str(out)]) == 0
         sec = time.perf_counter() - t
@@ -101,47 +105,80 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--rounds", type=int, default=11)
+    ap.add_argument(
+        "--chunks",
+        default="auto,256",
+        help="ensemble.chunk settings to compare in the same rounds (auto: the default; "
+        "256: the fixed default before it)",
+    )
     args = ap.parse_args()
+    settings = args.chunks.split(",")
     small, large = (100, 600) if args.quick else (200, 2200)
-    p = problem_from_scene(validate(SCENE))
+    scene = validate({**SCENE, "ensemble": {**SCENE["ensemble"], "realizations": large}})
+    p = problem_from_scene(scene)
     cells = (p.nx + 1) * p.n_half
     levels, nodes = np.arange(0, p.n_half + 1, 2), np.array([p.nx // 2])
+
+    def kernel_seconds() -> float:
+        return march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)[1]
+
+    rows: dict[str, list[dict]] = {c: [] for c in settings}
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        run_seconds(small, folder)  # compile, caches
-        rows = []
-        for _ in range(args.rounds):
-            t_small, parts_small = run_seconds(small, folder)
-            t_large, parts = run_seconds(large, folder)
-            # the share of the marginal wall time the two threads spent in the kernel: what
-            # the run path costs, free of the host's speed changing between measurements
-            share = (parts.march - parts_small.march) / 2 / (t_large - t_small)
-            _, t_kernel = march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)
-            run_rate = (large - small) * cells / (t_large - t_small)
-            kernel_rate = (large - small) * cells / t_kernel
-            rows.append(
-                {
-                    "run_marginal_rate": run_rate,
-                    "kernel_rate": kernel_rate,
-                    "ratio": run_rate / kernel_rate,
-                    "kernel_share": share,
-                    "seconds_large": t_large,
-                    "shard_write_seconds": parts.shard_write,
-                    "block_write_seconds": parts.block_write,
-                    "finish_seconds": parts.finish,
-                }
-            )
-            print(
-                f"run {run_rate:.3g}/s  kernel {kernel_rate:.3g}/s  "
-                f"ratio {run_rate / kernel_rate:.3f}  kernel share {share:.3f}"
-                f"  (R={large}: {t_large:.2f} s; shard writes {parts.shard_write:.3f} s, "
-                f"block writes {parts.block_write:.3f} s, finish {parts.finish:.3f} s)"
-            )
-    ratios = sorted(r["ratio"] for r in rows)
-    median = float(np.median(ratios))
-    share = float(np.median([r["kernel_share"] for r in rows]))
-    print(f"ratio median {median:.3f} over {len(rows)} rounds (min {ratios[0]:.3f})")
-    print(f"kernel share median {share:.3f}")
+        for c in settings:
+            run_seconds(small, c, folder)  # compile, caches
+        t_before = kernel_seconds()
+        for i in range(args.rounds):
+            # alternate the order; each run is set against the bare kernel measured just
+            # before and just after it, so a change of the host's speed between them halves
+            for c in settings if i % 2 == 0 else settings[::-1]:
+                t_small, parts_small = run_seconds(small, c, folder)
+                t_large, parts = run_seconds(large, c, folder)
+                t_after = kernel_seconds()
+                t_kernel = (t_before + t_after) / 2
+                t_before = t_after
+                # the share of the marginal wall time the two threads spent in the kernel:
+                # what the run path costs, free of the host's speed between measurements
+                share = (parts.march - parts_small.march) / 2 / (t_large - t_small)
+                run_rate = (large - small) * cells / (t_large - t_small)
+                kernel_rate = (large - small) * cells / t_kernel
+                rows[c].append(
+                    {
+                        "run_marginal_rate": run_rate,
+                        "kernel_rate": kernel_rate,
+                        "ratio": run_rate / kernel_rate,
+                        "kernel_share": share,
+                        "seconds_large": t_large,
+                        "shard_write_seconds": parts.shard_write,
+                        "block_write_seconds": parts.block_write,
+                        "finish_seconds": parts.finish,
+                    }
+                )
+                print(
+                    f"chunk {c:>4}: run {run_rate:.3g}/s  kernel {kernel_rate:.3g}/s  "
+                    f"ratio {run_rate / kernel_rate:.3f}  kernel share {share:.3f}"
+                    f"  (R={large}: {t_large:.2f} s; shard writes {parts.shard_write:.3f} s, "
+                    f"block writes {parts.block_write:.3f} s, finish {parts.finish:.3f} s)",
+                    flush=True,
+                )
+    summary = {}
+    for c in settings:
+        ratios = sorted(r["ratio"] for r in rows[c])
+        summary[c] = {
+            "chunk": scene.ensemble.chunk if c == "auto" else int(c),
+            "median_ratio": float(np.median(ratios)),
+            "ratio_iqr": [float(q) for q in np.percentile(ratios, [25, 75])],
+            "median_kernel_share": float(np.median([r["kernel_share"] for r in rows[c]])),
+            "min_ratio": ratios[0],
+            "max_ratio": ratios[-1],
+            "rows": rows[c],
+        }
+        m = summary[c]
+        print(
+            f"chunk {c} ({m['chunk']}): ratio median {m['median_ratio']:.3f} "
+            f"(IQR {m['ratio_iqr'][0]:.3f}-{m['ratio_iqr'][1]:.3f}, min {ratios[0]:.3f}) "
+            f"over {len(ratios)} rounds; kernel share median {m['median_kernel_share']:.3f}"
+        )
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(
         json.dumps(
@@ -152,11 +189,8 @@ def main() -> None:
                 "problem": "paper wall, phi 30, delta 15, zeta 0.1 both frictions, dx 0.02, "
                 "depth 5, centreline at every level",
                 "sizes": [small, large],
-                "rows": rows,
-                "median_ratio": median,
-                "median_kernel_share": share,
-                "min_ratio": ratios[0],
-                "max_ratio": ratios[-1],
+                "median_ratio": summary[settings[0]]["median_ratio"],
+                "settings": summary,
             },
             indent=2,
         )

@@ -32,6 +32,7 @@ import xarray as xr
 from dask.callbacks import Callback
 
 from .blockfile import SHARD_ATTRS, BlockFile
+from .chunking import MIN_PIECE, scene_chunk
 from .errors import SchedulerError, ShardWarning
 from .models.registry import model_of
 from .precision import compute_precision
@@ -46,10 +47,6 @@ SCHEDULER_TIMEOUT_S = 5
 # Blocks per thread computed in one dask.compute (a window): its end is the only barrier.
 # Nothing of a finished block stays in memory, so a window only bounds the task graph.
 WINDOW_PER_THREAD = 256
-# A window's last blocks run in pieces of at least this many realizations: the
-# realization-innermost kernel is within 3% of its large-R rate at 64, 15% slower at 32
-# (docs/performance.md).
-MIN_PIECE = 64
 
 
 def scene_key(scene: Scene, float32: bool = False) -> str:
@@ -279,7 +276,7 @@ def run_ensemble(
             out,
             n_real,
             float32=float32,
-            realization_chunk=scene.ensemble.chunk,
+            realization_chunk=scene_chunk(scene),
             complevel=compress,
         )
     kept: list[tuple[range, Path]] = []
@@ -332,14 +329,14 @@ def run_ensemble(
     if keep_shards:
         return folder
     if sink is None:
-        paths = [shard_path(folder, b) for b in blocks(range(n_real), scene.ensemble.chunk)]
+        paths = [shard_path(folder, b) for b in blocks(range(n_real), scene_chunk(scene))]
         combined = combine_shards(paths, scene)
         try:
             write_atomic(
                 combined,
                 out,
                 float32=float32,
-                realization_chunk=scene.ensemble.chunk,
+                realization_chunk=scene_chunk(scene),
                 complevel=compress,
             )
         finally:
@@ -353,7 +350,7 @@ def _pending(
 ) -> Iterator[tuple[range, Path]]:
     """The blocks still to compute, in order: a valid shard is kept (appended to ``kept``
     and counted as done), any other file under a block's name is deleted, never merged."""
-    for block in blocks(range(n_real), scene.ensemble.chunk):
+    for block in blocks(range(n_real), scene_chunk(scene)):
         path = shard_path(folder, block)
         if path.exists():
             status = shard_status(path, key, block)
@@ -426,7 +423,7 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
         write_atomic(
             combine_points(scene, points, results),
             out,
-            realization_chunk=scene.ensemble.chunk,
+            realization_chunk=max(scene_chunk(p) for p in points),
             complevel=kwargs.get("compress", 0),
         )
     finally:

@@ -14,6 +14,7 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
+from .chunking import scene_chunk
 from .errors import SceneError
 from .models.registry import model_of
 from .precision import compute_precision
@@ -43,7 +44,7 @@ def estimate(scene: Scene, float32: bool = False) -> Estimate:
     for point in sweep_points(scene):
         f = model_of(point).footprint(point)
         n, _ = effective_realizations(point)
-        chunk = min(n, point.ensemble.chunk)
+        chunk = min(n, scene_chunk(point))
         reduced = getattr(getattr(point, "output", None), "reduce", "none") == "moments"
         # a float32 kernel (grid.precision) makes float32 fields and working arrays
         compute = 4 if compute_precision(point) == "float32" else 8

@@ -27,7 +27,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from .chunking import auto_chunk
 from .errors import SceneError
+from .models.base import Footprint
 from .silo import LoadsScene
 
 LOAD_CASES = ("max_normal_pressure", "max_wall_friction", "max_vertical_load")
@@ -189,6 +191,9 @@ def stochastic_loads(scene: LoadsScene, design: xr.Dataset | None = None) -> xr.
     n_real, chunk, seed = scene.ensemble.realizations, scene.ensemble.chunk, scene.ensemble.seed
     dy = scene.grid.dz_m / length
     nsteps = len(z) - 1
+    if chunk == "auto":
+        # the path of every kept depth, and its copy in the concatenation
+        chunk = auto_chunk(Footprint(nsteps, nsteps, nsteps + 1, 2 * (nsteps + 1)))
     keep = np.arange(nsteps + 1)
     parts, clips = [], np.zeros(n_real)
     for r0 in range(0, n_real, chunk):

@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterator
 
 import xarray as xr
 
+from .chunking import scene_chunk
 from .models.registry import model_of
 from .scene import Scene, random_effects, scene_yaml
 from .scene import sweep_points as _sweep_points
@@ -71,7 +72,7 @@ def run(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Datas
         return cf_attributes(model.finish(scene, model.run_block(scene, problem, range(1)), True))
     n_real, _ = effective_realizations(scene)
     parts = []
-    for block in blocks(range(n_real), scene.ensemble.chunk):
+    for block in blocks(range(n_real), scene_chunk(scene)):
         parts.append(model.run_block(scene, problem, block))
         if progress is not None:
             progress(len(block))

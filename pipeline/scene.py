@@ -111,9 +111,24 @@ class Bin(_Strict):
         return self.density_kg_m3 * self.g_m_s2 * self.width_m
 
 
+def _chunk(v: Any) -> int | str:
+    if isinstance(v, str) and v == "auto":
+        return v
+    try:
+        n = _integer(v)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise ValueError("must be a whole number >= 1 or 'auto'")
+    return n
+
+
 class Ensemble(_Strict):
     realizations: Int = Field(default=1, ge=1)
-    chunk: Int = Field(default=256, ge=1)
+    chunk: Annotated[int | Literal["auto"], BeforeValidator(_chunk)] = Field(
+        default="auto",
+        description="realizations a task runs; auto: sized from the problem (pipeline.chunking)",
+    )
     seed: Int = Field(default=1, ge=0, lt=2**64)
 
 
@@ -610,6 +625,13 @@ def validate(raw: Mapping[str, Any]) -> Scene:
         raise SceneError(f"model = {model!r}: must be one of {', '.join(MODELS)}{did}")
     scene = validate_model(_BY_MODEL[model], raw)
     _check_consistency(scene)
+    if scene.ensemble.chunk == "auto" and scene.sweep is None:
+        # resolved here, so that the scene a result records says what ran; a sweep's
+        # points resolve their own (their costs differ)
+        from .chunking import scene_chunk
+
+        ensemble = scene.ensemble.model_copy(update={"chunk": scene_chunk(scene)})
+        scene = scene.model_copy(update={"ensemble": ensemble})
     return scene
 
 

@@ -26,6 +26,7 @@ wildcard_constraints:
 # (pipeline.sources): editing one reruns the steps that really run it, and only those.
 sys.path.insert(0, workflow.basedir)
 from pipeline import sources, sweeps  # noqa: E402
+from pipeline.chunking import MIN_PIECE  # noqa: E402
 
 CODE_RUN = sources.files("pipeline.ensemble")
 CODE_PRODUCTS = sources.files("pipeline.products")
@@ -84,17 +85,22 @@ ALL_FIGURES = [f for name in config["figures"] for f in figure_files(name)]
 
 
 def run_threads(scene, effects=None):
-    """Cores a run can use: one per chunk of its ensemble, at most all; a deterministic run
-    (effects 'none', or a scene without random effects) is one chunk. A one-chunk job asks for
-    one core, so that snakemake runs two of them side by side instead of one with a core idle."""
+    """Cores a run can use: one per task it can run at once, at most all. Its last blocks run
+    in pieces of MIN_PIECE realizations, so a run of R keeps ceil(R / MIN_PIECE) threads busy
+    (or one per chunk, if more); a deterministic run (effects 'none', or a scene without
+    random effects) is one task. A one-task job asks for one core, so that snakemake runs two
+    of them side by side instead of one with a core idle."""
     with open(f"params/scenes/{scene}.yaml") as f:
         raw = yaml.safe_load(f)
     listed = raw.get("effects") or {}
     if effects == "none" or (effects is None and not listed):
         return 1
     ens = raw.get("ensemble") or {}
-    n_chunks = -(-int(ens.get("realizations", 1)) // int(ens.get("chunk", 256)))
-    return max(1, min(workflow.cores, n_chunks))
+    n = int(ens.get("realizations", 1))
+    tasks = -(-n // MIN_PIECE)
+    if ens.get("chunk", "auto") != "auto":
+        tasks = max(tasks, -(-n // int(ens["chunk"])))
+    return max(1, min(workflow.cores, tasks))
 
 
 rule run_scene:

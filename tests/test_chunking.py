@@ -1,0 +1,111 @@
+"""``ensemble.chunk: auto`` (the default): a chunk sized from the problem's cost, written into
+the validated scene, and never a change to any realization's numbers."""
+
+import numpy as np
+import pytest
+import yaml
+
+from pipeline import chunking
+from pipeline.models.registry import model_of
+from pipeline.runs import run
+from pipeline.scene import apply_overrides, sweep_points, validate
+
+# the run-path benchmark's problem: 1.2e5 cell updates a realization
+CHEAP = {
+    "name": "cheap",
+    "model": "equilibrium",
+    "material": {"phi": 30, "delta": 15},
+    "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
+    "grid": {"dx": 0.02, "depth": 5.0},
+    "wall": "paper",
+    "ensemble": {"realizations": 2200, "seed": 1},
+    "output": {"fields": ["sigma_yy"], "x": [0.0], "y_every": 1},
+}
+SDE = {
+    "name": "sde",
+    "model": "janssen-sde",
+    "material": {"phi": 30, "delta": 15},
+    "effects": {"friction_noise": {"eps": 0.3}},
+    "grid": {"depth": 1.0, "dy": 0.01, "scheme": "euler"},
+    "ensemble": {"realizations": 12, "seed": 5},
+}
+
+
+def cells(scene) -> int:
+    return model_of(scene).footprint(scene).cells
+
+
+def test_auto_is_the_default_and_the_scene_records_the_chunk_it_resolved():
+    scene = validate(CHEAP)
+    assert isinstance(scene.ensemble.chunk, int)
+    assert yaml.safe_load(scene.yaml())["ensemble"]["chunk"] == scene.ensemble.chunk
+    # the recorded scene reruns as itself: same chunk, same key
+    assert validate(yaml.safe_load(scene.yaml())) == scene
+
+
+def test_a_cheap_problem_gets_blocks_of_about_the_target_cost():
+    scene = validate(CHEAP)
+    c = scene.ensemble.chunk
+    assert c > chunking.FLOOR
+    assert c * cells(scene) <= chunking.TARGET_CELLS < 2 * c * cells(scene)
+
+
+def test_a_costly_problem_keeps_the_floor():
+    # depth 50: ten times the cells, a block of 256 is already past the target
+    scene = validate(apply_overrides(CHEAP, ["grid.depth=50.0"]))
+    assert chunking.FLOOR * cells(scene) > chunking.TARGET_CELLS
+    assert scene.ensemble.chunk == chunking.FLOOR
+
+
+def test_a_tiny_problem_stops_at_the_ceiling():
+    assert validate(SDE).ensemble.chunk == chunking.CEILING
+
+
+def test_what_a_task_holds_bounds_the_chunk():
+    # every field at every node and level: a realization holds megabytes, not cells' worth
+    raw = apply_overrides(
+        CHEAP,
+        [
+            "grid.depth=0.5",
+            "output.fields=[sigma_xx, sigma_xy, sigma_yy]",
+            "output.x=all",
+        ],
+    )
+    scene = validate(raw)
+    f = model_of(scene).footprint(scene)
+    c = scene.ensemble.chunk
+    assert 2 * c * cells(scene) <= chunking.TARGET_CELLS  # the cost alone would double it
+    assert 2 * c * (f.kept + f.working) * 8 > chunking.TASK_BYTES
+
+
+def test_a_float32_kernel_holds_half_and_may_take_twice_the_chunk():
+    raw = apply_overrides(
+        CHEAP, ["grid.depth=0.5", "output.fields=[sigma_xx, sigma_xy, sigma_yy]", "output.x=all"]
+    )
+    c64 = validate(raw).ensemble.chunk
+    c32 = validate(apply_overrides(raw, ["grid.precision=float32"])).ensemble.chunk
+    assert c32 == 2 * c64
+
+
+def test_an_explicit_chunk_is_kept():
+    assert validate(apply_overrides(CHEAP, ["ensemble.chunk=7"])).ensemble.chunk == 7
+
+
+def test_sweep_points_resolve_their_own_chunk():
+    scene = validate(apply_overrides(CHEAP, ["sweep.delta=[5, 15]", "grid.depth=0.5"]))
+    assert scene.ensemble.chunk == "auto"  # the base is no problem of its own
+    for point in sweep_points(scene):
+        assert point.ensemble.chunk == chunking.scene_chunk(validate(point.model_dump()))
+        assert isinstance(point.ensemble.chunk, int)
+
+
+@pytest.mark.parametrize("bad", [0, -3, 1.5, "big", True])
+def test_a_chunk_that_is_neither_a_count_nor_auto_is_refused(bad):
+    with pytest.raises(Exception, match=r"ensemble\.chunk = .*: must be a whole number >= 1 or"):
+        validate(apply_overrides(SDE, [f"ensemble.chunk={bad!r}".replace("'", "")]))
+
+
+def test_the_auto_chunk_changes_no_number():
+    auto = run(validate(SDE))  # one block of 12
+    five = run(validate(apply_overrides(SDE, ["ensemble.chunk=5"])))
+    np.testing.assert_array_equal(auto.sigma_bar.values, five.sigma_bar.values)
