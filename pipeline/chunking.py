@@ -7,7 +7,8 @@ and its write into the result file, 15-18 ms a block on the developers' machine
 quarter of a second of kernel, and that fixed cost was 6-7% of a run. ``auto`` doubles the
 chunk from 256 while a block stays under :data:`TARGET_CELLS` cell updates (about a second
 of one core) and a task under :data:`TASK_BYTES`, up to :data:`CEILING`: costly problems
-keep 256 (a block of the Fig. 7 scene is 46 s), cheap ones get up to 4096.
+keep 256 (256 realizations of the Fig. 7 problem are 3e8 cell updates, 2.7 s), cheap ones
+get up to 4096.
 
 The chunk is a function of the scene alone, never of the machine, so that a run resumed
 elsewhere finds its shards; realization r is the same numbers whatever the chunk.

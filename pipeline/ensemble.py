@@ -152,6 +152,21 @@ def split_block(block: range, parts: int) -> list[range]:
     return out
 
 
+def taper(block: range, piece: int) -> list[range]:
+    """``block`` as consecutive pieces that halve in size down to about ``piece``.
+
+    Half of what is left is one piece while at least four ``piece`` remain; the rest is
+    ``ceil(rest / piece)`` near-equal pieces (:func:`split_block`), at most ``piece`` each.
+    Started largest first, the large pieces keep the kernel at its rate and the small ones
+    even out the threads' ends."""
+    out, start, rest = [], block.start, len(block)
+    while rest >= 4 * piece:
+        half = rest // 2
+        out.append(range(start, start + half))
+        start, rest = start + half, rest - half
+    return out + split_block(range(start, block.stop), -(-rest // piece))
+
+
 def _locked(progress: Callable[[int], None] | None) -> Callable[[int], None] | None:
     """``progress`` made safe to call from the task threads."""
     if progress is None:
@@ -184,20 +199,21 @@ def _window_tasks(scene, batch, n, done, sink, key, float32, keep, compress):
 
     A window is computed in one ``dask.compute``, so a thread that finishes a block starts
     the next at once; only the window's end is a barrier. To keep every thread busy up to
-    it, the window's last ``n`` blocks are computed in pieces (one shard each, as always)
-    of 1/(4 n**2) of their realizations, four pieces a thread, but not below
+    it, the window's last ``n`` blocks are computed in pieces (one shard each, as always),
+    tapered (:func:`taper`) down to 1/(4 n**2) of their realizations but not below
     :data:`MIN_PIECE`; they start after every whole block and largest first, so the threads
-    end the window within a piece of each other instead of one idling behind the last whole
-    block. A run of one block is all pieces."""
+    end the window within a small piece of each other instead of one idling behind the last
+    whole block, while most of the realizations still run in large pieces (the kernel is 6%
+    slower at 64 realizations than at 128 or more, on two threads). A run of one block is all
+    pieces."""
     tail = len(batch) - min(n, len(batch)) if n > 1 else len(batch)
     total = sum(len(b) for b, _ in batch[tail:])
     piece = max(1, min(MIN_PIECE, total), -(-total // (4 * n * n)))
     tasks, wholes, pieces = [], [], []
     for i, (b, p) in enumerate(batch):
-        k = -(-len(b) // piece) if i >= tail else 1
+        subs = taper(b, piece) if i >= tail else [b]
         parts = None
-        if k > 1:
-            subs = split_block(b, k)
+        if len(subs) > 1:
             parts = [dask.delayed(run_block)(scene, s) for s in subs]
             pieces += [(len(s), d.key) for s, d in zip(subs, parts, strict=True)]
         task = dask.delayed(_compute_shard)(

@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for, split_block
+from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for, split_block, taper
 from pipeline.errors import SchedulerError
 from pipeline.runs import chunks, run, run_block
 from pipeline.scene import apply_overrides, validate
@@ -71,13 +71,31 @@ def test_split_block_covers_the_block_in_near_equal_consecutive_pieces():
     assert max(map(len, pieces)) - min(map(len, pieces)) <= 1
 
 
+@pytest.mark.parametrize(
+    "length,piece,sizes",
+    [
+        # halve while four pieces remain (1024, 512 >= 296; 256 < 296), then ceil(256 / 74)
+        (1024, 74, [512, 256, 64, 64, 64, 64]),
+        (152, 74, [51, 51, 50]),  # under four pieces: near-equal ones of at most 74
+        (200, 64, [50, 50, 50, 50]),
+        (20, 2, [10, 5, 2, 2, 1]),
+        (1, 1, [1]),
+    ],
+)
+def test_taper_halves_a_block_then_cuts_the_rest_in_pieces_of_at_most_piece(length, piece, sizes):
+    block = range(10, 10 + length)
+    pieces = taper(block, piece)
+    assert [r for p in pieces for r in p] == list(block)  # consecutive, covering, in order
+    assert [len(p) for p in pieces] == sizes
+
+
 @pytest.mark.parametrize("raw", [SDE, EQ])
 def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_and_file(
     tmp_path, raw, monkeypatch
 ):
-    # on n = 2 threads the last n blocks of a window are computed in pieces of 1/(4 n^2) of
-    # their realizations (MIN_PIECE 1 here, to split small blocks); a run of one block is
-    # all pieces; one thread never splits. Shards and file: the same.
+    # on n = 2 threads the last n blocks of a window are computed in pieces tapering to
+    # 1/(4 n^2) of their realizations (MIN_PIECE 1 here, to split small blocks); a run of one
+    # block is all pieces; one thread never splits. Shards and file: the same.
     import pipeline.ensemble as ens
 
     monkeypatch.setattr(ens, "MIN_PIECE", 1)
@@ -88,11 +106,11 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
         return run_block(scene, block)
 
     monkeypatch.setattr(ens, "run_block", counted)
-    for overrides, tail, pieces in (
+    for overrides, tail, sizes in (
         # five blocks of 2: the last two in pieces of ceil(4 / 16) = 1
-        (["ensemble.realizations=10", "ensemble.chunk=2"], range(6, 10), 4),
-        # one block of 20: pieces of ceil(20 / 16) = 2
-        (["ensemble.realizations=20", "ensemble.chunk=100"], range(0, 20), 10),
+        (["ensemble.realizations=10", "ensemble.chunk=2"], range(6, 10), [1, 1, 1, 1]),
+        # one block of 20: halves while four pieces of ceil(20 / 16) = 2 remain, then 2s
+        (["ensemble.realizations=20", "ensemble.chunk=100"], range(0, 20), [10, 5, 2, 2, 1]),
     ):
         scene = validate(apply_overrides(raw, overrides))
         started.clear()
@@ -100,9 +118,8 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
         assert sorted(started, key=lambda b: b.start) == chunks(tail.stop, scene.ensemble.chunk)
         started.clear()
         two = run_ensemble(scene, tmp_path / "two.nc", threads=2, keep_shards=True)
-        split = [b for b in started if b.start >= tail.start]
-        assert len(split) == pieces and sorted(r for b in split for r in b) == list(tail)
-        assert max(map(len, split)) <= -(-len(tail) // 16)
+        split = sorted((b for b in started if b.start >= tail.start), key=lambda b: b.start)
+        assert [len(b) for b in split] == sizes and [r for b in split for r in b] == list(tail)
         names = sorted(p.name for p in one.glob("*.nc"))
         assert names == sorted(p.name for p in two.glob("*.nc"))
         for name in names:
