@@ -91,3 +91,23 @@ def test_an_unknown_layout_is_refused():
     p = build_problem(30, 15, dx=0.1, depth=0.5)
     with pytest.raises(ValueError, match="layout = 'columns': must be 'nodes' or 'realizations'"):
         march(p, range(1), 0, np.array([2]), np.array([5]), ("sigma_yy",), layout="columns")
+
+
+@pytest.mark.parametrize(
+    "shape,dtype",
+    [
+        ((1159, 1, 1024), np.float64),  # the centreline at every level
+        ((70, 51, 256), np.float32),  # a full field, float32 kernel
+        ((7, 3, 1), np.float64),  # one realization
+        ((5, 200), np.float64),  # the SDE's (level, realization)
+        ((1, 1, 3), np.float64),
+    ],
+)
+def test_the_realization_first_copy_is_the_transposed_array(shape, dtype):
+    # labelling copies the kernels' realization-innermost arrays in cache-sized strips
+    from pipeline.models.base import realization_first
+
+    a = np.random.default_rng(0).random(shape).astype(dtype)
+    out = realization_first(a)
+    assert out.flags.c_contiguous and out.dtype == dtype
+    np.testing.assert_array_equal(out, np.moveaxis(a, -1, 0))

@@ -18,7 +18,14 @@ from ..equilibrium.problem import BinProblem, build_problem
 from ..equilibrium.solver import kept_levels, kept_nodes, march, node_positions
 from ..errors import CapWarning, PrecisionWarning, ResolutionWarning
 from ..provenance import provenance
-from .base import STRESS_UNITS, Footprint, Model, realization_coord, y_coord
+from .base import (
+    STRESS_UNITS,
+    Footprint,
+    Model,
+    realization_coord,
+    realization_first,
+    y_coord,
+)
 
 # A run in which more than this fraction of cell updates needed the return map warns: the
 # statistics are then shaped by the treatment rather than by the physics.
@@ -133,7 +140,7 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
     data = {
         f: (
             ("realization", "y", "wall" if f == "delta_field" else "x"),
-            np.ascontiguousarray(res[f].transpose(2, 0, 1)),
+            realization_first(res[f]),
             {"units": _UNITS.get(f, STRESS_UNITS), "long_name": _LONG[f]},
         )
         for f in scene.output.fields

@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import warnings
 
-import numpy as np
 import xarray as xr
 
 from ..errors import UnboundedMomentWarning
 from ..provenance import provenance
 from ..sde import SdeProblem, simulate
 from ..sde_ou import OuProblem, simulate_ou
-from .base import STRESS_UNITS, Footprint, Model, realization_coord, y_coord
+from .base import STRESS_UNITS, Footprint, Model, realization_coord, realization_first, y_coord
 from .janssen import alpha, depth_levels, n_levels, parameter_coords
 
 
@@ -37,9 +36,7 @@ def run_block(scene, problem: SdeProblem | OuProblem, realizations: range) -> xr
     g = scene.grid
     seed = scene.ensemble.seed
     if isinstance(problem, OuProblem):
-        values = simulate_ou(
-            problem, g.dy, nsteps, realizations, seed, keep, precision=g.precision
-        ).T
+        values = simulate_ou(problem, g.dy, nsteps, realizations, seed, keep, precision=g.precision)
         extra = {
             "noise": "ornstein-uhlenbeck",
             "ode_scheme": "heun",
@@ -49,13 +46,13 @@ def run_block(scene, problem: SdeProblem | OuProblem, realizations: range) -> xr
     else:
         values = simulate(
             problem, g.dy, nsteps, realizations, seed, g.scheme, keep, precision=g.precision
-        ).T
+        )
         extra = {"sde_scheme": g.scheme, "grid_dy": g.dy, "ito": "yes"}
     ds = xr.Dataset(
         {
             "sigma_bar": (
                 ("realization", "y"),
-                np.ascontiguousarray(values),
+                realization_first(values),
                 {"units": STRESS_UNITS, "long_name": "width-averaged vertical stress sigma_bar"},
             )
         },
