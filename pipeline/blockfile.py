@@ -31,7 +31,7 @@ import xarray as xr
 from .store import _HDF5_WRITE_LOCK, prepared_for_writing, temporary_path
 
 #: attributes a block carries for its shard only
-SHARD_ATTRS = ("shard_key", "shard_start", "shard_stop", "data_sha256")
+SHARD_ATTRS = ("shard_key", "shard_start", "shard_stop", "data_crc32")
 
 
 class BlockFile:

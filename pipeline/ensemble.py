@@ -92,7 +92,7 @@ def shard_status(path: Path, key: str, block: range) -> str:
             ):
                 return "damaged"
             ds.load()
-            return "valid" if a.get("data_sha256") == data_checksum(ds) else "damaged"
+            return "valid" if a.get("data_crc32") == data_checksum(ds) else "damaged"
     except Exception:  # netCDF4/HDF5 raise many kinds for a damaged file
         return "damaged"
 
@@ -123,7 +123,7 @@ def _compute_shard(
     if _reduced(scene):
         ds = chunk_moments(ds)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
-    ds.attrs["data_sha256"] = data_checksum(ds, float32)
+    ds.attrs["data_crc32"] = data_checksum(ds, float32)
     # a shard that is combined and deleted is written uncompressed (zlib was half the run
     # path's overhead); one kept as the result is written like the result
     write_atomic(

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
-import hashlib
 import os
 import tempfile
 import threading
+import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -162,19 +162,22 @@ def _alive(pid: int) -> bool:
 
 
 def data_checksum(ds: xr.Dataset, float32: bool = False) -> str:
-    """sha256 of a dataset's variables as stored (float64 data as float32 when ``float32``):
-    names, dtypes, shapes and bytes, in name order. Written into every shard and verified
-    before a shard is merged, so a flipped byte is recomputed, never merged."""
-    h = hashlib.sha256()
+    """CRC-32 of a dataset's variables as stored (float64 data as float32 when ``float32``):
+    names, dtypes, shapes and bytes, in name order, as 8 hex digits. Written into every
+    shard and verified before a shard is merged, so a flipped byte or a truncated array is
+    recomputed, never merged. A shard is this run's own file, checked for damage, not an
+    archive to authenticate: CRC-32 detects every burst of up to 32 flipped bits and is
+    3.6x faster than sha256 here (2.1 against 7.7 ms for 10 MB, docs/performance.md)."""
+    crc = 0
     for name in sorted(map(str, ds.variables)):
         arr = np.ascontiguousarray(ds[name].values)
         if float32 and arr.dtype == np.float64 and name in ds.data_vars:
             arr = arr.astype(np.float32)
         if arr.dtype.kind in "OUS":
             arr = np.asarray(arr, dtype=str).astype("U")
-        h.update(f"{name}|{arr.dtype.str}|{arr.shape}|".encode())
-        h.update(memoryview(arr).cast("B"))  # the bytes of tobytes(), without the copy
-    return h.hexdigest()
+        crc = zlib.crc32(f"{name}|{arr.dtype.str}|{arr.shape}|".encode(), crc)
+        crc = zlib.crc32(memoryview(arr).cast("B"), crc)  # tobytes(), without the copy
+    return f"{crc:08x}"
 
 
 # zlib level of result files: on stress fields level 1 is within 1% of level 4 in size and

@@ -125,7 +125,7 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
         for name in names:
             a, b = data(one / name), data(two / name)
             a.attrs.pop("history"), b.attrs.pop("history")
-            xr.testing.assert_identical(a, b)  # data_sha256 included
+            xr.testing.assert_identical(a, b)  # data_crc32 included
         for folder in (one, two):
             for f in folder.glob("*.nc"):
                 f.unlink()
