@@ -111,13 +111,24 @@ def main() -> None:
         help="ensemble.chunk settings to compare in the same rounds (auto: the default; "
         "256: the fixed default before it)",
     )
+    ap.add_argument(
+        "--field",
+        action="store_true",
+        help="keep the whole field at every second level (x: all, y_every: 2; 237 kB a "
+        "realization, 20 times the centreline's), R = 100 and 1,100: a run bound by writing",
+    )
     args = ap.parse_args()
     settings = args.chunks.split(",")
     small, large = (100, 600) if args.quick else (200, 2200)
+    out_file, every = OUT, 1
+    if args.field:
+        SCENE["output"] = {"fields": ["sigma_yy"], "x": "all", "y_every": 2}
+        small, large, out_file, every = 100, 1100, OUT.with_name("run_path_field.json"), 2
     scene = validate({**SCENE, "ensemble": {**SCENE["ensemble"], "realizations": large}})
     p = problem_from_scene(scene)
     cells = (p.nx + 1) * p.n_half
-    levels, nodes = np.arange(0, p.n_half + 1, 2), np.array([p.nx // 2])
+    levels = np.arange(0, p.n_half + 1, 2 * every)
+    nodes = np.arange(p.nx + 1) if args.field else np.array([p.nx // 2])
 
     def kernel_seconds() -> float:
         return march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)[1]
@@ -179,15 +190,19 @@ def main() -> None:
             f"(IQR {m['ratio_iqr'][0]:.3f}-{m['ratio_iqr'][1]:.3f}, min {ratios[0]:.3f}) "
             f"over {len(ratios)} rounds; kernel share median {m['median_kernel_share']:.3f}"
         )
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(
+    out_file.parent.mkdir(parents=True, exist_ok=True)
+    out_file.write_text(
         json.dumps(
             {
                 "benchmark": "binstress run marginal rate against the bare kernel (2 threads)",
                 "date": datetime.now(UTC).strftime("%Y-%m-%d"),
                 "machine": machine_line(),
                 "problem": "paper wall, phi 30, delta 15, zeta 0.1 both frictions, dx 0.02, "
-                "depth 5, centreline at every level",
+                + (
+                    "depth 5, whole field at every second level"
+                    if args.field
+                    else "depth 5, centreline at every level"
+                ),
                 "sizes": [small, large],
                 "median_ratio": summary[settings[0]]["median_ratio"],
                 "settings": summary,
@@ -195,7 +210,7 @@ def main() -> None:
             indent=2,
         )
     )
-    print(f"wrote {OUT}")
+    print(f"wrote {out_file}")
 
 
 if __name__ == "__main__":
