@@ -27,10 +27,10 @@ CEILING = 4096  # bounds a shard's size and the granularity of resume and progre
 TARGET_CELLS = 2**27
 # what one task may hold while it runs [bytes]: two tasks on 2 cores are half a GB
 TASK_BYTES = 2**28
-# A window's last blocks run in pieces of at least this many realizations
-# (pipeline.ensemble): the realization-innermost kernel is within 3% of its large-R rate at
-# 64, 15% slower at 32 (docs/performance.md). So a run of R realizations keeps
-# ceil(R / MIN_PIECE) threads busy, whatever its chunk.
+# A window's last blocks run in pieces of about this many realizations at the least
+# (pipeline.ensemble): the realization-innermost kernel at 64 is within 3% of its large-R
+# rate on one thread and 6% slower on two, at 32 15% slower (docs/performance.md). So a run
+# of R realizations keeps ceil(R / MIN_PIECE) threads busy, whatever its chunk.
 MIN_PIECE = 64
 
 

@@ -70,15 +70,17 @@ def realization_first(a: np.ndarray) -> np.ndarray:
 
     The kernels keep realizations innermost (their SIMD axis); a result is labelled
     ``(realization, y, x)``. numpy's copy of the transposed view walks one array with a stride
-    of the whole level-and-node plane and ran at 0.24 GB/s on a full field (529 ms for a
-    block of 256 realizations x 1159 levels x 51 nodes, twice that block's kernel time);
-    copied in strips of the leading axes that stay in cache, 57 ms (the centreline of 1024
-    realizations: 2.5 ms against 15).
+    of the whole level-and-node plane: labelling a full field at every level (256
+    realizations x 1159 levels x 51 nodes, 121 MB) took 185 ms beside the block's 280 ms of
+    kernel. Copied in strips of the leading axes that stay in cache, 56 ms (the centreline
+    of 1024 realizations: 2.5 ms against 15; docs/performance.md).
     """
+    if a.size == 0:
+        return np.ascontiguousarray(np.moveaxis(a, -1, 0))
     r = a.shape[-1]
     rows = a.reshape(-1, r)
     out = np.empty((r, rows.shape[0]), dtype=a.dtype)
-    step = max(64, 16384 // max(r, 1))  # a strip of about 128 kB of 8-byte values, or more
+    step = max(64, 16384 // r)  # a strip of about 128 kB of 8-byte values, or more
     for j in range(0, rows.shape[0], step):
         out[:, j : j + step] = rows[j : j + step].T
     return out.reshape((r, *a.shape[:-1]))
