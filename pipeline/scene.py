@@ -34,6 +34,7 @@ from pydantic import (
 )
 
 from . import sweeps
+from .chunking import scene_chunk
 from .errors import InadmissibleSceneError, SceneError
 
 MODELS = ("janssen", "janssen-sde", "equilibrium")
@@ -628,8 +629,6 @@ def validate(raw: Mapping[str, Any]) -> Scene:
     if scene.ensemble.chunk == "auto" and scene.sweep is None:
         # resolved here, so that the scene a result records says what ran; a sweep's
         # points resolve their own (their costs differ)
-        from .chunking import scene_chunk
-
         ensemble = scene.ensemble.model_copy(update={"chunk": scene_chunk(scene)})
         scene = scene.model_copy(update={"ensemble": ensemble})
     return scene

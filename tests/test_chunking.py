@@ -92,11 +92,13 @@ def test_an_explicit_chunk_is_kept():
 
 
 def test_sweep_points_resolve_their_own_chunk():
-    scene = validate(apply_overrides(CHEAP, ["sweep.delta=[5, 15]", "grid.depth=0.5"]))
+    # phi 20 and 40 have different depth steps, so different costs a realization
+    scene = validate(apply_overrides(CHEAP, ["sweep.phi=[20, 40]", "grid.depth=2.0"]))
     assert scene.ensemble.chunk == "auto"  # the base is no problem of its own
-    for point in sweep_points(scene):
-        assert point.ensemble.chunk == chunking.scene_chunk(validate(point.model_dump()))
-        assert isinstance(point.ensemble.chunk, int)
+    points = sweep_points(scene)
+    for point in points:
+        assert point.ensemble.chunk == chunking.auto_chunk(model_of(point).footprint(point))
+    assert len({p.ensemble.chunk for p in points}) == 2
 
 
 @pytest.mark.parametrize("bad", [0, -3, 1.5, "big", True])
