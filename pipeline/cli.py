@@ -34,12 +34,13 @@ REDUCTIONS = {
     "spectrum": "spectrum",
     "histogram": "histogram",
 }
-# figure name -> (function, number of inputs; None: any, with --label per input)
+# figure name -> (function, number of inputs; None: any, with --label per input; "many": any,
+# unlabelled, handed over as one list)
 FIGURES = {
     "janssen-moments": ("janssen_moments", 2),
     "work-precision": ("work_precision", 1),
     "noise-grid": ("noise_grid", 1),
-    "field-grid": ("field_grid", 2),
+    "field-grid": ("field_grid_studies", "many"),
     "field-beyond": ("field_beyond", 1),
     "loads": ("loads", 1),
     "sde-accuracy": ("sde_accuracy", 1),
@@ -393,7 +394,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from . import figures
 
     name, n_inputs = FIGURES[args.figure]
-    if n_inputs is not None and len(args.inputs) != n_inputs:
+    if isinstance(n_inputs, int) and len(args.inputs) != n_inputs:
         return _fail(f"plot {args.figure}: takes {n_inputs} product files, got {len(args.inputs)}")
     if n_inputs is None and len(args.label) != len(args.inputs):
         return _fail(
@@ -404,7 +405,9 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     try:
         loaded = [d.load() for d in datasets]
         func = getattr(figures, name)
-        if n_inputs is not None:
+        if n_inputs == "many":
+            paths = func(loaded, args.output)
+        elif n_inputs is not None:
             paths = func(*loaded, args.output)
         elif args.figure == "centerlines":
             paths = func(loaded, args.label, args.title, args.output, wall=False)

@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import xarray as xr
 
+from .errors import ResultFileError
+
 
 def _save(fig, out: str | Path) -> list[Path]:
     out = Path(out)
@@ -206,7 +208,12 @@ def histogram(datasets, labels, title, out) -> list[Path]:
         a = p.attrs
         ax.set_title(
             f"y = {a['depth']:g}: skew {a['skewness']:.3f}, excess kurtosis "
-            f"{a['excess_kurtosis']:.3f}, normality p = {a['normaltest_pvalue']:.2g}",
+            f"{a['excess_kurtosis']:.3f}, "
+            + (
+                f"normality p = {a['normaltest_pvalue']:.2g}"
+                if "normaltest_pvalue" in a
+                else "normality test not run (too few)"
+            ),
             fontsize=9,
         )
         ax.set_xlabel(r"$(\sigma_{yy} - \mathrm{mean})/\mathrm{mean}$")
@@ -299,26 +306,77 @@ def noise_grid(ds: xr.Dataset, out) -> list[Path]:
     return _save(fig, out)
 
 
+def merge_grid_studies(parts: list[xr.Dataset]) -> xr.Dataset:
+    """One grid study from several of its result files (a study extended to finer grids
+    or more walls in later runs): the union of their points.
+
+    The runs share the seed, so where two files hold the same point they must agree; they
+    do to rounding (the fine runs repeat the coarse grids), and anything more is refused
+    rather than one of them silently kept. Timings (``seconds``) differ by nature and are
+    dropped.
+    """
+    import numpy as np
+
+    merged = parts[0].drop_vars("seconds", errors="ignore")
+    for part in parts[1:]:
+        part = part.drop_vars("seconds", errors="ignore")
+        a, b = xr.align(merged.fluctuation_std, part.fluctuation_std, join="inner")
+        both = np.isfinite(a.values) & np.isfinite(b.values)
+        if not np.allclose(a.values[both], b.values[both], rtol=1e-9, atol=0):
+            raise ResultFileError(
+                "grid studies disagree where they overlap (by "
+                f"{float(abs(a - b).max()):.3g}): not runs of one study"
+            )
+        merged = merged.combine_first(part)
+    # combine_first sorts the labels; keep them in the order the files give them
+    for dim in merged.dims:
+        if merged[dim].dtype.kind in "OUS":
+            order = list(dict.fromkeys(v for d in parts for v in d[dim].values.tolist()))
+            merged = merged.reindex({dim: order})
+    return merged
+
+
+def field_grid_studies(parts: list[xr.Dataset], out) -> list[Path]:
+    """:func:`field_grid` from any number of study files: the field-grid results (with an
+    ``ell`` axis) merged into one, and the noise-grid results (with a ``sweep`` axis) into
+    the other."""
+    fields = [d for d in parts if "ell" in d.dims]
+    nodewise = [d for d in parts if "sweep" in d.dims]
+    if not fields or not nodewise or len(fields) + len(nodewise) != len(parts):
+        raise ResultFileError(
+            "plot field-grid: give field-grid study results (an ell axis) and noise-grid "
+            "study results (a sweep axis)"
+        )
+    return field_grid(merge_grid_studies(fields), merge_grid_studies(nodewise), out)
+
+
 def field_grid(fields: xr.Dataset, nodewise: xr.Dataset, out) -> list[Path]:
     """Fluctuation amplitude against dx with correlated friction (one line per ell, study
     field-grid) beside the paper's node-wise noise at the same cfl (study noise-grid): one
-    panel per wall reading, bars 2 SE."""
+    panel per wall reading, bars 2 SE. A line stops where its study did (the finest grids
+    were run for some walls and ells only)."""
     walls = [w for w in fields.wall.values if w in nodewise.wall.values]
     fig, axes = plt.subplots(1, len(walls), figsize=(6 * len(walls), 4.5), squeeze=False)
     for ax, wall in zip(axes[0], walls, strict=True):
         d = nodewise.sel(wall=wall, sweep="fixed_cfl")
+        d = d.where(d.fluctuation_std.notnull(), drop=True)
         ax.errorbar(
             d.dx, d.fluctuation_std, yerr=2 * d.fluctuation_se, fmt="x--", color="0.4",
             capsize=3, label="node-wise (the paper's noise)",
         )  # fmt: skip
         for i, ell in enumerate(fields.ell.values):
             f = fields.sel(wall=wall, ell=ell)
+            f = f.where(f.fluctuation_std.notnull(), drop=True)
+            if f.dx.size == 0:
+                continue
             ax.errorbar(
                 f.dx, f.fluctuation_std, yerr=2 * f.fluctuation_se, fmt="o-", color=f"C{i}",
                 capsize=3, label=f"field, ell = {ell:g} D",
             )  # fmt: skip
         ax.set_xscale("log")
-        nx = sorted(set(fields.nx.values) | set(nodewise.nx.values))
+        drawn = fields.sel(wall=wall).fluctuation_std.notnull().any("ell")
+        dxs = (*fields.dx.values[drawn.values], *d.dx.values)
+        nx = sorted({round(1 / v) for v in dxs})
         ax.set_xticks([1 / n for n in nx], [f"1/{int(n)}" for n in nx])
         ax.minorticks_off()
         ax.invert_xaxis()

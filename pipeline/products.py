@@ -307,7 +307,7 @@ def histogram(ds: xr.Dataset, y: float = 50.0, bins: int = 40) -> xr.Dataset:
     width = edges[1] - edges[0]
     mu, sd = dev.mean(), dev.std(ddof=1)
     loc, scale = stats.laplace.fit(dev)
-    k2, p_norm = stats.normaltest(dev)
+    normality = normaltest_attrs(dev)
     out = xr.Dataset(
         {
             "count": ("deviation", counts, {"long_name": "realizations per bin", "units": "1"}),
@@ -340,8 +340,40 @@ def histogram(ds: xr.Dataset, y: float = 50.0, bins: int = 40) -> xr.Dataset:
         "std": float(sd),
         "skewness": float(stats.skew(dev)),
         "excess_kurtosis": float(stats.kurtosis(dev)),
-        "normaltest_statistic": float(k2),
-        "normaltest_pvalue": float(p_norm),
+        **normality,
         "laplace_scale": float(scale),
     }
+    return out
+
+
+# scipy's D'Agostino-Pearson test combines a skewness test that needs 8 values with a kurtosis
+# test whose normal approximation scipy documents as valid from 20
+NORMALTEST_MIN = 8
+NORMALTEST_VALID = 20
+
+
+def normaltest_attrs(sample: np.ndarray) -> dict[str, float | str]:
+    """The D'Agostino-Pearson normality test of ``sample`` as attributes of a product.
+
+    Below the test's minimum size the test is not run (scipy would return NaN with a
+    warning): the attributes say so and why, instead of a NaN p-value.
+    """
+    from scipy import stats
+
+    n = int(np.size(sample))
+    if n < NORMALTEST_MIN:
+        return {
+            "normaltest": f"not run: {n} values; the D'Agostino-Pearson test needs at least "
+            f"{NORMALTEST_MIN}"
+        }
+    k2, p = stats.normaltest(sample)
+    out: dict[str, float | str] = {
+        "normaltest": "D'Agostino-Pearson (scipy.stats.normaltest)",
+        "normaltest_statistic": float(k2),
+        "normaltest_pvalue": float(p),
+    }
+    if n < NORMALTEST_VALID:
+        out["normaltest"] += (
+            f"; approximate: {n} values, its kurtosis part is valid from {NORMALTEST_VALID}"
+        )
     return out

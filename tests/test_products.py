@@ -1,5 +1,7 @@
 """Reductions against signals with known answers."""
 
+import warnings
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -83,6 +85,29 @@ def test_histogram_statistics_of_a_gaussian_sample_and_rejection_of_an_exponenti
     lap = hist(0.6 * (1 + rng.laplace(0, sd, n)))
     assert lap.attrs["normaltest_pvalue"] < 1e-6
     assert lap.attrs["excess_kurtosis"] == pytest.approx(3.0, abs=4 * np.sqrt(24 * 25 / n))
+
+
+@pytest.mark.parametrize("n", [2, 7])
+def test_a_histogram_too_small_for_the_normality_test_records_why_and_warns_nothing(n):
+    rng = np.random.default_rng(4)
+    center = np.stack([0.6 + 0.01 * rng.standard_normal(n)] * 2, axis=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # scipy's SmallSampleWarning would fail here
+        h = products.histogram(synthetic(center, np.array([49.0, 50.0])), y=50.0)
+    assert "normaltest_pvalue" not in h.attrs and "normaltest_statistic" not in h.attrs
+    assert (
+        h.attrs["normaltest"].startswith(f"not run: {n} values")
+        and "at least 8" in (h.attrs["normaltest"])
+    )
+
+
+def test_a_histogram_at_the_normality_tests_minimum_runs_it():
+    rng = np.random.default_rng(4)
+    center = np.stack([0.6 + 0.01 * rng.standard_normal(8)] * 2, axis=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        h = products.histogram(synthetic(center, np.array([49.0, 50.0])), y=50.0)
+    assert 0 <= h.attrs["normaltest_pvalue"] <= 1 and "approximate" in h.attrs["normaltest"]
 
 
 def test_profiles_of_a_hydrostatic_run():

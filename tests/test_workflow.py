@@ -1,6 +1,7 @@
 """The workflow end to end on a tiny configuration (tests/workflow/params)."""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -10,6 +11,7 @@ import pytest
 import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
 TINY = Path(__file__).resolve().parent / "workflow"
 
 
@@ -34,12 +36,80 @@ def snakemake(workdir: Path, *args: str) -> subprocess.CompletedProcess:
     )
 
 
+# --- the README's commands, read out of README.md --------------------------------------------
+
+
+def readme_blocks(lang: str) -> list[str]:
+    """The fenced code blocks of README.md in language ``lang``, in order."""
+    return re.findall(rf"^```{lang}\n(.*?)^```", README.read_text(), flags=re.M | re.S)
+
+
+def readme_commands() -> list[str]:
+    """Every shell command README.md shows: each line of its ``bash`` blocks (a trailing
+    backslash continues a line), comments and blank lines left out."""
+    commands = []
+    for block in readme_blocks("bash"):
+        for line in block.replace("\\\n", " ").splitlines():
+            if line.strip() and not line.lstrip().startswith("#"):
+                commands.append(line.strip())
+    return commands
+
+
+def steps(command: str) -> list[str]:
+    """A command's ``&&`` steps (as the shell runs them: each after the last succeeded)."""
+    return [s.strip() for s in command.split("&&")]
+
+
+def is_install(step: str) -> bool:
+    return step.startswith("pip install")
+
+
+def main_job() -> str:
+    """The README's main-job command (the one that runs the default target)."""
+    (cmd,) = [c for c in readme_commands() if steps(c)[-1] == "snakemake --cores 2"]
+    return cmd
+
+
+def readme_test_command() -> str:
+    (cmd,) = [c for c in readme_commands() if steps(c)[-1] == "pytest"]
+    return cmd
+
+
+def shell(workdir: Path, step: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    """One README step, verbatim, through bash in ``workdir``: this interpreter's scripts
+    (binstress, snakemake) first on the PATH."""
+    path = os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")])
+    return subprocess.run(
+        ["bash", "-c", step],
+        cwd=workdir,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**os.environ, "PATH": path},
+    )
+
+
+def tiny_checkout(work: Path) -> Path:
+    """A folder that stands for a fresh clone, with the tiny workflow's configuration: the
+    Snakefile and the package as they are here, the real scenes with the tiny ones in place of
+    those of the same name, and the configuration schema."""
+    for name in ("Snakefile", "pipeline", "profiles"):
+        (work / name).symlink_to(ROOT / name)
+    shutil.copytree(ROOT / "params" / "scenes", work / "params" / "scenes")
+    shutil.copytree(TINY / "params", work / "params", dirs_exist_ok=True)
+    shutil.copy(ROOT / "params" / "config.schema.yaml", work / "params")
+    return work
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    work = tmp_path_factory.mktemp("wf")
-    shutil.copytree(TINY / "params", work / "params")
-    res = snakemake(work, "--cores", "2")
-    assert res.returncode == 0, res.stderr[-3000:]
+    """The tiny workflow built by the README's main-job command, verbatim (its install step
+    is what this test run was installed by: test_the_readme_install_steps_installed_this)."""
+    work = tiny_checkout(tmp_path_factory.mktemp("wf"))
+    for step in steps(main_job()):
+        if not is_install(step):
+            res = shell(work, step)
+            assert res.returncode == 0, f"{step}: {res.stderr[-3000:]}"
     return work
 
 
@@ -112,3 +182,70 @@ def test_changing_one_sweep_point_reruns_only_that_point(built):
         assert "delta15_zeta0.1.nc" not in dry.stdout.split("Job stats")[0]
     finally:
         cfg.write_text(text)
+
+
+# --- every README command, verbatim (last: it rewrites files the tests above compare) ----------
+
+# Commands the README shows that cannot run on this machine, with the reason; each must still
+# stand in the README (a stale entry fails), and nothing else is passed over.
+NEEDS_A_CLUSTER = {
+    "pip install snakemake-executor-plugin-slurm && snakemake --profile profiles/slurm": (
+        "submits jobs to a SLURM cluster"
+    ),
+}
+
+
+def test_the_readme_install_steps_installed_this_checkout_and_ci_runs_its_test_command():
+    import tomllib
+
+    import pipeline
+
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"
+    ]
+    for cmd in (main_job(), readme_test_command()):
+        (install,) = [s for s in steps(cmd) if is_install(s)]
+        target = install.removeprefix("pip install -e ").strip("\"'")
+        assert target == "." or re.fullmatch(r"\.\[(\w+)\]", target), install
+        for extra in re.findall(r"\[(\w+)\]", target):
+            assert extra in extras, f"{install}: pyproject.toml has no extra {extra!r}"
+    # the package under test is the editable install of this checkout
+    assert Path(pipeline.__file__).resolve().is_relative_to(ROOT)
+    ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines()]
+    assert ci[-1] == readme_test_command(), ".ci/run must end with the README's test command"
+
+
+def test_the_readme_shows_every_command_in_a_shell_block():
+    # an inline `snakemake --...` or `pip install ...` in the prose would escape the test below
+    prose = re.sub(r"^```.*?^```", "", README.read_text(), flags=re.M | re.S)
+    inline = re.findall(r"`((?:snakemake|pip install|pytest|binstress \w+ \S+)[^`]*)`", prose)
+    assert inline == [], f"commands outside a bash block: {inline}"
+    for cmd in NEEDS_A_CLUSTER:
+        assert cmd in readme_commands(), f"NEEDS_A_CLUSTER names {cmd!r}, not in README.md"
+
+
+def test_every_readme_command_runs_verbatim_on_the_tiny_workflow(built):
+    ran = []
+    for cmd in readme_commands():
+        if cmd == main_job() or cmd == readme_test_command() or cmd in NEEDS_A_CLUSTER:
+            continue  # the fixture ran the first; the second is this run; see NEEDS_A_CLUSTER
+        for step in steps(cmd):
+            res = shell(built, step)
+            out = res.stdout + res.stderr
+            if "head-node" in step:
+                # the README's placeholder for a cluster address: here nobody answers, and
+                # that is one line and exit status 2 within the 5 s handshake, not a hang
+                assert res.returncode == 2 and res.stderr.count("\n") == 1, out[-2000:]
+                assert "no Dask scheduler answered" in res.stderr
+            else:
+                assert res.returncode == 0, f"{step}:\n{out[-3000:]}"
+                assert "Traceback" not in out, f"{step}:\n{out[-3000:]}"
+            ran.append(step)
+    assert any(s.startswith("snakemake --report") for s in ran)
+    assert (built / "report.html").stat().st_size > 10_000
+    # and the README's Python, in the folder those commands left
+    for block in readme_blocks("python"):
+        res = subprocess.run(
+            [sys.executable, "-c", block], cwd=built, capture_output=True, text=True, timeout=120
+        )
+        assert res.returncode == 0, res.stderr[-3000:]

@@ -3,6 +3,7 @@ import os
 import sys
 
 import yaml
+from snakemake.exceptions import WorkflowError
 
 RUNS = "data/runs"
 PRODUCTS = "data/products"
@@ -84,6 +85,16 @@ def point_products(fig, product):
 ALL_FIGURES = [f for name in config["figures"] for f in figure_files(name)]
 
 
+def machine_cores():
+    """The cores this invocation was given (--cores), or 1 where none is: `snakemake
+    --report`, `--lint` and `-n` run no job, and snakemake refuses to read `workflow.cores`
+    without --cores."""
+    try:
+        return workflow.cores
+    except WorkflowError:
+        return 1
+
+
 def run_threads(scene, effects=None):
     """Cores a run can use: one per task it can run at once, at most all. Its last blocks run
     in pieces of MIN_PIECE realizations, so a run of R keeps ceil(R / MIN_PIECE) threads busy
@@ -100,7 +111,7 @@ def run_threads(scene, effects=None):
     tasks = -(-n // MIN_PIECE)
     if ens.get("chunk", "auto") != "auto":
         tasks = max(tasks, -(-n // int(ens["chunk"])))
-    return max(1, min(workflow.cores, tasks))
+    return max(1, min(machine_cores(), tasks))
 
 
 rule run_scene:

@@ -1,3 +1,5 @@
+import glob
+
 # The paper's Figures 2-7: each figure rule names the products it reads, and so the runs.
 
 TITLES = {
@@ -90,6 +92,11 @@ STUDIES = {
     "field_beyond": ("field-beyond", "field_beyond.nc", ()),
     "sde_accuracy": ("sde-accuracy", "sde_accuracy.nc", ()),
 }
+# committed results of the same studies extended to finer grids (run by hand, point by point:
+# docs/accuracy.md says how); the committed figure draws them too. noise_grid_fine.nc is not
+# among them: it predates the wall-flux fix and disagrees with noise_grid.nc on the grids both
+# hold (plot refuses such a merge).
+EXTENDED = {"field_grid": sorted(glob.glob("data/benchmarks/field_grid_fine_*.nc"))}
 STUDY_RESULTS = "data/studies"
 
 
@@ -108,7 +115,7 @@ for _fig, (_study, _file, _also) in STUDIES.items():
             f"{STUDY_RESULTS}/{_file}",
         log:
             f"data/logs/study_{_study}.log",
-        threads: workflow.cores
+        threads: machine_cores()
         params:
             study=_study,
         shell:
@@ -120,7 +127,8 @@ for _fig, (_study, _file, _also) in STUDIES.items():
             name:
                 f"figure_{_fig}" if _src == "data/benchmarks" else f"figure_{_fig}_fresh"
             input:
-                products=[f"{_src}/{f}" for f in (_file, *_also)],
+                products=[f"{_src}/{f}" for f in (_file, *_also)]
+                + (EXTENDED.get(_fig, []) if _src == "data/benchmarks" else []),
                 code=CODE_FIGURES,
             output:
                 **(figure_output(_fig, "What accuracy costs") if _src == "data/benchmarks"

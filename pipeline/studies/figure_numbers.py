@@ -65,6 +65,7 @@ def main(argv: list[str] | None = None) -> None:
     rec["fig7"] = {
         k: h.attrs[k]
         for k in ("realizations", "std", "skewness", "excess_kurtosis", "normaltest_pvalue")
+        if k in h.attrs
     }
     OUT.parent.mkdir(parents=True, exist_ok=True)
     text = json.dumps(rec, indent=2, default=lambda o: o.item())
