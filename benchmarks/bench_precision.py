@@ -25,9 +25,9 @@ import numpy as np
 
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
+from pipeline.janssen.ou import OuProblem, simulate_ou
+from pipeline.janssen.sde import SdeProblem, simulate
 from pipeline.provenance import machine_line
-from pipeline.sde import SdeProblem, simulate
-from pipeline.sde_ou import OuProblem, simulate_ou
 from pipeline.studies.timing import march_threads
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "precision.json"

@@ -1,7 +1,7 @@
 """binstress: loads and load fluctuations in bins of granular material.
 
 Reproduces and extends E. B. Pitman, *Forces on bins: the effect of random friction* (1997):
-Janssen theory and its stochastic forms (:mod:`pipeline.janssen`, :mod:`pipeline.sde`),
+Janssen theory and its stochastic forms (:mod:`pipeline.janssen`),
 scenes (:mod:`pipeline.scene`), runs to labelled xarray datasets (:mod:`pipeline.runs`) and
 NetCDF results with provenance (:mod:`pipeline.store`).
 """

@@ -15,7 +15,7 @@ C_h = 1.15, C_w = 1.10 for slender silos (5.12), (5.13). The three load cases of
 take K and mu at their upper (x a) or lower (/ a) characteristic values.
 
 Stochastic loads: mu(z) = mu_m (1 + cov g(z)), g the unit-variance Ornstein-Uhlenbeck process
-of correlation length ell [m], i.e. the correlated Janssen equation of :mod:`pipeline.sde_ou`
+of correlation length ell [m], i.e. the correlated Janssen equation of :mod:`pipeline.janssen.ou`
 in units of L = 2 A/U (the width of the plane silo with the same hydraulic radius): y = z/L,
 alpha = 2 K_m mu_m, eps = alpha cov sqrt(2 ell / L), sigma = p_v / (gamma L). A rate
 alpha (1 + cov g) below zero is clipped at zero (a friction coefficient cannot be negative)
@@ -175,8 +175,8 @@ def stochastic_loads(scene: LoadsScene, design: xr.Dataset | None = None) -> xr.
     """The ensemble of p_h(z) at the mean material values with random wall friction, and its
     statistics beside the code's pressures (the max_normal_pressure case, the design
     case for the wall's normal pressure)."""
-    from .janssen import correlated_moments
-    from .sde_ou import OuProblem, simulate_ou
+    from .janssen.closed_forms import correlated_moments
+    from .janssen.ou import OuProblem, simulate_ou
 
     s, b = scene.silo, scene.bulk
     noise = scene.effects.wall_friction_noise

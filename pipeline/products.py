@@ -9,14 +9,15 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from . import janssen
+from .janssen import closed_forms as janssen
+from .models.registry import SPECS
 from .units import model_unit
 
 
 def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
     """Ensemble mean and standard deviation over ``realization`` with Monte Carlo errors.
 
-    For a Janssen-SDE run, the exact moments (:func:`pipeline.janssen.moments`) and the
+    For a Janssen-SDE run, the exact moments (:func:`pipeline.janssen.closed_forms.moments`) and the
     paper's saturation approximation are added beside them for comparison, computed from the
     parameters the run recorded (``alpha``, ``eps_friction``, ``eps_density``).
 
@@ -50,7 +51,7 @@ def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
     if {"alpha", "eps_friction", "eps_density"} <= set(ds.coords):
         a, ef, ed = (float(ds[k]) for k in ("alpha", "eps_friction", "eps_density"))
         lf, ld = (float(ds[k]) if k in ds.coords else 0.0 for k in ("ell_friction", "ell_density"))
-        if lf or ld:  # Ornstein-Uhlenbeck noise (pipeline.sde_ou)
+        if lf or ld:  # Ornstein-Uhlenbeck noise (pipeline.janssen.ou)
             em, es = janssen.correlated_moments(ds.y.values, a, ef, lf or 1.0, ed, ld or 1.0)
         else:
             em, es = janssen.moments(ds.y.values, a, ef, ed)
@@ -75,15 +76,8 @@ def ensemble_moments(ds: xr.Dataset, var: str = "sigma_bar") -> xr.Dataset:
 
 # --- moments reduced inside ensemble tasks ---------------------------------------------------
 
-_FIELDS = (
-    "sigma_bar",
-    "sigma_xx",
-    "sigma_xy",
-    "sigma_yy",
-    "phi_field",
-    "delta_field",
-    "rho_field",
-)
+# every model's per-realization output fields (their moments are what `reduce: moments` keeps)
+_FIELDS = tuple(dict.fromkeys(f for spec in SPECS.values() for f in spec.fields))
 
 
 def chunk_moments(ds: xr.Dataset) -> xr.Dataset:

@@ -13,8 +13,8 @@ from collections.abc import Callable, Iterator
 import xarray as xr
 
 from .chunking import scene_chunk
-from .models.registry import model_of
-from .scene import Scene, random_effects, scene_yaml
+from .models.registry import model_of, spec_of
+from .scene import Scene, random_effects, scene_yaml, sweep_axes
 from .scene import sweep_points as _sweep_points
 from .units import cf_attributes
 
@@ -90,22 +90,23 @@ def run_all(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.D
 def combine_points(scene: Scene, points: list[Scene], results: list[xr.Dataset]) -> xr.Dataset:
     """One dataset from the results of a sweep's points, the swept axes as dimensions.
 
-    ``ds.sigma_yy.sel(phi=30, delta=15)`` then selects a point; parameters derived from the
-    swept ones (alpha, the per-effect spreads) become coordinates along the sweep.
+    ``ds.sigma_yy.sel(phi=30, delta=15)`` then selects a point; the coordinates the model
+    names as derived from the swept parameters (alpha, the per-effect spreads) become
+    coordinates along the sweep.
     """
-    axes = [a for a in ("phi", "delta", "eps", "zeta", "ell") if getattr(scene.sweep, a)]
+    spec = spec_of(scene)
+    axes = list(sweep_axes(scene))
+    derived = tuple(spec.derived)
     parts = []
     for point, ds in zip(points, results, strict=True):
-        if "eps" in axes:
-            ds = ds.assign_coords(eps=next(e.eps for _, e in point.effects if e is not None))
-        if "zeta" in axes:
-            ds = ds.assign_coords(zeta=next(e.zeta for _, e in point.effects if e is not None))
-        if "ell" in axes:
-            ell = next(e.correlation_length for _, e in point.effects if e is not None)
-            ds = ds.assign_coords(ell=((), ell, {"units": "D", "long_name": "correlation length"}))
+        for axis in axes:
+            sweep_axis = spec.sweep[axis]
+            if sweep_axis.coordinate is not None:
+                value = sweep_axis.coordinate(point)
+                ds = ds.assign_coords({axis: ((), value, dict(sweep_axis.attrs))})
         ds = ds.expand_dims(axes)
-        derived = [c for c in ds.coords if ds[c].ndim == 0 and c not in axes]
-        varying = [c for c in derived if c == "alpha" or c.startswith(("eps_", "zeta_", "ell_"))]
+        scalar = [c for c in ds.coords if ds[c].ndim == 0 and c not in axes]
+        varying = [c for c in scalar if c in derived or c.startswith(derived_prefixes(derived))]
         parts.append(ds.assign_coords({c: ds[c].expand_dims(axes) for c in varying}))
     combined = xr.combine_by_coords(
         parts,
@@ -124,6 +125,11 @@ def combine_points(scene: Scene, points: list[Scene], results: list[xr.Dataset])
         "sweep_points": len(points),
     }
     return combined
+
+
+def derived_prefixes(derived: tuple[str, ...]) -> tuple[str, ...]:
+    """The prefixes (names ending in ``_``) among a spec's derived coordinates."""
+    return tuple(d for d in derived if d.endswith("_"))
 
 
 def total_realizations(scene: Scene) -> int:

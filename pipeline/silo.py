@@ -22,13 +22,14 @@ from typing import Any, Literal
 from pydantic import Field, model_validator
 
 from .errors import SceneError
-from .scene import Ensemble, Material, Num, _Strict, validate_model
+from .scene import validate_model
+from .schema import Ensemble, Material, Num, Strict
 
 # EN 1991-4, 1.5.45 / 5.1: the classes by aspect ratio h_c / d_c
 SLENDER, INTERMEDIATE, SQUAT = 2.0, 1.0, 0.4
 
 
-class Silo(_Strict):
+class Silo(Strict):
     shape: Literal["circular", "rectangular", "plane"]
     diameter_m: Num | None = Field(default=None, gt=0, description="inner diameter d [m]")
     width_m: Num | None = Field(default=None, gt=0, description="inner width a [m]")
@@ -87,7 +88,7 @@ class Silo(_Strict):
         return "squat"
 
 
-class Bulk(_Strict):
+class Bulk(Strict):
     """Mean values and scatter factors of EN 1991-4 Annex E, Table E.1."""
 
     unit_weight_kN_m3: Num = Field(gt=0, description="upper characteristic gamma_u [kN m-3]")
@@ -100,20 +101,20 @@ class Bulk(_Strict):
     C_op: Num = Field(ge=0, description="patch load solid reference factor")
 
 
-class LoadsGrid(_Strict):
+class LoadsGrid(Strict):
     dz_m: Num = Field(default=0.1, gt=0, description="depth step [m]")
 
 
-class WallFrictionNoise(_Strict):
+class WallFrictionNoise(Strict):
     cov: Num = Field(ge=0, lt=1, description="coefficient of variation of mu")
     correlation_length_m: Num = Field(gt=0, description="correlation length of mu(z) [m]")
 
 
-class LoadsEffects(_Strict):
+class LoadsEffects(Strict):
     wall_friction_noise: WallFrictionNoise | None = None
 
 
-class LoadsScene(_Strict):
+class LoadsScene(Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=100)
     model: Literal["janssen", "janssen-sde"]
     silo: Silo

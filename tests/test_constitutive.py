@@ -151,7 +151,7 @@ def test_saturated_state_balances_the_weight_at_the_walls(wall):
 
 def test_coulomb_saturated_centerline_equals_janssen_saturation():
     """sigma_xx = 1/(2 tan delta) (wall balance) and sigma_yy = sigma_xx / K at x = 0."""
-    from pipeline import janssen
+    from pipeline.janssen import closed_forms as janssen
 
     psi_w = walls.wall_angle(np.radians(30), np.radians(15), "coulomb")
     _, _, b = mc.saturated_profile(np.array([0.0]), 30, psi_w)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from pipeline import janssen
+from pipeline.janssen import closed_forms as janssen
 
 DEPTHS = np.array([0.01, 0.1, 0.3, 0.7, 1.0, 2.0, 5.0, 10.0, 30.0])
 

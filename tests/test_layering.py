@@ -1,6 +1,7 @@
 """The package's architecture, as a specification: imports run one way, scenes load without
 the kernels, and there are no import cycles."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -12,8 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PHYSICS = [
     m
     for m in sources.modules()
-    if m in ("pipeline.janssen", "pipeline.sde", "pipeline.sde_ou", "pipeline.streams")
-    or m.startswith("pipeline.equilibrium.")
+    if m == "pipeline.streams" or m.startswith(("pipeline.equilibrium.", "pipeline.janssen."))
 ]
 ORCHESTRATION = ("runs", "ensemble", "store", "cli", "models", "provenance", "products")
 ORCHESTRATION += ("figures", "studies", "scene")
@@ -78,15 +78,57 @@ def test_an_inadmissible_scene_is_still_refused_without_the_kernel():
 def test_a_rule_depends_on_the_modules_it_runs_and_not_on_others():
     study = sources.files("pipeline.studies.sde_accuracy")
     names = {Path(f).relative_to(ROOT / "pipeline").as_posix() for f in study}
-    assert {"sde.py", "streams.py", "janssen.py", "studies/sde_accuracy.py"} <= names
+    assert {
+        "janssen/sde.py",
+        "streams.py",
+        "janssen/closed_forms.py",
+        "studies/sde_accuracy.py",
+    } <= names
     assert "scene.py" not in names and "equilibrium/kernel.py" not in names
 
 
 def test_every_model_offers_the_same_interface():
     from pipeline.models.base import Model
-    from pipeline.models.registry import MODELS
+    from pipeline.models.registry import SPECS, models
+    from pipeline.models.spec import ModelSpec
     from pipeline.scene import MODELS as SCENE_MODELS
 
-    assert set(MODELS) == set(SCENE_MODELS)
-    for name, model in MODELS.items():
+    assert set(SPECS) == set(SCENE_MODELS) and len(SPECS) >= 3
+    for name, model in models().items():
+        spec = SPECS[name]
+        assert isinstance(spec, ModelSpec) and spec.name == name
         assert isinstance(model, Model) and model.name == name
+        assert spec.scene.model_fields["model"].annotation.__args__ == (name,)
+        assert callable(spec.check) and set(spec.sweep) >= {"phi", "delta"}
+        assert set(spec.sweep) <= set(
+            spec.scene.model_fields["sweep"].annotation.__args__[0].model_fields
+        )
+
+
+def test_scene_py_names_no_model():
+    from pipeline.models.registry import SPECS
+
+    text = (ROOT / "pipeline" / "scene.py").read_text()
+    for name in SPECS:
+        for form in {name, name.replace("-", "_")}:
+            assert not re.search(rf"\b{re.escape(form)}\b", text), f"scene.py names {form!r}"
+    # and neither does the shared schema
+    shared = (ROOT / "pipeline" / "schema.py").read_text()
+    assert not any(re.search(rf"\b{re.escape(n)}\b", shared) for n in SPECS)
+
+
+def test_no_module_outside_a_models_package_imports_its_physics():
+    # a model's physics: its own package of pipeline.models and the physics package it runs
+    physics = {"equilibrium": "pipeline.equilibrium", "janssen": "pipeline.janssen"}
+    allowed = {
+        "pipeline.equilibrium": ("pipeline.equilibrium", "pipeline.models.equilibrium"),
+        "pipeline.janssen": ("pipeline.janssen", "pipeline.models.janssen"),
+    }
+    # the engineering loads, the studies and the products use the physics as libraries
+    libraries = ("pipeline.loads", "pipeline.studies", "pipeline.products")
+    for m in sources.modules():
+        for pkg in physics.values():
+            if m.startswith(allowed[pkg]) or m.startswith(libraries):
+                continue
+            bad = [n for n in sources.imports(m) if n == pkg or n.startswith(pkg + ".")]
+            assert not bad, f"{m} imports {bad}"

@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 
 from pipeline.errors import SceneError
-from pipeline.janssen import correlated_moments
+from pipeline.janssen.closed_forms import correlated_moments
 from pipeline.loads import design_loads, janssen_pressures, patch_factor, stochastic_loads
 from pipeline.silo import validate_loads
 
@@ -143,7 +143,7 @@ def stoch():
 
 
 def test_stochastic_mean_and_std_agree_with_the_exact_moments_within_4_se(stoch):
-    """The MC moments of p_h against pipeline.janssen.correlated_moments (the #7 exact
+    """The MC moments of p_h against pipeline.janssen.closed_forms.correlated_moments (the #7 exact
     moments) at several depths; at cov 0.1 no rate is clipped, so the model is the exact
     one. The step (0.05 m = 1/60 of L = 3 m) is Heun's: bias ~1e-5 relative, far below SE."""
     _, ds = stoch

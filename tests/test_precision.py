@@ -17,12 +17,12 @@ from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import kept_levels, kept_nodes, march
 from pipeline.errors import PrecisionWarning, SceneError
-from pipeline.janssen import alpha, stochastic_moments
+from pipeline.janssen.closed_forms import alpha, stochastic_moments
+from pipeline.janssen.ou import OuProblem, simulate_ou
+from pipeline.janssen.sde import SdeProblem, simulate
 from pipeline.models.equilibrium import float32_rounding, prepare, scheme_error
 from pipeline.runs import run_block
 from pipeline.scene import apply_overrides, validate
-from pipeline.sde import SdeProblem, simulate
-from pipeline.sde_ou import OuProblem, simulate_ou
 
 EPS32 = float(np.finfo(np.float32).eps)
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from pipeline import janssen
 from pipeline.errors import NonFiniteError
-from pipeline.sde import SdeProblem, simulate
+from pipeline.janssen import closed_forms as janssen
+from pipeline.janssen.sde import SdeProblem, simulate
 from pipeline.streams import STREAM_FRICTION_NOISE, normals, philox_block
 
 # --- the random streams ----------------------------------------------------------------------

@@ -7,11 +7,11 @@ import pytest
 import xarray as xr
 from scipy.integrate import dblquad, quad
 
-from pipeline import janssen
 from pipeline.errors import SceneError
+from pipeline.janssen import closed_forms as janssen
+from pipeline.janssen.ou import OuProblem, simulate_ou
 from pipeline.runs import run
 from pipeline.scene import apply_overrides, validate
-from pipeline.sde_ou import OuProblem, simulate_ou
 
 A = janssen.alpha(30, 15)  # the paper's phi 30, delta 15
 SDE = {

@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import janssen
 from ..equilibrium.problem import build_problem
 from ..equilibrium.solver import march
+from ..janssen import closed_forms as janssen
 
 NAME = "paper-claims"
 

@@ -11,7 +11,8 @@ paths as a Milstein reference at dy = Y/4096 (``substeps`` sums the fine increme
 - strong error E|s_dy(Y) - s_ref(Y)|;
 - weak errors of the mean and of the variance, E[s_dy] - E[s_ref] and Var s_dy - Var s_ref,
   estimated with common random numbers (their standard errors are stored; the reference's own
-  bias against the exact moments of pipeline.janssen is stored too, with its standard error).
+  bias against the exact moments of pipeline.janssen.closed_forms is stored too, with its
+  standard error).
 
 Seconds are those of a production run (substeps = 1: no fine increments to sum) of the same
 dy and realizations, on one core, the best of three.
@@ -31,9 +32,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .. import janssen
+from ..janssen import closed_forms as janssen
+from ..janssen.sde import SdeProblem, simulate
 from ..provenance import code_version, machine_line
-from ..sde import SdeProblem, simulate
 from ..store import write_atomic
 
 NAME = "sde-accuracy"

@@ -1,6 +1,6 @@
 """Model ``janssen-sde``: Monte Carlo ensembles of the stochastic Janssen equations.
 
-``sigma_bar(realization, y)`` from the kernel of :mod:`pipeline.sde` (Euler-Maruyama or
+``sigma_bar(realization, y)`` from the kernel of :mod:`pipeline.janssen.sde` (Euler-Maruyama or
 Milstein, paper eqs. randomjansen and randomdensity).
 """
 
@@ -10,12 +10,12 @@ import warnings
 
 import xarray as xr
 
-from ..errors import UnboundedMomentWarning
-from ..provenance import provenance
-from ..sde import SdeProblem, simulate
-from ..sde_ou import OuProblem, simulate_ou
-from .base import STRESS_UNITS, Footprint, Model, realization_coord, realization_first, y_coord
-from .janssen import alpha, depth_levels, n_levels, parameter_coords
+from ...errors import UnboundedMomentWarning
+from ...janssen.ou import OuProblem, simulate_ou
+from ...janssen.sde import SdeProblem, simulate
+from ...provenance import provenance
+from ..base import STRESS_UNITS, Footprint, Model, realization_coord, realization_first, y_coord
+from ..janssen.model import alpha, depth_levels, n_levels, parameter_coords
 
 
 def prepare(scene) -> SdeProblem | OuProblem:

@@ -16,7 +16,7 @@ eta_(n+1) = a eta_n + sqrt((1 - a^2) / (2 ell)) z, a = exp(-h / ell), from a sta
 eta_0 ~ N(0, 1 / (2 ell)). The trapezoid rule on a path that is only Hoelder-1/2 makes the
 scheme strong order 1 (measured, tests/test_sde_ou.py). As ell -> 0 the solutions converge
 to the Stratonovich SDE (Wong-Zakai), not to the paper's Ito one: see
-:func:`pipeline.janssen.correlated_moments` and docs/janssen.md.
+:func:`pipeline.janssen.closed_forms.correlated_moments` and docs/janssen.md.
 
 Random numbers: z_k of fine step k (k = 0 is eta_0) is lane k % 2 of the normal pair with
 counter (k // 2, 1, r, stream), streams STREAM_FRICTION_NOISE and STREAM_DENSITY_NOISE (the
@@ -31,10 +31,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from . import typed  # noqa: F401  (numba typing of lit)
-from .precision import lit
+from .. import typed  # noqa: F401  (numba typing of lit)
+from ..precision import lit
+from ..streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair_of, split_seed
 from .sde import check_finite, kept_levels
-from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair_of, split_seed
 
 
 @dataclass(frozen=True)

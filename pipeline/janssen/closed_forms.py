@@ -31,7 +31,7 @@ import scipy.linalg
 import scipy.special
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import UnboundedMomentWarning
+from ..errors import UnboundedMomentWarning
 
 State = Literal["passive", "active"]
 Noise = Literal["friction", "density"]
@@ -270,7 +270,7 @@ def saturated_std(
 
 def ou_integrated_variance(t: ArrayLike, ell: float) -> NDArray[np.float64]:
     """V(t) = Var int_0^t eta = t - ell (1 - exp(-t / ell)) for the Ornstein-Uhlenbeck eta of
-    :mod:`pipeline.sde_ou` (covariance exp(-|dy| / ell) / (2 ell)); V -> t as ell -> 0."""
+    :mod:`pipeline.janssen.ou` (covariance exp(-|dy| / ell) / (2 ell)); V -> t as ell -> 0."""
     t = np.asarray(t, dtype=float)
     return t + ell * np.expm1(-t / ell)
 

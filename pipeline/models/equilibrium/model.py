@@ -14,11 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from ..equilibrium.problem import BinProblem, build_problem
-from ..equilibrium.solver import kept_levels, kept_nodes, march, node_positions
-from ..errors import CapWarning, PrecisionWarning, ResolutionWarning
-from ..provenance import provenance
-from .base import (
+from ...equilibrium.problem import BinProblem, build_problem
+from ...equilibrium.solver import kept_levels, kept_nodes, march, node_positions
+from ...errors import CapWarning, PrecisionWarning, ResolutionWarning
+from ...provenance import provenance
+from ..base import (
     STRESS_UNITS,
     Footprint,
     Model,

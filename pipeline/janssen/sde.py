@@ -20,10 +20,10 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from . import typed  # noqa: F401  (numba typing of lit)
-from .errors import NonFiniteError
-from .precision import lit
-from .streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair_of, split_seed
+from .. import typed  # noqa: F401  (numba typing of lit)
+from ..errors import NonFiniteError
+from ..precision import lit
+from ..streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair_of, split_seed
 
 
 @dataclass(frozen=True)

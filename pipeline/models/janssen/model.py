@@ -1,7 +1,7 @@
 """Model ``janssen``: the Janssen mean and the exact moments of its stochastic forms.
 
-Closed forms only (:mod:`pipeline.janssen`); nothing is simulated and no random number is
-drawn. The depth grid and parameter labels are shared with :mod:`.sde`.
+Closed forms only (:mod:`pipeline.janssen.closed_forms`); nothing is simulated and no random
+number is drawn. The depth grid and parameter labels are shared with :mod:`.sde`.
 """
 
 from __future__ import annotations
@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .. import janssen
-from ..errors import NonFiniteError
-from ..provenance import provenance
-from .base import STRESS_UNITS, Footprint, Model, y_coord
+from ...errors import NonFiniteError
+from ...janssen import closed_forms as janssen
+from ...provenance import provenance
+from ..base import STRESS_UNITS, Footprint, Model, y_coord
 
 
 def depth_levels(scene) -> tuple[int, np.ndarray]:

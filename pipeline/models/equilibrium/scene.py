@@ -1,0 +1,249 @@
+"""The scene of model ``equilibrium``: its random effects, grid, walls and output, and the
+rules that bound them (admissibility comes from :mod:`pipeline.equilibrium.problem`, plain
+numpy: no kernel is imported to validate a scene)."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import Field, field_validator
+
+from ...errors import InadmissibleSceneError, SceneError
+from ...schema import (
+    PRECISION_HELP,
+    Ell,
+    Int,
+    Length,
+    Num,
+    Precision,
+    SceneBase,
+    Strict,
+    Sweep,
+    check_output_depths,
+    effect_value,
+    mapping_of_lengths,
+    set_material,
+    set_on_every_effect,
+)
+from ..spec import SweepAxis
+
+
+class Zeta(Strict):
+    """A random effect of the equilibrium problem: a relative spread, node-wise or a field."""
+
+    zeta: Num = Field(ge=0, description="relative spread: value*(1 + zeta*u), u~U[-1/2,1/2]")
+    correlation_length: Length | Ell | None = Field(
+        default=None,
+        description="ell [D], one number or {x, y}: u = Phi(g) - 1/2 of a Gaussian field g with "
+        "correlation exp(-|dx|/ell_x - |dy|/ell_y) (pipeline.equilibrium.fields); absent: a "
+        "new value at every node of every level, the paper's noise",
+    )
+
+    @field_validator("correlation_length", mode="before")
+    @classmethod
+    def _length(cls, v: Any) -> Any:
+        return mapping_of_lengths(v)
+
+    @property
+    def strength(self) -> float:
+        """The spread (zero: the effect draws nothing)."""
+        return self.zeta
+
+    @property
+    def ell(self) -> tuple[float, float] | None:
+        """(ell_x, ell_y) [D], or None for the node-wise noise."""
+        c = self.correlation_length
+        if c is None:
+            return None
+        return (c.x, c.y) if isinstance(c, Ell) else (c, c)
+
+
+class EquilibriumEffects(Strict):
+    """Random fields of the equilibrium problem, drawn per node per level."""
+
+    internal_friction: Zeta | None = None
+    wall_friction: Zeta | None = None
+    density: Zeta | None = None
+
+    @property
+    def zeta_phi(self) -> float:
+        """Relative spread of the internal friction angle (0 when not listed)."""
+        return self.internal_friction.zeta if self.internal_friction else 0.0
+
+    @property
+    def zeta_delta(self) -> float:
+        """Relative spread of the wall friction angle (0 when not listed)."""
+        return self.wall_friction.zeta if self.wall_friction else 0.0
+
+    @property
+    def zeta_rho(self) -> float:
+        """Relative spread of the density (0 when not listed)."""
+        return self.density.zeta if self.density else 0.0
+
+    @property
+    def ell_phi(self) -> tuple[float, float] | None:
+        """(ell_x, ell_y) of the internal friction field; None: node-wise or not random."""
+        return self.internal_friction.ell if self.internal_friction else None
+
+    @property
+    def ell_delta(self) -> float | None:
+        """ell_y of the wall friction along each wall (its x is not used)."""
+        ell = self.wall_friction.ell if self.wall_friction else None
+        return ell[1] if ell else None
+
+    @property
+    def ell_rho(self) -> tuple[float, float] | None:
+        return self.density.ell if self.density else None
+
+
+class EquilibriumGrid(Strict):
+    dx: Num = Field(default=0.02, gt=0, le=0.5, description="node spacing across the bin [D]")
+    depth: Num = Field(default=10.0, gt=0, description="bin depth H [D]")
+    cfl: Num = Field(
+        default=0.45, gt=0, le=0.5, description="|lambda| dy/dx of the fastest wall state (<= 1/2)"
+    )
+    dy: Num | None = Field(default=None, gt=0, description="fixed depth step [D], overrides cfl")
+    scheme: Literal["nt", "lxf"] = "nt"
+    limiter: Literal["minmod", "mc", "gminmod"] = "minmod"
+    theta: Num = Field(default=1.5, ge=1, le=2, description="generalized minmod parameter")
+    cap_speed: Num | None = Field(
+        default=None, ge=1, description="return-map cap, in units of the wall-state speed"
+    )
+    precision: Precision = Field(default="float64", description=PRECISION_HELP)
+
+    @field_validator("dx")
+    @classmethod
+    def _divides_width(cls, dx: float) -> float:
+        n = round(1.0 / dx)
+        if abs(n * dx - 1.0) > 1e-9:
+            raise ValueError(f"must divide the bin width 1 exactly (1/dx = {1 / dx:.6g})")
+        return dx
+
+
+class SdeOutput(Strict):
+    fields: tuple[Literal["sigma_bar"], ...] = ("sigma_bar",)
+    y_every: Int = Field(default=1, ge=1, description="keep every k-th depth level")
+    y: tuple[Num, ...] | None = Field(default=None, description="keep only these depths")
+    reduce: Literal["none", "moments"] = Field(
+        default="none", description="moments: keep only mean and std over realizations"
+    )
+
+
+class EquilibriumOutput(Strict):
+    fields: tuple[
+        Literal["sigma_xx", "sigma_xy", "sigma_yy", "phi_field", "delta_field", "rho_field"], ...
+    ] = ("sigma_yy",)
+    x: Literal["all"] | tuple[Num, ...] = "all"
+    y_every: Int = Field(default=1, ge=1)
+    y: tuple[Num, ...] | None = None
+    reduce: Literal["none", "moments"] = Field(
+        default="none", description="moments: keep only mean and std over realizations"
+    )
+
+
+class EquilibriumSweep(Sweep):
+    """Axes of an equilibrium sweep: phi, delta, the spread and the correlation length."""
+
+    zeta: tuple[Num, ...] | None = None
+    ell: tuple[Length, ...] | None = Field(
+        default=None, description="correlation_length of every listed effect"
+    )
+
+
+class EquilibriumScene(SceneBase):
+    """The full Mohr-Coulomb equilibrium problem (solver issue)."""
+
+    model: Literal["equilibrium"]
+    effects: EquilibriumEffects = EquilibriumEffects()
+    grid: EquilibriumGrid = EquilibriumGrid()
+    wall: Literal["coulomb", "paper", "periodic"] = "coulomb"
+    coupling: Literal["coefficient", "conservative"] = "coefficient"
+    surcharge: Num = Field(default=0.0, ge=0, description="uniform sigma_yy at y = 0")
+    output: EquilibriumOutput = EquilibriumOutput()
+    sweep: EquilibriumSweep | None = None
+
+    def problem_kwargs(self) -> dict[str, Any]:
+        """Arguments of :func:`pipeline.equilibrium.problem.build_problem` for this scene."""
+        g, m, e = self.grid, self.material, self.effects
+        return {
+            "phi_deg": m.phi,
+            "delta_deg": m.delta,
+            "wall": self.wall,
+            "state": m.state,
+            "dx": g.dx,
+            "depth": g.depth,
+            "cfl": g.cfl,
+            "dy": g.dy,
+            "scheme": g.scheme,
+            "limiter": g.limiter,
+            "theta": g.theta,
+            "coupling": self.coupling,
+            "zeta_phi": e.zeta_phi,
+            "zeta_delta": e.zeta_delta,
+            "zeta_rho": e.zeta_rho,
+            "surcharge": self.surcharge,
+            "cap_speed": g.cap_speed,
+            "ell_phi": e.ell_phi,
+            "ell_delta": e.ell_delta,
+            "ell_rho": e.ell_rho,
+            "precision": g.precision,
+        }
+
+
+def check(scene: EquilibriumScene) -> None:
+    """Spreads that keep the angles in (0, 90) and the weight positive, outputs that exist,
+    and the admissibility of the wall state (the bounds of pipeline.equilibrium.problem)."""
+    m = scene.material
+    for eff, nominal, label in (
+        (scene.effects.internal_friction, m.phi, "phi"),
+        (scene.effects.wall_friction, m.delta, "delta"),
+    ):
+        if eff is None:
+            continue
+        which = "internal" if label == "phi" else "wall"
+        if nominal * (1 + eff.zeta / 2) >= 90:
+            raise SceneError(
+                f"effects.{which}_friction.zeta = {eff.zeta!r}: {label}*(1 + zeta/2) = "
+                f"{nominal * (1 + eff.zeta / 2):.4g} must stay below 90 degrees "
+                f"(zeta < {2 * (90 / nominal - 1):.4g})"
+            )
+        if eff.zeta >= 2 and (label == "phi" or nominal > 0):
+            raise SceneError(
+                f"effects.{which}_friction.zeta = {eff.zeta!r}: {label}*(1 - zeta/2) must "
+                "stay positive (zeta < 2)"
+            )
+    if scene.effects.density is not None and scene.effects.density.zeta >= 2:
+        raise SceneError(
+            f"effects.density.zeta = {scene.effects.density.zeta!r}: the weight "
+            "rho g (1 + zeta*xi) must stay positive (zeta < 2)"
+        )
+    if scene.wall == "periodic" and "delta_field" in scene.output.fields:
+        raise SceneError(
+            "output.fields: 'delta_field' is the wall friction at the walls, and "
+            "wall = 'periodic' has none (drop it, or give wall: coulomb or paper)"
+        )
+    if out_x := scene.output.x:
+        if not isinstance(out_x, str) and any(not -0.5 <= v <= 0.5 for v in out_x):
+            raise SceneError(f"output.x = {list(out_x)!r}: positions must lie in [-0.5, 0.5]")
+    # the admissibility bounds are plain numpy functions: no kernel is imported here
+    from ...equilibrium.problem import build_problem
+
+    try:
+        build_problem(**scene.problem_kwargs())
+    except InadmissibleSceneError as exc:
+        raise SceneError(str(exc)) from None
+    check_output_depths(scene, scene.grid.depth)
+
+
+SWEEP = {
+    "phi": SweepAxis(set_material("phi")),
+    "delta": SweepAxis(set_material("delta")),
+    "zeta": SweepAxis(set_on_every_effect("zeta"), lambda s: effect_value(s, "zeta")),
+    "ell": SweepAxis(
+        set_on_every_effect("ell", "correlation_length"),
+        lambda s: effect_value(s, "correlation_length"),
+        {"units": "D", "long_name": "correlation length"},
+    ),
+}
+# coordinates that follow from the swept parameters
+DERIVED = ("alpha", "zeta_", "ell_")
