@@ -27,10 +27,10 @@ import numpy as np
 import yaml
 
 import pipeline.ensemble as ens
-import pipeline.models.equilibrium as eq_model
+import pipeline.models.equilibrium.model as eq_model
 from pipeline.blockfile import BlockFile
 from pipeline.cli import main as cli
-from pipeline.models.equilibrium import problem_from_scene
+from pipeline.models.equilibrium.model import problem_from_scene
 from pipeline.provenance import machine_line
 from pipeline.scene import validate
 from pipeline.studies.timing import march_threads

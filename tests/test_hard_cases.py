@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from pipeline.equilibrium import walls
 from pipeline.equilibrium.solver import march
 from pipeline.errors import SceneError
-from pipeline.models.equilibrium import problem_from_scene
+from pipeline.models.equilibrium.model import problem_from_scene
 from pipeline.scene import validate
 
 ALL = ("sigma_xx", "sigma_xy", "sigma_yy")

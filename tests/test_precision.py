@@ -20,7 +20,7 @@ from pipeline.errors import PrecisionWarning, SceneError
 from pipeline.janssen.closed_forms import alpha, stochastic_moments
 from pipeline.janssen.ou import OuProblem, simulate_ou
 from pipeline.janssen.sde import SdeProblem, simulate
-from pipeline.models.equilibrium import float32_rounding, prepare, scheme_error
+from pipeline.models.equilibrium.model import float32_rounding, prepare, scheme_error
 from pipeline.runs import run_block
 from pipeline.scene import apply_overrides, validate
 

@@ -75,12 +75,12 @@ def with_(base, override):
             r"must stay below 90",
         ),
         (
-                SDE,
-                "sweep.zeta=[0.1]",
-                r"sweep\.zeta: not a sweep axis of model 'janssen-sde'; allowed: phi, delta, "
-                r"eps, ell",
-            ),
-            (EQ, "sweep.eps=[0.1]", r"sweep\.eps: not a sweep axis of model 'equilibrium'"),
+            SDE,
+            "sweep.zeta=[0.1]",
+            r"sweep\.zeta: not a sweep axis of model 'janssen-sde'; allowed: phi, delta, "
+            r"eps, ell",
+        ),
+        (EQ, "sweep.eps=[0.1]", r"sweep\.eps: not a sweep axis of model 'equilibrium'"),
     ],
 )
 def test_bad_scenes_are_refused_with_one_line_naming_key_value_and_rule(base, override, pattern):
