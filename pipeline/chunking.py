@@ -11,7 +11,8 @@ keep 256 (256 realizations of the Fig. 7 problem are 3e8 cell updates, 2.7 s), c
 get up to 4096.
 
 The chunk is a function of the scene alone, never of the machine, so that a run resumed
-elsewhere finds its shards; realization r is the same numbers whatever the chunk.
+elsewhere finds its shards; realization r is the same numbers whatever the chunk. A run
+point resolves it once (:func:`pipeline.point.resolve`).
 """
 
 from __future__ import annotations
@@ -58,15 +59,3 @@ def auto_chunk(footprint: Footprint, item_bytes: int = 8) -> int:
     ):
         chunk *= 2
     return chunk
-
-
-def scene_chunk(scene) -> int:
-    """``ensemble.chunk`` of a validated scene point, ``auto`` resolved."""
-    chunk = scene.ensemble.chunk
-    if chunk != "auto":
-        return chunk
-    from .models.registry import model_of
-    from .precision import compute_precision
-
-    item = 4 if compute_precision(scene) == "float32" else 8
-    return auto_chunk(model_of(scene).footprint(scene), item)

@@ -170,7 +170,8 @@ def _progress_bar(total: int):
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .runs import effective_realizations, run_all, total_realizations
+    from .point import resolve_points
+    from .runs import run_all, total_realizations
 
     for flag in ("threads", "workers"):
         n = getattr(args, flag)
@@ -186,13 +187,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     out = check_output_path(out)  # before any work: nothing is made for a path we cannot write
     from .limits import check
 
-    check(scene, out, float32=args.float32, allow_large=args.allow_large)
-    for point in sweep_points(scene):
-        note = effective_realizations(point)[1]
-        if note:
-            print(f"binstress: note: {note}", file=sys.stderr)
-    chunked = scene.model != "janssen"
-    with output_lock(out), _progress_bar(total_realizations(scene)) as bar:
+    points = resolve_points(scene)  # each point's problem and chunk, once
+    check(points, out, float32=args.float32, allow_large=args.allow_large)
+    for point in points:
+        if point.note:
+            print(f"binstress: note: {point.note}", file=sys.stderr)
+    chunked = any(p.simulates for p in points)
+    with output_lock(out), _progress_bar(total_realizations(points)) as bar:
         clean_stale_temps(out)
         try:
             if chunked:
@@ -207,12 +208,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
                     compress=args.compress,
                 )
                 if scene.sweep is not None:
-                    result = run_sweep(scene, out, **kw)
+                    result = run_sweep(scene, out, points, **kw)
                 else:
-                    result = run_ensemble(scene, out, keep_shards=args.shards, **kw)
+                    result = run_ensemble(points[0], out, keep_shards=args.shards, **kw)
             else:
                 result = write_atomic(
-                    run_all(scene, progress=bar.update),
+                    run_all(scene, progress=bar.update, points=points),
                     out,
                     float32=args.float32,
                     complevel=args.compress,

@@ -32,12 +32,12 @@ import xarray as xr
 from dask.callbacks import Callback
 
 from .blockfile import SHARD_ATTRS, BlockFile
-from .chunking import MIN_PIECE, scene_chunk
+from .chunking import MIN_PIECE
 from .errors import SchedulerError, ShardWarning
-from .models.registry import model_of
+from .point import RunPoint, as_point, resolve_points
 from .precision import compute_precision
 from .products import chunk_moments, combine_moments, finish_moments
-from .runs import blocks, concat_blocks, effective_realizations, run_block
+from .runs import blocks, concat_blocks, run_block
 from .scene import Scene, scene_yaml
 from .sources import source_hash
 from .store import data_checksum, write_atomic
@@ -103,7 +103,7 @@ def _reduced(scene: Scene) -> bool:
 
 
 def _compute_shard(
-    scene: Scene,
+    point: RunPoint,
     block: range,
     path: str,
     key: str,
@@ -119,8 +119,8 @@ def _compute_shard(
     ``parts``: the block already computed as consecutive sub-blocks (:func:`split_block`),
     which are the same numbers as the whole block (realization r does not depend on the
     block it runs in), so the shard is the same file."""
-    ds = run_block(scene, block) if parts is None else concat_blocks(list(parts))
-    if _reduced(scene):
+    ds = run_block(point, block) if parts is None else concat_blocks(list(parts))
+    if _reduced(point.scene):
         ds = chunk_moments(ds)
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
     ds.attrs["data_crc32"] = data_checksum(ds, float32)
@@ -193,7 +193,7 @@ class _StartOrder(Callback):
         state["ready"].sort(key=lambda k: self._rank.get(k, -1), reverse=True)
 
 
-def _window_tasks(scene, batch, n, done, sink, key, float32, keep, compress):
+def _window_tasks(point, batch, n, done, sink, key, float32, keep, compress):
     """One dask task per block of a window of ``batch`` blocks for ``n`` threads, and the
     order to start them in (for :class:`_StartOrder`).
 
@@ -214,10 +214,10 @@ def _window_tasks(scene, batch, n, done, sink, key, float32, keep, compress):
         subs = taper(b, piece) if i >= tail else [b]
         parts = None
         if len(subs) > 1:
-            parts = [dask.delayed(run_block)(scene, s) for s in subs]
+            parts = [dask.delayed(run_block)(point, s) for s in subs]
             pieces += [(len(s), d.key) for s, d in zip(subs, parts, strict=True)]
         task = dask.delayed(_compute_shard)(
-            scene,
+            point,
             b,
             str(p),
             key,
@@ -258,7 +258,7 @@ def connect(workers: int | None = None, scheduler: str | None = None):
 
 
 def run_ensemble(
-    scene: Scene,
+    point: RunPoint | Scene,
     out: str | Path,
     *,
     workers: int | None = None,
@@ -269,7 +269,8 @@ def run_ensemble(
     threads: int | None = None,
     compress: int = 0,
 ) -> Path:
-    """Run one scene point as chunked tasks with shards; return the result path.
+    """Run one point (a :class:`~pipeline.point.RunPoint`, or a scene point resolved here)
+    as chunked tasks with shards; return the result path.
 
     The result is ``out`` (a single NetCDF file) or, with ``keep_shards``, the shard folder
     ``out.shards`` (one file per chunk, ``xarray.open_mfdataset(folder + '/*.nc')``).
@@ -278,11 +279,14 @@ def run_ensemble(
     docs/performance.md).
     """
     out = Path(out)
+    point = as_point(point)
+    scene = point.scene
     client = connect(workers, scheduler)  # first: a bad address fails before any work
+    point.prepared  # made once here, not by the first tasks at the same time  # noqa: B018
     folder = shard_dir_for(out)
     folder.mkdir(parents=True, exist_ok=True)
     key = scene_key(scene, float32)
-    n_real, _ = effective_realizations(scene)
+    n_real = point.realizations
     recomputed = {"foreign": [0, []], "damaged": [0, []]}
     # the result file is written as blocks land, unless the shards are the result or the
     # blocks are moments to combine (a few numbers each: combined at the end)
@@ -292,30 +296,30 @@ def run_ensemble(
             out,
             n_real,
             float32=float32,
-            realization_chunk=scene_chunk(scene),
+            realization_chunk=point.chunk,
             complevel=compress,
         )
     kept: list[tuple[range, Path]] = []
     # blocks are checked and scheduled lazily: the chunk list of a large run is never held
-    pending = _pending(scene, folder, key, n_real, progress, recomputed, kept)
+    pending = _pending(point, folder, key, progress, recomputed, kept)
     try:
         if client is None:
             n = threads or max(1, os.cpu_count() or 1)
             done = _locked(progress)
             while batch := list(itertools.islice(pending, WINDOW_PER_THREAD * n)):
                 tasks, order = _window_tasks(
-                    scene, batch, n, done, sink, key, float32, keep_shards, compress
+                    point, batch, n, done, sink, key, float32, keep_shards, compress
                 )
                 with _StartOrder(order):
                     dask.compute(*tasks, scheduler="threads", num_workers=n)
         else:
             _run_distributed(
-                client, scene, pending, key, float32, keep_shards, progress, compress, sink
+                client, point, pending, key, float32, keep_shards, progress, compress, sink
             )
         if sink is not None:
             for block, path in kept:  # finished by an earlier, interrupted run
                 sink.write_shard(block, path)
-            sink.close(lambda ds: model_of(scene).finish(scene, ds, True))
+            sink.close(lambda ds: point.model.finish(scene, ds, True))
     except BaseException:
         if sink is not None:
             sink.discard()
@@ -345,14 +349,14 @@ def run_ensemble(
     if keep_shards:
         return folder
     if sink is None:
-        paths = [shard_path(folder, b) for b in blocks(range(n_real), scene_chunk(scene))]
-        combined = combine_shards(paths, scene)
+        paths = [shard_path(folder, b) for b in blocks(range(n_real), point.chunk)]
+        combined = combine_shards(paths, point)
         try:
             write_atomic(
                 combined,
                 out,
                 float32=float32,
-                realization_chunk=scene_chunk(scene),
+                realization_chunk=point.chunk,
                 complevel=compress,
             )
         finally:
@@ -361,12 +365,10 @@ def run_ensemble(
     return out
 
 
-def _pending(
-    scene, folder, key, n_real, progress, recomputed, kept
-) -> Iterator[tuple[range, Path]]:
+def _pending(point, folder, key, progress, recomputed, kept) -> Iterator[tuple[range, Path]]:
     """The blocks still to compute, in order: a valid shard is kept (appended to ``kept``
     and counted as done), any other file under a block's name is deleted, never merged."""
-    for block in blocks(range(n_real), scene_chunk(scene)):
+    for block in blocks(range(point.realizations), point.chunk):
         path = shard_path(folder, block)
         if path.exists():
             status = shard_status(path, key, block)
@@ -383,7 +385,7 @@ def _pending(
         yield block, path
 
 
-def _run_distributed(client, scene, pending, key, float32, keep, progress, compress, sink) -> None:
+def _run_distributed(client, point, pending, key, float32, keep, progress, compress, sink) -> None:
     """Keep about two tasks per worker thread in flight, submitting as they finish; this
     process writes each finished shard into the result file ``sink`` meanwhile."""
     from distributed import as_completed
@@ -395,7 +397,7 @@ def _run_distributed(client, scene, pending, key, float32, keep, progress, compr
         block, path = item
         fut = client.submit(
             _compute_shard,
-            scene,
+            point,
             block,
             str(path),
             key,
@@ -420,18 +422,20 @@ def _run_distributed(client, scene, pending, key, float32, keep, progress, compr
             running.add(submit(nxt))
 
 
-def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
+def run_sweep(
+    scene: Scene, out: str | Path, points: list[RunPoint] | None = None, **kwargs
+) -> Path:
     """Every sweep point as its own chunked run and file, then one combined dataset.
 
     Point files go to ``out.points/<point name>.nc`` (each resumable like any run); the
-    combined file, with the swept parameters as dimensions, is ``out``.
+    combined file, with the swept parameters as dimensions, is ``out``. ``points``: the
+    scene's run points, if already resolved.
     """
     from .runs import combine_points
-    from .scene import sweep_points
 
     out = Path(out)
     folder = out.with_name(out.name + ".points")
-    points = sweep_points(scene)
+    points = resolve_points(scene) if points is None else points
     paths = [run_ensemble(p, folder / f"{p.name}.nc", **kwargs) for p in points]
     # lazily: the combined file is written point by point, not held whole
     results = [xr.open_dataset(path, engine="netcdf4", chunks={}) for path in paths]
@@ -439,7 +443,7 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
         write_atomic(
             combine_points(scene, points, results),
             out,
-            realization_chunk=max(scene_chunk(p) for p in points),
+            realization_chunk=max(p.chunk for p in points),
             complevel=kwargs.get("compress", 0),
         )
     finally:
@@ -448,7 +452,7 @@ def run_sweep(scene: Scene, out: str | Path, **kwargs) -> Path:
     return out
 
 
-def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
+def combine_shards(paths: list[Path], point: RunPoint | Scene) -> xr.Dataset:
     """The finished result from a run's shards: realizations concatenated (or moments
     combined), then finished by the model, so totals cover every chunk whatever the output
     mode; the provenance is the run's, not a shard's.
@@ -463,7 +467,8 @@ def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
         with xr.open_dataset(p, engine="netcdf4") as ds:
             return ds.load()
 
-    if _reduced(scene):
+    point = as_point(point)
+    if _reduced(point.scene):
         ds = finish_moments(combine_moments([part(p, False) for p in paths]))
         ds.attrs.pop("moment_count", None)
     else:
@@ -473,4 +478,4 @@ def combine_shards(paths: list[Path], scene: Scene) -> xr.Dataset:
             ds.set_close(lambda: [p.close() for p in parts])
     for k in SHARD_ATTRS:
         ds.attrs.pop(k, None)
-    return model_of(scene).finish(scene, ds, True)
+    return point.model.finish(point.scene, ds, True)

@@ -14,11 +14,10 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-from .chunking import scene_chunk
 from .errors import SceneError
-from .models.registry import model_of
+from .point import RunPoint, resolve_points
 from .precision import compute_precision
-from .scene import Scene, sweep_points
+from .scene import Scene
 
 # soft limits, raised by --allow-large
 MAX_STEPS = 10_000_000  # depth steps of one realization
@@ -36,18 +35,20 @@ class Estimate:
     task_bytes: int
 
 
-def estimate(scene: Scene, float32: bool = False) -> Estimate:
-    """The cost of every point of a scene, without allocating anything of the run's size."""
-    from .runs import effective_realizations
-
+def estimate(points: list[RunPoint] | Scene, float32: bool = False) -> Estimate:
+    """The cost of a scene's run points (or of a scene's, resolved here), without
+    allocating anything of the run's size."""
+    if not isinstance(points, list):
+        points = resolve_points(points)
     steps = cells = out = task = 0
-    for point in sweep_points(scene):
-        f = model_of(point).footprint(point)
-        n, _ = effective_realizations(point)
-        chunk = min(n, scene_chunk(point))
-        reduced = getattr(getattr(point, "output", None), "reduce", "none") == "moments"
+    for point in points:
+        f = point.footprint
+        n = point.realizations
+        chunk = min(n, point.chunk)
+        scene = point.scene
+        reduced = getattr(getattr(scene, "output", None), "reduce", "none") == "moments"
         # a float32 kernel (grid.precision) makes float32 fields and working arrays
-        compute = 4 if compute_precision(point) == "float32" else 8
+        compute = 4 if compute_precision(scene) == "float32" else 8
         item = 4 if float32 else compute
         kept = 3 * f.kept * item + 24 * n if reduced else n * f.kept * item
         steps = max(steps, f.steps)
@@ -83,10 +84,14 @@ def _size(n: float) -> str:
 
 
 def check(
-    scene: Scene, out: str | Path, float32: bool = False, allow_large: bool = False
+    points: list[RunPoint] | Scene,
+    out: str | Path,
+    float32: bool = False,
+    allow_large: bool = False,
 ) -> Estimate:
-    """Refuse, with one line, a run that cannot fit or is almost surely a mistake."""
-    e = estimate(scene, float32)
+    """Refuse, with one line, a run of these points that cannot fit or is almost surely a
+    mistake."""
+    e = estimate(points, float32)
     if not allow_large:
         if e.steps > MAX_STEPS:
             raise SceneError(

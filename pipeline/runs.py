@@ -1,9 +1,10 @@
-"""The controller: a validated scene point -> its labelled :class:`xarray.Dataset`.
+"""The controller: a run point -> its labelled :class:`xarray.Dataset`.
 
-It asks the scene's model (:mod:`pipeline.models.registry`) for its problem, runs the
-realizations block by block (the one chunk loop of the package; :mod:`pipeline.ensemble`
-schedules the same blocks as tasks), and lets the model finish the combined result. It
-never reaches inside a kernel, and the physics modules never import it.
+It runs a point's realizations block by block through the point's model (the one chunk
+loop of the package; :mod:`pipeline.ensemble` schedules the same blocks as tasks), and
+lets the model finish the combined result. The point (:mod:`pipeline.point`) holds the
+model, the prepared problem and the chunk, resolved once; this module never reaches inside
+a kernel, and the physics modules never import it.
 """
 
 from __future__ import annotations
@@ -12,22 +13,10 @@ from collections.abc import Callable, Iterator
 
 import xarray as xr
 
-from .chunking import scene_chunk
-from .models.registry import model_of, spec_of
-from .scene import Scene, random_effects, scene_yaml, sweep_axes
-from .scene import sweep_points as _sweep_points
+from .models.registry import spec_of
+from .point import RunPoint, as_point, resolve_points
+from .scene import Scene, scene_yaml, sweep_axes
 from .units import cf_attributes
-
-
-def effective_realizations(scene: Scene) -> tuple[int, str]:
-    """Realizations to run, and a note when a deterministic scene asked for more than one."""
-    n = scene.ensemble.realizations
-    if n > 1 and not random_effects(scene):
-        return 1, (
-            f"scene {scene.name!r} has no random effect: ensemble.realizations = {n} would "
-            "repeat one deterministic solution, running 1 realization"
-        )
-    return n, ""
 
 
 def blocks(realizations: range, size: int) -> Iterator[range]:
@@ -42,12 +31,10 @@ def chunks(n: int, size: int) -> list[range]:
     return list(blocks(range(n), size))
 
 
-def run_block(scene: Scene, realizations: range, problem=None) -> xr.Dataset:
-    """One block of a scene's realizations, labelled (what an ensemble task computes)."""
-    model = model_of(scene)
-    return cf_attributes(
-        model.run_block(scene, model.prepare(scene) if problem is None else problem, realizations)
-    )
+def run_block(point: RunPoint | Scene, realizations: range) -> xr.Dataset:
+    """One block of a point's realizations, labelled (what an ensemble task computes)."""
+    point = as_point(point)
+    return cf_attributes(point.model.run_block(point.scene, point.prepared, realizations))
 
 
 def concat_blocks(parts: list[xr.Dataset]) -> xr.Dataset:
@@ -64,30 +51,36 @@ def concat_blocks(parts: list[xr.Dataset]) -> xr.Dataset:
     )
 
 
-def run(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:
-    """Run one scene point (no sweep) in this process and return its finished result."""
-    model = model_of(scene)
-    problem = model.prepare(scene)
+def run(point: RunPoint | Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:
+    """Run one point (no sweep) in this process and return its finished result."""
+    point = as_point(point)
+    model, scene = point.model, point.scene
     if not model.simulates:
-        return cf_attributes(model.finish(scene, model.run_block(scene, problem, range(1)), True))
-    n_real, _ = effective_realizations(scene)
+        return cf_attributes(
+            model.finish(scene, model.run_block(scene, point.prepared, range(1)), True)
+        )
     parts = []
-    for block in blocks(range(n_real), scene_chunk(scene)):
-        parts.append(model.run_block(scene, problem, block))
+    for block in blocks(range(point.realizations), point.chunk):
+        parts.append(model.run_block(scene, point.prepared, block))
         if progress is not None:
             progress(len(block))
     return cf_attributes(model.finish(scene, concat_blocks(parts), True))
 
 
-def run_all(scene: Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:
-    """Run every sweep point; a sweep becomes one dataset with the swept axes as dimensions."""
-    points = _sweep_points(scene)
-    if len(points) == 1:
+def run_all(
+    scene: Scene,
+    progress: Callable[[int], None] | None = None,
+    points: list[RunPoint] | None = None,
+) -> xr.Dataset:
+    """Run every sweep point; a sweep becomes one dataset with the swept axes as dimensions.
+    ``points``: the scene's run points, if already resolved."""
+    points = resolve_points(scene) if points is None else points
+    if scene.sweep is None:
         return run(points[0], progress)
     return combine_points(scene, points, [run(p, progress) for p in points])
 
 
-def combine_points(scene: Scene, points: list[Scene], results: list[xr.Dataset]) -> xr.Dataset:
+def combine_points(scene: Scene, points: list[RunPoint], results: list[xr.Dataset]) -> xr.Dataset:
     """One dataset from the results of a sweep's points, the swept axes as dimensions.
 
     ``ds.sigma_yy.sel(phi=30, delta=15)`` then selects a point; the coordinates the model
@@ -102,7 +95,7 @@ def combine_points(scene: Scene, points: list[Scene], results: list[xr.Dataset])
         for axis in axes:
             sweep_axis = spec.sweep[axis]
             if sweep_axis.coordinate is not None:
-                value = sweep_axis.coordinate(point)
+                value = sweep_axis.coordinate(point.scene)
                 ds = ds.assign_coords({axis: ((), value, dict(sweep_axis.attrs))})
         ds = ds.expand_dims(axes)
         scalar = [c for c in ds.coords if ds[c].ndim == 0 and c not in axes]
@@ -132,6 +125,6 @@ def derived_prefixes(derived: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(d for d in derived if d.endswith("_"))
 
 
-def total_realizations(scene: Scene) -> int:
-    """Realizations over all sweep points (for progress bars)."""
-    return sum(effective_realizations(p)[0] for p in _sweep_points(scene))
+def total_realizations(points: list[RunPoint]) -> int:
+    """Realizations over all run points (for progress bars)."""
+    return sum(p.realizations for p in points)

@@ -26,7 +26,6 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from . import sweeps
-from .chunking import scene_chunk
 from .errors import SceneError
 from .models.registry import SPECS, Scene, spec_of
 from .schema import MAX_STRING
@@ -137,11 +136,8 @@ def validate(raw: Mapping[str, Any]) -> Scene:
     scene = validate_model(spec.scene, raw)
     spec.check(scene)
     _check_sweep(scene)
-    if scene.ensemble.chunk == "auto" and scene.sweep is None:
-        # resolved here, so that the scene a result records says what ran; a sweep's
-        # points resolve their own (their costs differ)
-        ensemble = scene.ensemble.model_copy(update={"chunk": scene_chunk(scene)})
-        scene = scene.model_copy(update={"ensemble": ensemble})
+    # ensemble.chunk: auto stays as written; a run point resolves it from the problem it
+    # builds (pipeline.point), and the scene a result records holds the number that ran
     return scene
 
 

@@ -1,14 +1,15 @@
-"""``ensemble.chunk: auto`` (the default): a chunk sized from the problem's cost, written into
-the validated scene, and never a change to any realization's numbers."""
+"""``ensemble.chunk: auto`` (the default): a chunk sized from the problem's cost, resolved once
+per run point and written into the scene the point runs, and never a change to any
+realization's numbers."""
 
 import numpy as np
 import pytest
 import yaml
 
 from pipeline import chunking
-from pipeline.models.registry import model_of
+from pipeline.point import resolve, resolve_points
 from pipeline.runs import run
-from pipeline.scene import apply_overrides, sweep_points, validate
+from pipeline.scene import apply_overrides, validate
 
 # the run-path benchmark's problem: 1.2e5 cell updates a realization
 CHEAP = {
@@ -31,34 +32,52 @@ SDE = {
 }
 
 
-def cells(scene) -> int:
-    return model_of(scene).footprint(scene).cells
+def chunk(raw) -> int:
+    return resolve(validate(raw)).chunk
 
 
-def test_auto_is_the_default_and_the_scene_records_the_chunk_it_resolved():
-    scene = validate(CHEAP)
-    assert isinstance(scene.ensemble.chunk, int)
-    assert yaml.safe_load(scene.yaml())["ensemble"]["chunk"] == scene.ensemble.chunk
+def cells(raw) -> int:
+    return resolve(validate(raw)).footprint.cells
+
+
+def test_auto_is_the_default_and_the_point_records_the_chunk_it_resolved():
+    assert validate(CHEAP).ensemble.chunk == "auto"  # as written
+    point = resolve(validate(CHEAP))
+    assert isinstance(point.chunk, int) and point.scene.ensemble.chunk == point.chunk
+    assert yaml.safe_load(point.scene.yaml())["ensemble"]["chunk"] == point.chunk
     # the recorded scene reruns as itself: same chunk, same key
-    assert validate(yaml.safe_load(scene.yaml())) == scene
+    again = resolve(validate(yaml.safe_load(point.scene.yaml())))
+    assert again.scene == point.scene and again.chunk == point.chunk
+
+
+def test_a_point_builds_its_problem_once(monkeypatch):
+    from pipeline.models.equilibrium import model as eq
+
+    scene = validate(CHEAP)  # validation checks admissibility with a problem of its own
+    built = []
+    real = eq.build_problem
+    monkeypatch.setattr(eq, "build_problem", lambda **kw: built.append(1) or real(**kw))
+    point = resolve(scene)
+    assert point.footprint.cells > 0 and point.prepared.problem is point.problem
+    run(point)
+    assert len(built) == 1  # chunk, footprint, prepared state and the run share it
 
 
 def test_a_cheap_problem_gets_blocks_of_about_the_target_cost():
-    scene = validate(CHEAP)
-    c = scene.ensemble.chunk
+    c = chunk(CHEAP)
     assert c > chunking.FLOOR
-    assert c * cells(scene) <= chunking.TARGET_CELLS < 2 * c * cells(scene)
+    assert c * cells(CHEAP) <= chunking.TARGET_CELLS < 2 * c * cells(CHEAP)
 
 
 def test_a_costly_problem_keeps_the_floor():
     # depth 50: ten times the cells, a block of 256 is already past the target
-    scene = validate(apply_overrides(CHEAP, ["grid.depth=50.0"]))
-    assert chunking.FLOOR * cells(scene) > chunking.TARGET_CELLS
-    assert scene.ensemble.chunk == chunking.FLOOR
+    deep = apply_overrides(CHEAP, ["grid.depth=50.0"])
+    assert chunking.FLOOR * cells(deep) > chunking.TARGET_CELLS
+    assert chunk(deep) == chunking.FLOOR
 
 
 def test_a_tiny_problem_stops_at_the_ceiling():
-    assert validate(SDE).ensemble.chunk == chunking.CEILING
+    assert chunk(SDE) == chunking.CEILING
 
 
 def test_what_a_task_holds_bounds_the_chunk():
@@ -71,10 +90,9 @@ def test_what_a_task_holds_bounds_the_chunk():
             "output.x=all",
         ],
     )
-    scene = validate(raw)
-    f = model_of(scene).footprint(scene)
-    c = scene.ensemble.chunk
-    assert 2 * c * cells(scene) <= chunking.TARGET_CELLS  # the cost alone would double it
+    point = resolve(validate(raw))
+    f, c = point.footprint, point.chunk
+    assert 2 * c * f.cells <= chunking.TARGET_CELLS  # the cost alone would double it
     assert 2 * c * (f.kept + f.working) * 8 > chunking.TASK_BYTES
 
 
@@ -82,23 +100,24 @@ def test_a_float32_kernel_holds_half_and_may_take_twice_the_chunk():
     raw = apply_overrides(
         CHEAP, ["grid.depth=0.5", "output.fields=[sigma_xx, sigma_xy, sigma_yy]", "output.x=all"]
     )
-    c64 = validate(raw).ensemble.chunk
-    c32 = validate(apply_overrides(raw, ["grid.precision=float32"])).ensemble.chunk
+    c64 = chunk(raw)
+    c32 = chunk(apply_overrides(raw, ["grid.precision=float32"]))
     assert c32 == 2 * c64
 
 
 def test_an_explicit_chunk_is_kept():
-    assert validate(apply_overrides(CHEAP, ["ensemble.chunk=7"])).ensemble.chunk == 7
+    assert chunk(apply_overrides(CHEAP, ["ensemble.chunk=7"])) == 7
 
 
 def test_sweep_points_resolve_their_own_chunk():
     # phi 20 and 40 have different depth steps, so different costs a realization
     scene = validate(apply_overrides(CHEAP, ["sweep.phi=[20, 40]", "grid.depth=2.0"]))
     assert scene.ensemble.chunk == "auto"  # the base is no problem of its own
-    points = sweep_points(scene)
+    points = resolve_points(scene)
     for point in points:
-        assert point.ensemble.chunk == chunking.auto_chunk(model_of(point).footprint(point))
-    assert len({p.ensemble.chunk for p in points}) == 2
+        assert point.chunk == chunking.auto_chunk(point.footprint)
+        assert point.scene.ensemble.chunk == point.chunk
+    assert len({p.chunk for p in points}) == 2
 
 
 @pytest.mark.parametrize("bad", [0, -3, 1.5, "big", True])

@@ -13,6 +13,7 @@ import yaml
 
 from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for, split_block, taper
 from pipeline.errors import SchedulerError
+from pipeline.point import resolve
 from pipeline.runs import chunks, run, run_block
 from pipeline.scene import apply_overrides, validate
 
@@ -158,9 +159,9 @@ def test_a_windows_whole_blocks_start_first_then_its_pieces_largest_first(tmp_pa
     started = []
     monkeypatch.setattr(ens, "run_block", lambda scene, b: started.append(b) or run_block(scene, b))
     monkeypatch.setattr(ens, "MIN_PIECE", 2)
-    scene = validate(apply_overrides(EQ, ["ensemble.realizations=13", "ensemble.chunk=5"]))
+    point = resolve(validate(apply_overrides(EQ, ["ensemble.realizations=13", "ensemble.chunk=5"])))
     batch = [(b, tmp_path / f"{b.start}.nc") for b in chunks(13, 5)]  # 5, 5, 3
-    tasks, order = ens._window_tasks(scene, batch, 2, None, None, "k", False, False, 0)
+    tasks, order = ens._window_tasks(point, batch, 2, None, None, "k", False, False, 0)
     with ens._StartOrder(order):
         dask.compute(*tasks, scheduler="threads", num_workers=1)
     # the last two blocks (5 + 3) in pieces of MIN_PIECE = 2 (8 / 16 is less): 2 + 2 + 1 and

@@ -44,25 +44,30 @@ class Model:
         The scene's ``model`` key.
     simulates : bool
         False for closed forms: one evaluation, no realizations, no chunks.
-    prepare : callable(scene) -> problem
-        The discrete problem of a validated scene (cheap; each ensemble task calls it).
+    build : callable(scene) -> problem
+        The discrete problem of a validated scene, cheap and of no size that grows with the
+        run (a run point builds it once: :func:`pipeline.point.resolve`).
+    prepare : callable(scene, problem=None) -> prepared
+        What ``run_block`` advances: the problem with the run's working state (kept levels
+        and nodes), after the limits were checked; each task is handed it.
     run_block : callable(scene, problem, realizations: range) -> Dataset
         Realizations ``realizations`` of the scene, labelled (the realization coordinate
         is the random-stream key, so a block is the same numbers wherever it runs).
     finish : callable(scene, Dataset, whole: bool) -> Dataset
         The combined result of all blocks: totals of the per-realization diagnostics and
         their warnings (``whole``: the dataset holds every realization of the run).
-    footprint : callable(scene) -> Footprint
-        What a realization costs, for the limits checked before any work; computed without
-        allocating anything of the run's size.
+    footprint : callable(scene, problem=None) -> Footprint
+        What a realization costs, for the chunk and the limits checked before any work,
+        from the built problem; nothing of the run's size is allocated.
     """
 
     name: str
     simulates: bool
-    prepare: Callable[[Any], Any]
+    build: Callable[[Any], Any]
+    prepare: Callable[..., Any]
     run_block: Callable[[Any, Any, range], xr.Dataset]
     finish: Callable[[Any, xr.Dataset, bool], xr.Dataset]
-    footprint: Callable[[Any], Footprint]
+    footprint: Callable[..., Footprint]
 
 
 def realization_first(a: np.ndarray) -> np.ndarray:

@@ -113,8 +113,8 @@ def check_precision(scene, p: BinProblem) -> None:
         )
 
 
-def prepare(scene) -> Prepared:
-    p = problem_from_scene(scene)
+def prepare(scene, p: BinProblem | None = None) -> Prepared:
+    p = problem_from_scene(scene) if p is None else p
     check_resolution(scene, p)
     check_precision(scene, p)
     out = scene.output
@@ -281,8 +281,8 @@ def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
     return summarize_caps(ds, warn=whole)
 
 
-def footprint(scene) -> Footprint:
-    p = problem_from_scene(scene)
+def footprint(scene, p: BinProblem | None = None) -> Footprint:
+    p = problem_from_scene(scene) if p is None else p
     out = scene.output
     levels = len(out.y) if out.y is not None else p.n_half // (2 * out.y_every) + 1
     nodes = p.nx + 1 if isinstance(out.x, str) else len(out.x)
@@ -296,4 +296,4 @@ def footprint(scene) -> Footprint:
     )
 
 
-MODEL = Model("equilibrium", True, prepare, run_block, finish, footprint)
+MODEL = Model("equilibrium", True, problem_from_scene, prepare, run_block, finish, footprint)

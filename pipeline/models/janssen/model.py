@@ -69,8 +69,8 @@ def correlation_coords(scene) -> dict[str, xr.Variable]:
     }
 
 
-def prepare(scene) -> float:
-    return alpha(scene)
+def prepare(scene, a: float | None = None) -> float:
+    return alpha(scene) if a is None else a
 
 
 def closed_forms(scene, a: float, realizations: range | None = None) -> xr.Dataset:
@@ -135,9 +135,9 @@ def n_levels(scene) -> tuple[int, int]:
     return nsteps, nsteps // every + 1
 
 
-def footprint(scene) -> Footprint:
+def footprint(scene, problem=None) -> Footprint:
     _, kept = n_levels(scene)
     return Footprint(steps=0, cells=0, kept=3 * kept, working=0)
 
 
-MODEL = Model("janssen", False, prepare, closed_forms, finish, footprint)
+MODEL = Model("janssen", False, alpha, prepare, closed_forms, finish, footprint)

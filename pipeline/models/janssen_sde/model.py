@@ -18,7 +18,7 @@ from ..base import STRESS_UNITS, Footprint, Model, realization_coord, realizatio
 from ..janssen.model import alpha, depth_levels, n_levels, parameter_coords
 
 
-def prepare(scene) -> SdeProblem | OuProblem:
+def build(scene) -> SdeProblem | OuProblem:
     e = scene.effects
     if e.correlated:
         return OuProblem(
@@ -29,6 +29,10 @@ def prepare(scene) -> SdeProblem | OuProblem:
             ell_density=e.ell_density or 1.0,
         )
     return SdeProblem(alpha=alpha(scene), eps_friction=e.eps_friction, eps_density=e.eps_density)
+
+
+def prepare(scene, problem: SdeProblem | OuProblem | None = None) -> SdeProblem | OuProblem:
+    return build(scene) if problem is None else problem
 
 
 def run_block(scene, problem: SdeProblem | OuProblem, realizations: range) -> xr.Dataset:
@@ -67,7 +71,7 @@ def run_block(scene, problem: SdeProblem | OuProblem, realizations: range) -> xr
 
 
 def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
-    p = prepare(scene)
+    p = build(scene)
     if whole and isinstance(p, SdeProblem) and p.eps_friction**2 >= 2 * p.alpha:
         warnings.warn(
             f"eps = {p.eps_friction} with eps^2 >= 2 alpha = {2 * p.alpha:.4g}: the ensemble "
@@ -78,10 +82,10 @@ def finish(scene, ds: xr.Dataset, whole: bool) -> xr.Dataset:
     return ds
 
 
-def footprint(scene) -> Footprint:
+def footprint(scene, problem=None) -> Footprint:
     nsteps, kept = n_levels(scene)
     # the kernel's output, its transpose in the Dataset, the shard write's copy
     return Footprint(steps=nsteps, cells=nsteps, kept=kept, working=2 * kept)
 
 
-MODEL = Model("janssen-sde", True, prepare, run_block, finish, footprint)
+MODEL = Model("janssen-sde", True, build, prepare, run_block, finish, footprint)

@@ -1,0 +1,104 @@
+"""A run point: one validated scene point, resolved once for every controller.
+
+:func:`resolve` asks the point's model for its problem, its footprint and so its chunk, and
+counts its realizations; :mod:`pipeline.limits`, :mod:`pipeline.runs`,
+:mod:`pipeline.ensemble` and :mod:`pipeline.cli` are handed the :class:`RunPoint` and never
+rebuild the problem or recompute the chunk. The point's scene records the chunk that ran
+(``ensemble.chunk: auto`` resolved), so a result's ``scene_yaml`` reruns as itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+from .chunking import auto_chunk
+from .models.base import Footprint, Model
+from .models.registry import Scene, model_of
+from .precision import compute_precision
+from .scene import random_effects, sweep_points
+
+
+@dataclass(frozen=True)
+class RunPoint:
+    """What a run of one scene point needs, worked out once.
+
+    Attributes
+    ----------
+    scene : Scene
+        The validated point, its ``ensemble.chunk`` resolved.
+    model : Model
+        The runtime of the scene's model.
+    problem : object
+        The model's problem, built once (cheap: nothing of the run's size).
+    chunk : int
+        Realizations a task runs.
+    footprint : Footprint
+        What one realization costs.
+    realizations : int
+        Realizations to run (1 for a scene without random effects).
+    note : str
+        Why ``realizations`` differs from what the scene asked for ('' when it does not).
+    """
+
+    scene: Scene
+    model: Model
+    problem: Any
+    chunk: int
+    footprint: Footprint
+    realizations: int
+    note: str = ""
+
+    @cached_property
+    def prepared(self) -> Any:
+        """What the model's ``run_block`` advances, made once on first use: after the limits
+        are checked, since it may hold arrays that grow with the run (the kept levels)."""
+        return self.model.prepare(self.scene, self.problem)
+
+    @property
+    def name(self) -> str:
+        return self.scene.name
+
+    @property
+    def simulates(self) -> bool:
+        return self.model.simulates
+
+
+def resolve(scene: Scene) -> RunPoint:
+    """The run point of a validated scene point (a scene without ``sweep``)."""
+    if scene.sweep is not None:
+        raise ValueError(f"scene {scene.name!r} is a sweep: resolve each of its points")
+    model = model_of(scene)
+    problem = model.build(scene)
+    footprint = model.footprint(scene, problem)
+    chunk = scene.ensemble.chunk
+    if chunk == "auto":
+        item = 4 if compute_precision(scene) == "float32" else 8
+        chunk = auto_chunk(footprint, item)
+        ensemble = scene.ensemble.model_copy(update={"chunk": chunk})
+        scene = scene.model_copy(update={"ensemble": ensemble})
+    n, note = scene.ensemble.realizations, ""
+    if n > 1 and not random_effects(scene):
+        n, note = (
+            1,
+            (
+                f"scene {scene.name!r} has no random effect: ensemble.realizations = {n} would "
+                "repeat one deterministic solution, running 1 realization"
+            ),
+        )
+    if not model.simulates:
+        n = 1  # closed forms: one evaluation
+    return RunPoint(scene, model, problem, chunk, footprint, n, note)
+
+
+def resolve_points(scene: Scene) -> list[RunPoint]:
+    """One run point per sweep point of ``scene`` (the scene's own if it has no sweep)."""
+    return [resolve(p) for p in sweep_points(scene)]
+
+
+def as_point(scene_or_point: Scene | RunPoint) -> RunPoint:
+    """A run point, resolving a scene point handed in by a library caller."""
+    if isinstance(scene_or_point, RunPoint):
+        return scene_or_point
+    return resolve(scene_or_point)
