@@ -25,17 +25,9 @@ import numpy as np
 from . import typed  # noqa: F401  (numba typing of lit)
 from .precision import lit
 
-# Stream identifiers: one per independent source of randomness.
-STREAM_FRICTION_NOISE = 0  # Janssen SDE, W_f of eq. (randomjansen)
-STREAM_DENSITY_NOISE = 1  # Janssen SDE, W_d of eq. (randomdensity)
-STREAM_INTERNAL_FRICTION = 2  # equilibrium: xi of phi(1 + zeta xi) per node per level
-STREAM_WALL_FRICTION = 3  # equilibrium: xi of delta(1 + zeta xi) per wall node per level
-STREAM_DENSITY = 4  # equilibrium: xi of rho g (1 + zeta xi) per node per level
-# equilibrium, correlated fields (pipeline.equilibrium.fields): the normals z of the AR(1)
-# recursions, per half-node point per half level (the wall's: per wall per half level)
-STREAM_INTERNAL_FRICTION_FIELD = 5
-STREAM_WALL_FRICTION_FIELD = 6
-STREAM_DENSITY_FIELD = 7
+# Stream identifiers (one per independent source of randomness) belong to the models that
+# draw them: pipeline.janssen.sde (the SDE noise terms), pipeline.equilibrium.effects (one
+# node-wise and one field stream per random effect). Within a model they are distinct.
 
 STREAM_SCHEME = "philox4x32-10; key=(seed lo32, seed hi32); counter=(c0, c1, realization, stream)"
 

@@ -348,8 +348,9 @@ def test_the_field_of_a_level_is_lane_k_mod_4_of_philox_block_k_div_4(n_nodes):
     """Every node, the last partial block of four included, gets the documented numbers:
     xi = (x + 1/2) 2^-32 - 1/2 of lane k % 4 of the block with counter (k // 4, level, r,
     stream); the affine form offset + scale xi is the same numbers mapped."""
+    from pipeline.equilibrium.effects import STREAM_INTERNAL_FRICTION
     from pipeline.equilibrium.noise import fill_uniform, uniform_field
-    from pipeline.streams import STREAM_INTERNAL_FRICTION, philox_block
+    from pipeline.streams import philox_block
 
     key, level, r0, n_real = (12345, 6789), 17, 40, 5
     got = uniform_field(key, level, n_nodes, r0, n_real, STREAM_INTERNAL_FRICTION)

@@ -332,7 +332,8 @@ def test_sweep_over_ell_names_points_and_combines_along_ell():
     raw = apply_overrides(SCENE, ["sweep={ell: [0.1, 0.3]}", "ensemble.realizations=2"])
     points = sweep_points(validate(raw))
     assert [p.name for p in points] == ["corr_ell0.1", "corr_ell0.3"]
-    assert points[1].effects.ell_delta == 0.3 and points[1].effects.ell_phi == (0.3, 0.3)
+    kw = points[1].problem_kwargs()
+    assert kw["ell_delta"] == 0.3 and kw["ell_phi"] == (0.3, 0.3)
     ds = run_all(validate(raw))
     assert ds.sigma_yy.dims[0] == "ell" and list(ds.ell.values) == [0.1, 0.3]
 

@@ -5,8 +5,8 @@ import pytest
 
 from pipeline.errors import NonFiniteError
 from pipeline.janssen import closed_forms as janssen
-from pipeline.janssen.sde import SdeProblem, simulate
-from pipeline.streams import STREAM_FRICTION_NOISE, normals, philox_block
+from pipeline.janssen.sde import STREAM_FRICTION_NOISE, SdeProblem, simulate
+from pipeline.streams import normals, philox_block
 
 # --- the random streams ----------------------------------------------------------------------
 

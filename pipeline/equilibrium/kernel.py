@@ -16,7 +16,9 @@ import numpy as np
 from numba.extending import overload, register_jitable
 
 from .. import typed  # noqa: F401  (numba typing of lit, tiny)
-from ..streams import (
+from . import fields as fld
+from . import pointwise as pw
+from .effects import (
     STREAM_DENSITY,
     STREAM_DENSITY_FIELD,
     STREAM_INTERNAL_FRICTION,
@@ -24,8 +26,6 @@ from ..streams import (
     STREAM_WALL_FRICTION,
     STREAM_WALL_FRICTION_FIELD,
 )
-from . import fields as fld
-from . import pointwise as pw
 from .noise import fill_uniform, short_offsets, sin_sincos_offset, sincos_offset_jit
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")

@@ -23,17 +23,19 @@ import numba
 import numpy as np
 
 from ..streams import (
+    centered_uniform,
+    philox4x32,
+)
+from . import fields as fld
+from . import pointwise as pw
+from .effects import (
     STREAM_DENSITY,
     STREAM_DENSITY_FIELD,
     STREAM_INTERNAL_FRICTION,
     STREAM_INTERNAL_FRICTION_FIELD,
     STREAM_WALL_FRICTION,
     STREAM_WALL_FRICTION_FIELD,
-    centered_uniform,
-    philox4x32,
 )
-from . import fields as fld
-from . import pointwise as pw
 from .kernel import (
     _advance_field,
     _any_nonzero,

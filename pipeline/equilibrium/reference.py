@@ -29,16 +29,18 @@ import numpy as np
 from scipy.special import ndtr
 
 from ..streams import (
+    split_seed,
+)
+from . import constitutive as mc
+from . import pointwise as pw
+from .effects import (
     STREAM_DENSITY,
     STREAM_DENSITY_FIELD,
     STREAM_INTERNAL_FRICTION,
     STREAM_INTERNAL_FRICTION_FIELD,
     STREAM_WALL_FRICTION,
     STREAM_WALL_FRICTION_FIELD,
-    split_seed,
 )
-from . import constitutive as mc
-from . import pointwise as pw
 from .fields import ar1, n_points
 from .noise import sincos_offset, uniform_field
 from .problem import BinProblem

@@ -14,6 +14,7 @@ import numpy as np
 from ..errors import NonFiniteStressError
 from ..streams import split_seed
 from . import kernel, kernel_nodes
+from .effects import CELLS, EFFECTS, OUTPUTS, WALLS
 from .fields import ar1
 from .pointwise import WALL_KINDS
 from .problem import BinProblem
@@ -37,26 +38,26 @@ def kept_nodes(p: BinProblem, x="all") -> np.ndarray:
     return np.unique(np.rint((np.asarray(x) + 0.5) * p.nx).astype(np.int64))
 
 
-FIELD_OUTPUTS = ("phi_field", "delta_field", "rho_field")
+FIELD_OUTPUTS = OUTPUTS
 
 
 def correlation(p: BinProblem) -> kernel.Correlation:
-    """The kernel's view of the correlated fields: AR(1) coefficients between half-node
-    points (dx/2) across and between half levels (dy) down."""
+    """The kernel's view of the correlated fields (one entry per effect of
+    :data:`.effects.EFFECTS`): whether each is a field, and its AR(1) coefficients between
+    half-node points (dx/2) across and between half levels (dy) down."""
 
     def pair(h, ell):
         return ar1(h, ell) if ell > 0 else (0.0, 1.0)
 
-    return kernel.Correlation(
-        phi=p.ell_phi[0] > 0,
-        phi_x=pair(0.5 * p.dx, p.ell_phi[0]),
-        phi_y=pair(p.dy, p.ell_phi[1]),
-        rho=p.ell_rho[0] > 0,
-        rho_x=pair(0.5 * p.dx, p.ell_rho[0]),
-        rho_y=pair(p.dy, p.ell_rho[1]),
-        delta=p.ell_delta > 0,
-        delta_y=pair(p.dy, p.ell_delta),
-    )
+    kw = {}
+    for e in EFFECTS:
+        ell = getattr(p, f"ell_{e.symbol}")
+        ell_x, ell_y = ell if e.axes == "xy" else (0.0, ell)
+        kw[e.symbol] = (ell_x if e.axes == "xy" else ell_y) > 0
+        if "x" in e.axes:
+            kw[f"{e.symbol}_x"] = pair(0.5 * p.dx, ell_x)
+        kw[f"{e.symbol}_y"] = pair(p.dy, ell_y)
+    return kernel.Correlation(**kw)
 
 
 def march(
@@ -93,10 +94,13 @@ def march(
         f: (np.empty(shape, ft) if f in fields else empty)
         for f in ("sigma_xx", "sigma_xy", "sigma_yy")
     }
-    want_f = "phi_field" in fields or "rho_field" in fields
-    out_f = np.empty((2, *shape) if want_f else (0, *shape), ft)
+    # the cell effects' values in one array, a row each in table order; the wall's apart
+    want_f = any(e.output in fields for e in CELLS)
+    out_f = np.empty((len(CELLS), *shape) if want_f else (0, *shape), ft)
     # NaN where no wall is (periodic): never uninitialized memory
-    out_fw = np.full((len(levels) if "delta_field" in fields else 0, 2, n_real), np.nan, ft)
+    (wall_effect,) = WALLS
+    want_w = wall_effect.output in fields
+    out_fw = np.full((len(levels) if want_w else 0, 2, n_real), np.nan, ft)
     # counters and the load integral in float64 whatever the precision
     caps, caps_w, cfl = np.zeros(n_real), np.zeros(n_real), np.zeros(n_real, ft)
     load = np.empty((p.n_half + 1, n_real)) if diagnostics else np.empty((0, n_real))
@@ -151,9 +155,10 @@ def march(
             f"(half step {n_bad}), {grid} {j_bad}"
         )
     if want_f:
-        out["phi_field"], out["rho_field"] = np.degrees(out_f[0]), out_f[1]
-    if "delta_field" in fields:
-        out["delta_field"] = np.degrees(out_fw)
+        for row, e in enumerate(CELLS):
+            out[e.output] = np.degrees(out_f[row]) if e.angle else out_f[row]
+    if want_w:
+        out[wall_effect.output] = np.degrees(out_fw) if wall_effect.angle else out_fw
     res = {f: out[f] for f in fields}
     res.update(caps=caps, wall_caps=caps_w, cfl_max=cfl)
     if diagnostics:

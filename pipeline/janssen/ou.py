@@ -33,8 +33,8 @@ import numpy as np
 
 from .. import typed  # noqa: F401  (numba typing of lit)
 from ..precision import lit
-from ..streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair_of, split_seed
-from .sde import check_finite, kept_levels
+from ..streams import normal_pair_of, split_seed
+from .sde import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, check_finite, kept_levels
 
 
 @dataclass(frozen=True)

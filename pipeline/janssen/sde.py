@@ -23,7 +23,11 @@ import numpy as np
 from .. import typed  # noqa: F401  (numba typing of lit)
 from ..errors import NonFiniteError
 from ..precision import lit
-from ..streams import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE, normal_pair_of, split_seed
+from ..streams import normal_pair_of, split_seed
+
+# Philox streams of the two noise terms (pipeline.streams: counter = (c0, c1, r, stream))
+STREAM_FRICTION_NOISE = 0  # W_f of eq. (randomjansen)
+STREAM_DENSITY_NOISE = 1  # W_d of eq. (randomdensity)
 
 
 @dataclass(frozen=True)

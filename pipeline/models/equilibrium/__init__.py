@@ -22,6 +22,6 @@ SPEC = ModelSpec(
     check=scene.check,
     sweep=scene.SWEEP,
     derived=scene.DERIVED,
-    fields=("sigma_xx", "sigma_xy", "sigma_yy", "phi_field", "delta_field", "rho_field"),
+    fields=scene.FIELDS,
     load=_load,
 )

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from ...equilibrium.effects import CELLS, EFFECTS, WALLS
 from ...equilibrium.problem import BinProblem, build_problem
 from ...equilibrium.solver import kept_levels, kept_nodes, march, node_positions
 from ...errors import CapWarning, PrecisionWarning, ResolutionWarning
@@ -35,11 +36,11 @@ _LONG = {
     "sigma_xx": "horizontal normal stress sigma_xx",
     "sigma_xy": "shear stress sigma_xy",
     "sigma_yy": "vertical normal stress sigma_yy",
-    "phi_field": "internal friction angle phi(x, y) of the realization",
-    "rho_field": "density factor rho(x, y)/rho of the realization",
-    "delta_field": "wall friction angle delta(y) of the realization at each wall",
+    **{e.output: e.long_name for e in EFFECTS},
 }
-_UNITS = {"phi_field": "degree", "rho_field": "1", "delta_field": "degree"}
+_UNITS = {e.output: e.units for e in EFFECTS}
+# the output fields of wall effects are per wall, not per node
+_ON_WALLS = {e.output for e in WALLS}
 PHI, DELTA = "internal friction angle", "wall friction angle"
 
 
@@ -62,11 +63,14 @@ def check_resolution(scene, p: BinProblem) -> None:
     2 dy down): such a field is sampled exactly, but the scheme does not resolve it."""
     e = scene.effects
     lengths = []  # (effect, axis, ell, grid spacing)
-    for name, ell in (("internal_friction", e.ell_phi), ("density", e.ell_rho)):
-        if ell:
-            lengths += [(name, "x", ell[0], p.dx), (name, "y", ell[1], 2 * p.dy)]
-    if e.ell_delta and not p.periodic:
-        lengths.append(("wall_friction", "y", e.ell_delta, 2 * p.dy))
+    for effect in (*CELLS, *WALLS):  # the cell fields first, as the warnings always came
+        ell = e.lengths(effect)
+        if not ell or (effect.acts == "walls" and p.periodic):
+            continue
+        if effect.axes == "xy":
+            lengths += [(effect.name, "x", ell[0], p.dx), (effect.name, "y", ell[1], 2 * p.dy)]
+        else:
+            lengths.append((effect.name, "y", ell, 2 * p.dy))
     for name, axis, ell, h in lengths:
         if ell < h:
             warnings.warn(
@@ -139,7 +143,7 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
     y = levels * p.dy
     data = {
         f: (
-            ("realization", "y", "wall" if f == "delta_field" else "x"),
+            ("realization", "y", "wall" if f in _ON_WALLS else "x"),
             realization_first(res[f]),
             {"units": _UNITS.get(f, STRESS_UNITS), "long_name": _LONG[f]},
         )
@@ -162,14 +166,8 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
         {"long_name": "largest realized |lambda| dy/dx over the run", "units": "1"},
     )
     e = scene.effects
-    zetas = {"zeta_internal": e.zeta_phi, "zeta_wall": e.zeta_delta, "zeta_density": e.zeta_rho}
-    listed = {
-        z
-        for z, eff in zip(
-            zetas.values(), (e.internal_friction, e.wall_friction, e.density), strict=True
-        )
-        if eff is not None
-    }
+    zetas = {f"zeta_{effect.label}": e.spread(effect) for effect in EFFECTS}
+    listed = {e.spread(effect) for effect in EFFECTS if getattr(e, effect.name) is not None}
     coords = {
         "realization": realization_coord(start, n_real),
         "y": y_coord(y),
@@ -196,7 +194,7 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
             {"units": "1", "long_name": "common relative spread of the random effects"},
         )
     coords.update(correlation_coords(scene, p))
-    if "delta_field" in scene.output.fields:
+    if _ON_WALLS & set(scene.output.fields):
         coords["wall"] = ("wall", ["left", "right"], {"long_name": "wall (x = -1/2, +1/2)"})
     ds = xr.Dataset(data, coords=coords)
     ds.attrs = provenance(
@@ -228,8 +226,9 @@ def correlation_coords(scene, p: BinProblem) -> dict:
     node-wise noise, so that its results are as before); ``ell`` when all share one."""
     e = scene.effects
     out, common = {}, set()
-    for name, ell in (("internal", e.ell_phi), ("density", e.ell_rho)):
-        if ell:
+    for effect in CELLS:
+        if ell := e.lengths(effect):
+            name = effect.label
             for axis, v in zip("xy", ell, strict=True):
                 out[f"ell_{name}_{axis}"] = (
                     (),
@@ -237,13 +236,15 @@ def correlation_coords(scene, p: BinProblem) -> dict:
                     {"units": "D", "long_name": f"correlation length of the {name} field, {axis}"},
                 )
             common.update(ell)
-    if e.ell_delta and not p.periodic:
-        out["ell_wall"] = (
-            (),
-            e.ell_delta,
-            {"units": "D", "long_name": "correlation length of the wall friction along a wall"},
-        )
-        common.add(e.ell_delta)
+    for effect in WALLS:
+        if (ell := e.lengths(effect)) and not p.periodic:
+            what = effect.name.replace("_", " ")
+            out[f"ell_{effect.label}"] = (
+                (),
+                ell,
+                {"units": "D", "long_name": f"correlation length of the {what} along a wall"},
+            )
+            common.add(ell)
     if len(common) == 1:
         out["ell"] = (
             (),

@@ -6,8 +6,9 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import Field, field_validator
+from pydantic import Field, create_model, field_validator
 
+from ...equilibrium.effects import EFFECTS, OUTPUTS, WALLS, Effect
 from ...errors import InadmissibleSceneError, SceneError
 from ...schema import (
     PRECISION_HELP,
@@ -58,42 +59,39 @@ class Zeta(Strict):
         return (c.x, c.y) if isinstance(c, Ell) else (c, c)
 
 
-class EquilibriumEffects(Strict):
-    """Random fields of the equilibrium problem, drawn per node per level."""
+class _Effects(Strict):
+    """The random effects a scene lists (one optional field per row of
+    :data:`pipeline.equilibrium.effects.EFFECTS`), and what the problem reads of them."""
 
-    internal_friction: Zeta | None = None
-    wall_friction: Zeta | None = None
-    density: Zeta | None = None
+    def spread(self, effect: Effect) -> float:
+        """The relative spread zeta of an effect (0 when not listed)."""
+        eff = getattr(self, effect.name)
+        return eff.zeta if eff else 0.0
 
-    @property
-    def zeta_phi(self) -> float:
-        """Relative spread of the internal friction angle (0 when not listed)."""
-        return self.internal_friction.zeta if self.internal_friction else 0.0
+    def lengths(self, effect: Effect) -> tuple[float, float] | float | None:
+        """The correlation lengths of an effect's field along its axes: (ell_x, ell_y), or
+        ell_y for a wall effect; None for node-wise noise or an effect not listed."""
+        eff = getattr(self, effect.name)
+        ell = eff.ell if eff else None
+        if ell is None:
+            return None
+        return ell if effect.axes == "xy" else ell[1]
 
-    @property
-    def zeta_delta(self) -> float:
-        """Relative spread of the wall friction angle (0 when not listed)."""
-        return self.wall_friction.zeta if self.wall_friction else 0.0
+    def problem_kwargs(self) -> dict[str, Any]:
+        """``zeta_<symbol>`` and ``ell_<symbol>`` of every effect, for the problem."""
+        out: dict[str, Any] = {}
+        for e in EFFECTS:
+            out[f"zeta_{e.symbol}"] = self.spread(e)
+            out[f"ell_{e.symbol}"] = self.lengths(e)
+        return out
 
-    @property
-    def zeta_rho(self) -> float:
-        """Relative spread of the density (0 when not listed)."""
-        return self.density.zeta if self.density else 0.0
 
-    @property
-    def ell_phi(self) -> tuple[float, float] | None:
-        """(ell_x, ell_y) of the internal friction field; None: node-wise or not random."""
-        return self.internal_friction.ell if self.internal_friction else None
-
-    @property
-    def ell_delta(self) -> float | None:
-        """ell_y of the wall friction along each wall (its x is not used)."""
-        ell = self.wall_friction.ell if self.wall_friction else None
-        return ell[1] if ell else None
-
-    @property
-    def ell_rho(self) -> tuple[float, float] | None:
-        return self.density.ell if self.density else None
+EquilibriumEffects = create_model(
+    "EquilibriumEffects",
+    __base__=_Effects,
+    __doc__="Random effects of the equilibrium problem, drawn per node per level or as fields.",
+    **{e.name: (Zeta | None, None) for e in EFFECTS},
+)
 
 
 class EquilibriumGrid(Strict):
@@ -129,10 +127,12 @@ class SdeOutput(Strict):
     )
 
 
+STRESSES = ("sigma_xx", "sigma_xy", "sigma_yy")
+FIELDS = (*STRESSES, *OUTPUTS)  # what a realization can keep: the stresses, the effects
+
+
 class EquilibriumOutput(Strict):
-    fields: tuple[
-        Literal["sigma_xx", "sigma_xy", "sigma_yy", "phi_field", "delta_field", "rho_field"], ...
-    ] = ("sigma_yy",)
+    fields: tuple[Literal[FIELDS], ...] = ("sigma_yy",)
     x: Literal["all"] | tuple[Num, ...] = "all"
     y_every: Int = Field(default=1, ge=1)
     y: tuple[Num, ...] | None = None
@@ -178,15 +178,10 @@ class EquilibriumScene(SceneBase):
             "limiter": g.limiter,
             "theta": g.theta,
             "coupling": self.coupling,
-            "zeta_phi": e.zeta_phi,
-            "zeta_delta": e.zeta_delta,
-            "zeta_rho": e.zeta_rho,
             "surcharge": self.surcharge,
             "cap_speed": g.cap_speed,
-            "ell_phi": e.ell_phi,
-            "ell_delta": e.ell_delta,
-            "ell_rho": e.ell_rho,
             "precision": g.precision,
+            **e.problem_kwargs(),
         }
 
 
@@ -194,34 +189,33 @@ def check(scene: EquilibriumScene) -> None:
     """Spreads that keep the angles in (0, 90) and the weight positive, outputs that exist,
     and the admissibility of the wall state (the bounds of pipeline.equilibrium.problem)."""
     m = scene.material
-    for eff, nominal, label in (
-        (scene.effects.internal_friction, m.phi, "phi"),
-        (scene.effects.wall_friction, m.delta, "delta"),
-    ):
+    for effect in EFFECTS:
+        eff = getattr(scene.effects, effect.name)
         if eff is None:
             continue
-        which = "internal" if label == "phi" else "wall"
+        key = f"effects.{effect.name}.zeta = {eff.zeta!r}"
+        if effect.nominal is None:  # the weight rho g (1 + zeta*xi)
+            if eff.zeta >= 2:
+                raise SceneError(
+                    f"{key}: the weight rho g (1 + zeta*xi) must stay positive (zeta < 2)"
+                )
+            continue
+        label, nominal = effect.nominal, getattr(m, effect.nominal)
         if nominal * (1 + eff.zeta / 2) >= 90:
             raise SceneError(
-                f"effects.{which}_friction.zeta = {eff.zeta!r}: {label}*(1 + zeta/2) = "
-                f"{nominal * (1 + eff.zeta / 2):.4g} must stay below 90 degrees "
-                f"(zeta < {2 * (90 / nominal - 1):.4g})"
+                f"{key}: {label}*(1 + zeta/2) = {nominal * (1 + eff.zeta / 2):.4g} must stay "
+                f"below 90 degrees (zeta < {2 * (90 / nominal - 1):.4g})"
             )
         if eff.zeta >= 2 and (label == "phi" or nominal > 0):
-            raise SceneError(
-                f"effects.{which}_friction.zeta = {eff.zeta!r}: {label}*(1 - zeta/2) must "
-                "stay positive (zeta < 2)"
-            )
-    if scene.effects.density is not None and scene.effects.density.zeta >= 2:
-        raise SceneError(
-            f"effects.density.zeta = {scene.effects.density.zeta!r}: the weight "
-            "rho g (1 + zeta*xi) must stay positive (zeta < 2)"
-        )
-    if scene.wall == "periodic" and "delta_field" in scene.output.fields:
-        raise SceneError(
-            "output.fields: 'delta_field' is the wall friction at the walls, and "
-            "wall = 'periodic' has none (drop it, or give wall: coulomb or paper)"
-        )
+            raise SceneError(f"{key}: {label}*(1 - zeta/2) must stay positive (zeta < 2)")
+    if scene.wall == "periodic":
+        for effect in WALLS:
+            if effect.output in scene.output.fields:
+                raise SceneError(
+                    f"output.fields: {effect.output!r} is the {effect.name.replace('_', ' ')} "
+                    "at the walls, and wall = 'periodic' has none (drop it, or give wall: "
+                    "coulomb or paper)"
+                )
     if out_x := scene.output.x:
         if not isinstance(out_x, str) and any(not -0.5 <= v <= 0.5 for v in out_x):
             raise SceneError(f"output.x = {list(out_x)!r}: positions must lie in [-0.5, 0.5]")
