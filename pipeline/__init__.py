@@ -13,4 +13,8 @@ try:
 except PackageNotFoundError:  # running from a source tree that was never installed
     __version__ = "0+unknown"
 
+from . import jitcache
+
+jitcache.configure()  # before any kernel is compiled or loaded (pipeline.jitcache says why)
+
 __all__ = ["__version__"]

@@ -132,3 +132,23 @@ def test_no_module_outside_a_models_package_imports_its_physics():
                 continue
             bad = [n for n in sources.imports(m) if n == pkg or n.startswith(pkg + ".")]
             assert not bad, f"{m} imports {bad}"
+
+
+def test_no_jitted_function_takes_more_than_twelve_parameters():
+    # the kernels' arrays travel in named bundles (pipeline.equilibrium.kernel: Setup,
+    # Outputs, WallState, FieldState, EdgeWork); a long positional list is where a swapped
+    # argument hides
+    import importlib
+    import inspect
+
+    from numba.core.registry import CPUDispatcher
+
+    seen = 0
+    for name in sources.modules():
+        module = importlib.import_module(name)
+        for f in vars(module).values():
+            if isinstance(f, CPUDispatcher) and f.py_func.__module__ == name:
+                seen += 1
+                n = len(inspect.signature(f.py_func).parameters)
+                assert n <= 12, f"{name}.{f.py_func.__name__} takes {n} parameters"
+    assert seen > 40

@@ -102,6 +102,77 @@ class Streams(NamedTuple):
     k1: int  # Philox key, high 32 bits
 
 
+class Setup(NamedTuple):
+    """What a march starts from and what it keeps."""
+
+    init_c: np.ndarray  # (m_nodes,) sigma_xy at the nodes of y = 0, every realization
+    init_b: np.ndarray  # (m_nodes,) sigma_yy there
+    keep: np.ndarray  # (n_keep,) int: even half steps to store, ascending
+    x_idx: np.ndarray  # (n_x,) int: the nodes to store
+
+
+class Outputs(NamedTuple):
+    """What a march writes, realizations last (a field not kept has length 0 in front)."""
+
+    xy: np.ndarray  # (n_keep, n_x, R): sigma_xy
+    yy: np.ndarray  # (n_keep, n_x, R): sigma_yy
+    xx: np.ndarray  # (n_keep, n_x, R): sigma_xx
+    f: np.ndarray  # (2, n_keep, n_x, R): phi [rad] and the density factor (effects.CELLS)
+    fw: np.ndarray  # (n_keep, 2, R): delta [rad] at the left and right wall
+    caps: np.ndarray  # (R,): return-map events of interior cells, added to
+    caps_w: np.ndarray  # (R,): of wall states
+    cfl_max: np.ndarray  # (R,): largest realized |lambda| dy/dx, maxed into
+    load: np.ndarray  # (n_half + 1, R) or (0, R): width integral of sigma_yy per level
+    wall_shear: np.ndarray  # (n_half, 2, R) or (0, 2, R): sigma_xy of the wall fluxes
+
+
+class WallState(NamedTuple):
+    """The wall's working rows of a block (made once a block, never swapped)."""
+
+    rl: np.ndarray  # (R,) wall shear ratio r_w of the left wall
+    rr: np.ndarray  # (R,) of the right wall
+    xiw: np.ndarray  # (2, R) the wall friction's uniforms of the current level
+    gw: np.ndarray  # (2, R) the state of a correlated wall field
+    wl: np.ndarray  # (1,) int: the half level gw is at (-1: not started)
+
+
+class FieldState(NamedTuple):
+    """The states of the correlated cell fields of a block (pipeline.equilibrium.fields)."""
+
+    gphi: np.ndarray  # (n_pts, R) or (0, R)
+    grho: np.ndarray  # (n_pts, R) or (0, R)
+    wrow: np.ndarray  # (5, R) scratch rows
+
+
+class EdgeWork(NamedTuple):
+    """The working rows the corrector of a wall cell reads besides the two levels' states."""
+
+    sc: np.ndarray  # limited slope of sigma_xy
+    sb: np.ndarray  # of sigma_yy
+    ch: np.ndarray  # predicted sigma_xy
+    bh: np.ndarray  # predicted sigma_yy
+    fa: np.ndarray  # sigma_xx of the predicted state
+    fw_a: np.ndarray  # (2, R) flux sigma_xx of the wall states
+    fw_c: np.ndarray  # (2, R) flux sigma_xy of the wall states
+
+
+@numba.njit(inline="always")
+def outputs_block(out, a, e):
+    """The realizations a <= r < e of every output (views)."""
+    return Outputs(
+        out.xy[:, :, a:e],
+        out.yy[:, :, a:e],
+        out.xx[:, :, a:e],
+        out.f[:, :, :, a:e],
+        out.fw[:, :, a:e],
+        out.caps[a:e],
+        out.caps_w[a:e],
+        out.cfl_max[a:e],
+        out.load[:, a:e],
+        out.wall_shear[:, :, a:e],
+    )
+
+
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _advance_field(G, wrow, level, r0, stream, k0, k1, ax, ay, like):
     """The field state G to half level ``level`` (level 0: drawn afresh, so a repeat is
@@ -114,9 +185,11 @@ def _advance_field(G, wrow, level, r0, stream, k0, k1, ax, ay, like):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm, cor, gphi, grho, wrow):
+def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
     """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level
-    (prm: Physics; cor: Correlation, with gphi, grho the fields' states)."""
+    (st: Streams of the block; prm: Physics; cor: Correlation, with fst the fields' states)."""
+    r0, k0, k1 = st
+    gphi, grho, wrow = fst
     phi, zphi, zrho, g2 = prm.phi, prm.zeta_phi, prm.zeta_rho, prm.g2
     s0, c0 = np.sin(phi), np.cos(phi)
     cg, sg = np.cos(g2), np.sin(g2)
@@ -152,11 +225,14 @@ def _fill_level(s, w, tc, q, xi, m, level, r0, k0, k1, prm, cor, gphi, grho, wro
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _wall_ratios(rl, rr, xiw, level, s, tc, kl, kr, r0, k0, k1, prm, wall, caps_w, cor, gw, wl):
-    """Wall shear ratios of the wall nodes kl, kr (rows of s, tc), capped, counting caps.
+def _wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor):
+    """Wall shear ratios of the wall nodes kl, kr (rows of s, tc) into ws.rl, ws.rr, capped,
+    counting caps.
 
-    A correlated wall field (cor.delta) is a state, gw, at half level wl[0]: it is moved on
-    to ``level`` here (the store of a level and the step from it both ask for it)."""
+    A correlated wall field (cor.delta) is a state, ws.gw, at half level ws.wl[0]: it is
+    moved on to ``level`` here (the store of a level and the step from it both ask for it)."""
+    rl, rr, xiw, gw, wl = ws
+    r0, k0, k1 = st
     delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
     n_real = rl.shape[0]
     sd0, cd0 = np.sin(delta), np.cos(delta)
@@ -332,9 +408,11 @@ def _capped_root(c, b, s2, tc):
 
 
 @_row
-def _corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, j, il, ir, br, lam):
+def _corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, cell, br, lam):
     """_corr_c_row with both fluxes those of the destination node's law and capped cone
-    (coefficient coupling): one pass, the node's coefficients loaded once."""
+    (coefficient coupling): one pass, the node's coefficients loaded once; cell = (j, il,
+    ir), the destination row and the source rows either side."""
+    j, il, ir = cell
     one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
     half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     for r in range(out.shape[1]):
@@ -351,36 +429,16 @@ def _corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, j, il, ir, br, lam):
 
 
 @_row
-def _edge_row(
-    c2,
-    b2,
-    c,
-    b,
-    sc,
-    sb,
-    ch,
-    bh,
-    fa,
-    fw_a,
-    fw_c,
-    iw,
-    s,
-    q,
-    tc,
-    w,
-    j,
-    k,
-    kw,
-    side,
-    half,
-    lam_e,
-    dy,
-    shared,
-    br,
-):
+def _edge_row(c2, b2, c, b, s, q, tc, w, wk, at, step):
     """Corrector of the cell j beside a wall (side -1 left, +1 right): the interior half
-    from node k's reconstruction, the wall half from the wall flux (fw_a, fw_c)[iw]; ``half``:
-    the wall node kw's own half cell enters too (destination on the nodes)."""
+    from node k's reconstruction, the wall half from the wall flux (wk.fw_a, wk.fw_c)[iw];
+    ``half``: the wall node kw's own half cell enters too (destination on the nodes).
+
+    at = (iw, j, k, kw, side, half); step = (lam_e, dy, shared, br); wk: EdgeWork. c2, b2
+    are the destination level's state, c, b the source's; s, q, tc, w the destination's."""
+    sc, sb, ch, bh, fa, fw_a, fw_c = wk
+    iw, j, k, kw, side, half = at
+    lam_e, dy, shared, br = step
     h, quarter = pw.lit(0.5, dy), pw.lit(0.25, dy)
     for r in range(c2.shape[1]):
         rc = c[k, r] + side * quarter * sc[k, r]
@@ -409,8 +467,10 @@ def _bh_row(bh, b, sc, w, k, lam, dy):
 
 
 @_row
-def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, k, lam, dy):
-    """Predictor of the quasi-linear form, f' = A u' with A the node's Jacobian."""
+def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, k, step):
+    """Predictor of the quasi-linear form, f' = A u' with A the node's Jacobian;
+    step = (lam, dy)."""
+    lam, dy = step
     half = pw.lit(0.5, lam)
     for r in range(ch.shape[1]):
         y = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
@@ -512,83 +572,7 @@ def block_size(n_rows):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def march_kernel(
-    prm,
-    cor,
-    grid,
-    streams,
-    init_c,
-    init_b,
-    keep,
-    x_idx,
-    out_xy,
-    out_yy,
-    out_xx,
-    out_f,
-    out_fw,
-    caps,
-    caps_w,
-    cfl_max,
-    load,
-    wall_shear,
-):
-    """Advance realizations streams.r0 .. r0+R-1 through grid.n_half half steps,
-    block_size of them at a time (the arguments are those of :func:`_march_block`).
-
-    Returns (realization, half step, node) of the first non-finite value, or (-1, -1, -1).
-    """
-    n_real = caps.shape[0]
-    block = block_size(grid.nx + 1)
-    for a in range(0, n_real, block):
-        e = min(a + block, n_real)
-        res = _march_block(
-            prm,
-            cor,
-            grid,
-            streams,
-            a,
-            init_c,
-            init_b,
-            keep,
-            x_idx,
-            out_xy[:, :, a:e],
-            out_yy[:, :, a:e],
-            out_xx[:, :, a:e],
-            out_f[:, :, :, a:e],
-            out_fw[:, :, a:e],
-            caps[a:e],
-            caps_w[a:e],
-            cfl_max[a:e],
-            load[:, a:e],
-            wall_shear[:, :, a:e],
-        )
-        if res[0] >= 0:
-            return res
-    return -1, -1, -1
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _march_block(
-    prm,
-    cor,
-    grid,
-    streams,
-    r_off,
-    init_c,
-    init_b,
-    keep,
-    x_idx,
-    out_xy,
-    out_yy,
-    out_xx,
-    out_f,
-    out_fw,
-    caps,
-    caps_w,
-    cfl_max,
-    load,
-    wall_shear,
-):
+def _march_block(prm, cor, grid, streams, r_off, setup, out):
     """March one block of R realizations (columns) through the staggered scheme.
 
     The algorithm is :func:`pipeline.equilibrium.reference.march`, step for step: per half
@@ -602,22 +586,11 @@ def _march_block(
         The scalars of the problem.
     streams : Streams; r_off : int
         Column r is realization streams.r0 + r_off + r.
-    init_c, init_b : (m_nodes,)
-        sigma_xy, sigma_yy at the nodes of y = 0 (the same for every realization).
-    keep : (n_keep,) int
-        Even half steps to store, ascending; x_idx : (n_x,) int, the nodes to store.
-    out_xy, out_yy, out_xx : (n_keep, n_x, R), or (0, n_x, R) when not kept
-        The stored fields.
-    out_f : (2, n_keep, n_x, R), or (0, ...)
-        The random fields that made them: phi [rad] and the density factor, at the same places.
-    out_fw : (n_keep, 2, R), or (0, 2, R)
-        The wall friction angle delta [rad] at the left and right wall.
-    caps, caps_w : (R,)
-        Return-map events (interior cells, wall states), added to.
-    cfl_max : (R,)
-        Largest realized |lambda| dy/dx, maxed into.
-    load, wall_shear : (n_half + 1, R), (n_half, 2, R), or empty
-        Diagnostics: width integral of sigma_yy per level; sigma_xy of the wall fluxes.
+    setup : Setup
+        The state of y = 0 (the same for every realization), the levels and nodes to keep.
+    out : Outputs
+        The block's columns of the stored fields and counters (unpacked at entry: the loops
+        below see plain arrays).
 
     Working arrays (rows: nodes or cells of a level; columns: realizations)
     -----------------------------------------------------------------------
@@ -639,7 +612,16 @@ def _march_block(
     loop are integers (a float sum does not vectorize).
     """
     nx, n_half, dy, theta, conservative, wall = grid
+    init_c, init_b, keep = setup.init_c, setup.init_b, setup.keep
+    caps, caps_w, cfl_max, load, wall_shear = (
+        out.caps,
+        out.caps_w,
+        out.cfl_max,
+        out.load,
+        out.wall_shear,
+    )
     r0, k0, k1 = streams.r0 + r_off, streams.k0, streams.k1
+    st = Streams(r0, k0, k1)
     n_real = caps.shape[0]
     br = prm.branch
     zphi = prm.zeta_phi
@@ -687,46 +669,22 @@ def _march_block(
     wrow = np.zeros((5, n_real))
     gw = np.zeros((2, n_real))
     wl = np.full(1, -1, dtype=np.int64)
+    # bundles of arrays that are never swapped, made once here: a tuple made in the loop
+    # below would be refcounting there (tests/test_kernel_guards.py)
+    ws = WallState(rl, rr, xiw, gw, wl)
+    fst = FieldState(gphi, grho, wrow)
+    wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
+    ctx = (prm, cor, grid, st)
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
     # the depth-constant fields are filled once, into both buffers; random ones every level
-    _fill_level(s2, w2, tc2, q2, xi, mmax, 0, r0, k0, k1, prm, cor, gphi, grho, wrow)
-    _fill_level(s, w, tc, q, xi, m_nodes, 0, r0, k0, k1, prm, cor, gphi, grho, wrow)
+    _fill_level(s2, w2, tc2, q2, xi, mmax, 0, st, prm, cor, fst)
+    _fill_level(s, w, tc, q, xi, m_nodes, 0, st, prm, cor, fst)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(
-            0,
-            0,
-            c,
-            b,
-            s,
-            tc,
-            q,
-            m_nodes,
-            per,
-            x_idx,
-            out_xy,
-            out_yy,
-            out_xx,
-            out_f,
-            out_fw,
-            w,
-            rl,
-            rr,
-            xiw,
-            r0,
-            k0,
-            k1,
-            prm,
-            wall,
-            caps_w,
-            br,
-            cor,
-            gw,
-            wl,
-        )
+        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx)
         j_keep = 1
     if diag:
         _load(load, 0, b, m_nodes, per, nx)
@@ -750,7 +708,7 @@ def _march_block(
             if n > 0:
                 _cfl_row(cfl_max, ta, tb, lam)
             if not conservative:
-                _pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, lam, dy)
+                _pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, (lam, dy))
         if conservative:
             for k in range(m_src):
                 _flux_row(fa, c, b, s, q, k, br)
@@ -771,32 +729,14 @@ def _march_block(
                 _flux_row(fa, ch, bh, s, q, k, br)
 
         if not per:
-            _wall_ratios(
-                rl,
-                rr,
-                xiw,
-                n,
-                s,
-                tc,
-                0,
-                m_src - 1,
-                r0,
-                k0,
-                k1,
-                prm,
-                wall,
-                caps_w,
-                cor,
-                gw,
-                wl,
-            )
+            _wall_ratios(ws, n, s, tc, 0, m_src - 1, st, prm, wall, caps_w, cor)
             coef = not shared
             _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -one, br, coef)
             _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, one, br, coef)
             if diag:
                 wall_shear[n, :, :] = fw_c
 
-        _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, r0, k0, k1, prm, cor, gphi, grho, wrow)
+        _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst)
 
         # corrector: the interior rows, then the two beside the walls
         for j in range(m_dst):
@@ -812,7 +752,7 @@ def _march_block(
             if shared:
                 _corr_c_row(c2, c, sc, fa, j, il, ir, lam)
             else:
-                _corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, j, il, ir, br, lam)
+                _corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, (j, il, ir), br, lam)
             if _corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2) > 0:
                 _cap_apply(c2, b2, tc2, j, caps, nf)
         if not per:
@@ -822,15 +762,10 @@ def _march_block(
             kl, kwl = (1, 0) if on_nodes else (0, 0)
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
             lam_e = lam if on_nodes else pw.lit(2.0, lam) * lam
-            _edge_row(
-                c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 0, s2, q2, tc2, w2,
-                0, kl, kwl, -one, on_nodes, lam_e, dy, shared, br,
-            )  # fmt: skip
+            step = (lam_e, dy, shared, br)
+            _edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, (0, 0, kl, kwl, -one, on_nodes), step)
             _cap_row(c2, b2, tc2, 0, caps, nf)
-            _edge_row(
-                c2, b2, c, b, sc, sb, ch, bh, fa, fw_a, fw_c, 1, s2, q2, tc2, w2,
-                jr, kr, kwr, one, on_nodes, lam_e, dy, shared, br,
-            )  # fmt: skip
+            _edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, (1, jr, kr, kwr, one, on_nodes), step)
             _cap_row(c2, b2, tc2, jr, caps, nf)
         if _any_nonzero(nf):
             # stop at the first non-finite value, saying where
@@ -848,37 +783,7 @@ def _march_block(
         if diag:
             _load(load, n + 1, b, m_dst, per, nx)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
-            _store(
-                j_keep,
-                n + 1,
-                c,
-                b,
-                s,
-                tc,
-                q,
-                m_nodes,
-                per,
-                x_idx,
-                out_xy,
-                out_yy,
-                out_xx,
-                out_f,
-                out_fw,
-                w,
-                rl,
-                rr,
-                xiw,
-                r0,
-                k0,
-                k1,
-                prm,
-                wall,
-                caps_w,
-                br,
-                cor,
-                gw,
-                wl,
-            )
+            _store(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx)
             j_keep += 1
     return -1, -1, -1
 
@@ -896,59 +801,21 @@ def _load(load, lev, b, m, per, nx):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _store(
-    j,
-    lev,
-    c,
-    b,
-    s,
-    tc,
-    q,
-    m_nodes,
-    per,
-    x_idx,
-    out_xy,
-    out_yy,
-    out_xx,
-    out_f,
-    out_fw,
-    w,
-    rl,
-    rr,
-    xiw,
-    r0,
-    k0,
-    k1,
-    prm,
-    wall,
-    caps_w,
-    br,
-    cor,
-    gw,
-    wl,
-):
+def _store(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
+    """Store level ``lev`` (the j-th kept) of the state (c, b) with its s, tc, q, w: the
+    kept nodes' stresses (the wall nodes' as their wall states) and the random fields, into
+    out (Outputs); ws: the block's WallState; ctx = (Physics, Correlation, Grid, Streams)."""
+    prm, cor, grid, st = ctx
+    out_xy, out_yy, out_xx, out_f, out_fw = out.xy, out.yy, out.xx, out.f, out.fw
+    x_idx = setup.x_idx
+    rl, rr, xiw = ws.rl, ws.rr, ws.xiw
+    wall, br, nx = grid.wall, prm.branch, grid.nx
+    per = wall == pw.WALL_PERIODIC
+    m_nodes = nx if per else nx + 1
     n_real = c.shape[1]
     if not per:
         dummy = np.zeros(n_real)
-        _wall_ratios(
-            rl,
-            rr,
-            xiw,
-            lev,
-            s,
-            tc,
-            0,
-            m_nodes - 1,
-            r0,
-            k0,
-            k1,
-            prm,
-            wall,
-            dummy,
-            cor,
-            gw,
-            wl,
-        )
+        _wall_ratios(ws, lev, s, tc, 0, m_nodes - 1, st, prm, wall, dummy, cor)
         if out_fw.shape[0] > 0:
             for r in range(n_real):
                 for side in range(2):

@@ -37,6 +37,10 @@ from .effects import (
     STREAM_WALL_FRICTION_FIELD,
 )
 from .kernel import (
+    EdgeWork,
+    FieldState,
+    Streams,
+    WallState,
     _advance_field,
     _any_nonzero,
     _cap_row,
@@ -145,7 +149,8 @@ def _cfl(cf, ta, tb, m, lam):
 
 
 @_nodes
-def _predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m, lam, dy):
+def _predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m, step):
+    lam, dy = step
     half = pw.lit(0.5, lam)
     for r in range(c.shape[0]):
         for k in range(m):
@@ -189,10 +194,13 @@ def _friction(s, tc, q, xi, m, s0, c0, h_scale, sp0, cp0):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r0, k0, k1, prm, cor, gphi, grho, wrow, trig):
-    """kernel._fill_level for realizations r0, r0 + 1, ... (xi_v, w_v: the (nodes, R) views
-    of xi, w that the field functions take; trig: sin, cos of phi, of g and of phi + g,
-    taken once a run)."""
+def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, st, fst, phys):
+    """kernel._fill_level for realizations st.r0, st.r0 + 1, ... (xi_v, w_v: the (nodes, R)
+    views of xi, w that the field functions take; fst: kernel.FieldState; phys = (Physics,
+    Correlation, trig), trig: sin, cos of phi, of g and of phi + g, taken once a run)."""
+    r0, k0, k1 = st
+    gphi, grho, wrow = fst
+    prm, cor, trig = phys
     phi, zphi, zrho = prm.phi, prm.zeta_phi, prm.zeta_rho
     s0, c0, cg, sg, sp0, cp0 = trig
     parity = level % 2
@@ -224,14 +232,20 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, r0, k0, k1, prm, cor, gphi
 
 
 @_nodes
-def _correct(c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j0, j1, off, shared, br, lam, dy):
+def _correct(c2, b2, c, b, s2, q2, tc2, w2, wk, cells, step):
     """The corrector of cells j0 <= j < j1, fed by nodes il = j + off and ir = il + 1
     (kernel._corr_c_row or _corr_c_coef_row, then _corr_b_row); returns the count of
     cells the return map must move or that are not finite. The indices are unsigned: a
     signed index that the compiler cannot prove non-negative (j from a range with a
     run-time start, il = j + off) gets numba's negative-index wraparound, a select that
     turns the loops' contiguous loads and stores into gathers and scatters (this function
-    ran at 5.5 ns a cell, 1.4 with unsigned indices: docs/performance.md)."""
+    ran at 5.5 ns a cell, 1.4 with unsigned indices: docs/performance.md).
+
+    wk: kernel.EdgeWork (its slopes, predicted state and flux rows); cells = (j0, j1, off);
+    step = (shared, br, lam, dy)."""
+    sc, sb, ch, bh, fa = wk.sc, wk.sb, wk.ch, wk.bh, wk.fa
+    j0, j1, off = cells
+    shared, br, lam, dy = step
     one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
     half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     flag = 0
@@ -274,10 +288,12 @@ def _correct(c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j0, j1, off, sha
 
 
 @_nodes
-def _correct_wrapped(
-    c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j, il, ir, shared, br, lam, dy
-):
-    """One periodic cell whose nodes wrap around: _correct's formulas at (j, il, ir)."""
+def _correct_wrapped(c2, b2, c, b, s2, q2, tc2, w2, wk, cell, step):
+    """One periodic cell whose nodes wrap around: _correct's formulas at cell = (j, il, ir)
+    (wk and step as _correct's)."""
+    sc, sb, ch, bh, fa = wk.sc, wk.sb, wk.ch, wk.bh, wk.fa
+    j, il, ir = cell
+    shared, br, lam, dy = step
     one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
     half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     flag = 0
@@ -326,9 +342,12 @@ def _cap_apply(c, b, tc, j0, j1, caps, nf):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _walls(rw, xiw, level, s, tc, kr, r0, prm, k0, k1, wall, caps_w, cor, gw, wl, trig):
-    """kernel._wall_ratios for realizations r0, r0 + 1, ..., into rw = (left, right) rows;
-    trig = (sin, cos) of the nominal delta, taken once a run."""
+def _walls(rw, ws, level, s, tc, kr, st, prm, wall, caps_w, cor, trig):
+    """kernel._wall_ratios for realizations st.r0, st.r0 + 1, ..., into rw = (left, right)
+    rows (ws: the block's kernel.WallState, whose rl, rr are rw's rows); trig = (sin, cos)
+    of the nominal delta, taken once a run."""
+    xiw, gw, wl = ws.xiw, ws.gw, ws.wl
+    r0, k0, k1 = st
     delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
     sd0, cd0 = trig
     if zdel > 0.0:
@@ -373,84 +392,21 @@ NODE_BLOCK = 32
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def march_nodes(
-    prm,
-    cor,
-    grid,
-    streams,
-    init_c,
-    init_b,
-    keep,
-    x_idx,
-    out_xy,
-    out_yy,
-    out_xx,
-    out_f,
-    out_fw,
-    caps,
-    caps_w,
-    cfl_max,
-    load,
-    wall_shear,
-):
-    """kernel.march_kernel in the nodes-innermost layout (same arguments, same returns),
-    NODE_BLOCK realizations at a time."""
-    n_real = caps.shape[0]
-    for a in range(0, n_real, NODE_BLOCK):
-        e = min(a + NODE_BLOCK, n_real)
-        res = _march_block(
-            prm,
-            cor,
-            grid,
-            streams,
-            a,
-            init_c,
-            init_b,
-            keep,
-            x_idx,
-            out_xy[:, :, a:e],
-            out_yy[:, :, a:e],
-            out_xx[:, :, a:e],
-            out_f[:, :, :, a:e],
-            out_fw[:, :, a:e],
-            caps[a:e],
-            caps_w[a:e],
-            cfl_max[a:e],
-            load[:, a:e],
-            wall_shear[:, :, a:e],
-        )
-        if res[0] >= 0:
-            return res
-    return -1, -1, -1
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def _march_block(
-    prm,
-    cor,
-    grid,
-    streams,
-    r_off,
-    init_c,
-    init_b,
-    keep,
-    x_idx,
-    out_xy,
-    out_yy,
-    out_xx,
-    out_f,
-    out_fw,
-    caps,
-    caps_w,
-    cfl_max,
-    load,
-    wall_shear,
-):
+def _march_block(prm, cor, grid, streams, r_off, setup, out):
     """kernel._march_block's steps, in its order, on (R, nodes) arrays: the node loops run
     here; the wall cells, stores and load go to kernel.py's row functions through the
     transposed (nodes, R) views (the suffix T), which are those functions' layout."""
     nx, n_half, dy, theta, conservative, wall = grid
+    init_c, init_b, keep = setup.init_c, setup.init_b, setup.keep
+    caps, caps_w, cfl_max, load, wall_shear = (
+        out.caps,
+        out.caps_w,
+        out.cfl_max,
+        out.load,
+        out.wall_shear,
+    )
     r0, k0, k1 = streams.r0 + r_off, streams.k0, streams.k1
+    st = Streams(r0, k0, k1)
     n_real = caps.shape[0]
     br = prm.branch
     zphi = prm.zeta_phi
@@ -503,21 +459,23 @@ def _march_block(
     phi, g2 = prm.phi, prm.g2
     trig = (np.sin(phi), np.cos(phi), np.cos(g2), np.sin(g2), np.sin(phi + g2), np.cos(phi + g2))
     trig_w = (np.sin(prm.delta), np.cos(prm.delta))
+    # bundles of arrays that are never swapped, made once here (kernel._march_block says why)
+    ws = WallState(rl, rr, xiw, gw, wl)
+    fst = FieldState(gphi, grho, wrow)
+    wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
+    wkT = EdgeWork(scT, sbT, chT, bhT, faT, fw_a, fw_c)
+    phys = (prm, cor, trig)
+    ctx = (prm, cor, grid, st)
 
     for r in range(n_real):
         for k in range(m_nodes):
             c[r, k] = init_c[k]
             b[r, k] = init_b[k]
-    _fill_level(
-        s2, w2, tc2, q2, xi, xiT, w2T, mmax, 0, r0, k0, k1, prm, cor, gphi, grho, wrow, trig
-    )
-    _fill_level(s, w, tc, q, xi, xiT, wT, m_nodes, 0, r0, k0, k1, prm, cor, gphi, grho, wrow, trig)
+    _fill_level(s2, w2, tc2, q2, xi, xiT, w2T, mmax, 0, st, fst, phys)
+    _fill_level(s, w, tc, q, xi, xiT, wT, m_nodes, 0, st, fst, phys)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(
-            0, 0, cT, bT, sT, tcT, qT, m_nodes, per, x_idx, out_xy, out_yy, out_xx, out_f,
-            out_fw, wT, rl, rr, xiw, r0, k0, k1, prm, wall, caps_w, br, cor, gw, wl,
-        )  # fmt: skip
+        _store(0, 0, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx)
         j_keep = 1
     if diag:
         _load(load, 0, bT, m_nodes, per, nx)
@@ -532,7 +490,7 @@ def _march_block(
         if n > 0:
             _cfl(cfl_max, ta, tb, m_src, lam)
         if not conservative:
-            _predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m_src, lam, dy)
+            _predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m_src, (lam, dy))
         else:
             _flux(fa, c, b, s, q, m_src, br)
             _slope(sfa, fa, m_src, per, theta)
@@ -542,17 +500,14 @@ def _march_block(
             _flux(fa, ch, bh, s, q, m_src, br)
 
         if not per:
-            _walls(rw, xiw, n, s, tc, m_src - 1, r0, prm, k0, k1, wall, caps_w, cor, gw, wl, trig_w)
+            _walls(rw, ws, n, s, tc, m_src - 1, st, prm, wall, caps_w, cor, trig_w)
             coef = not shared
             _wall_flux_row(fw_a, fw_c, 0, chT, bhT, sT, qT, 0, rl, -one, br, coef)
             _wall_flux_row(fw_a, fw_c, 1, chT, bhT, sT, qT, m_src - 1, rr, one, br, coef)
             if diag:
                 wall_shear[n, :, :] = fw_c
 
-        _fill_level(
-            s2, w2, tc2, q2, xi, xiT, w2T, m_dst, n + 1, r0, k0, k1, prm, cor, gphi, grho, wrow,
-            trig,
-        )  # fmt: skip
+        _fill_level(s2, w2, tc2, q2, xi, xiT, w2T, m_dst, n + 1, st, fst, phys)
 
         # corrector: interior cells (kernel._march_block's il, ir), then the wall cells
         off = 0 if on_nodes else -1
@@ -561,16 +516,13 @@ def _march_block(
             j1 = m_dst - 1 if on_nodes else m_dst
         else:
             j0, j1 = 1, m_dst - 1
-        flag = _correct(
-            c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, j0, j1, off, shared, br, lam, dy
-        )
+        step = (shared, br, lam, dy)
+        flag = _correct(c2, b2, c, b, s2, q2, tc2, w2, wk, (j0, j1, off), step)
         if per:
             jw = m_dst - 1 if on_nodes else 0
             il = (jw + off) % m_src
-            flag += _correct_wrapped(
-                c2, b2, c, b, sc, sb, ch, bh, fa, s2, q2, tc2, w2, jw, il, (il + 1) % m_src,
-                shared, br, lam, dy,
-            )  # fmt: skip
+            cell = (jw, il, (il + 1) % m_src)
+            flag += _correct_wrapped(c2, b2, c, b, s2, q2, tc2, w2, wk, cell, step)
         # every computed cell through the map: the identity where none is needed, as in
         # kernel._cap_apply of a row where some realization needs it (the bounds first: array
         # arguments held across a conditional expression cost a refcount pair)
@@ -583,15 +535,12 @@ def _march_block(
             kl, kwl = (1, 0) if on_nodes else (0, 0)
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
             lam_e = lam if on_nodes else pw.lit(2.0, lam) * lam
-            _edge_row(
-                c2T, b2T, cT, bT, scT, sbT, chT, bhT, faT, fw_a, fw_c, 0, s2T, q2T, tc2T, w2T,
-                0, kl, kwl, -one, on_nodes, lam_e, dy, shared, br,
-            )  # fmt: skip
+            edge = (lam_e, dy, shared, br)
+            left = (0, 0, kl, kwl, -one, on_nodes)
+            _edge_row(c2T, b2T, cT, bT, s2T, q2T, tc2T, w2T, wkT, left, edge)
             _cap_row(c2T, b2T, tc2T, 0, caps, nf)
-            _edge_row(
-                c2T, b2T, cT, bT, scT, sbT, chT, bhT, faT, fw_a, fw_c, 1, s2T, q2T, tc2T, w2T,
-                jr, kr, kwr, one, on_nodes, lam_e, dy, shared, br,
-            )  # fmt: skip
+            right = (1, jr, kr, kwr, one, on_nodes)
+            _edge_row(c2T, b2T, cT, bT, s2T, q2T, tc2T, w2T, wkT, right, edge)
             _cap_row(c2T, b2T, tc2T, jr, caps, nf)
         if _any_nonzero(nf):
             for j in range(m_dst):
@@ -614,9 +563,6 @@ def _march_block(
         if diag:
             _load(load, n + 1, bT, m_dst, per, nx)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
-            _store(
-                j_keep, n + 1, cT, bT, sT, tcT, qT, m_nodes, per, x_idx, out_xy, out_yy, out_xx,
-                out_f, out_fw, wT, rl, rr, xiw, r0, k0, k1, prm, wall, caps_w, br, cor, gw, wl,
-            )  # fmt: skip
+            _store(j_keep, n + 1, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx)
             j_keep += 1
     return -1, -1, -1

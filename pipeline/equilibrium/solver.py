@@ -16,6 +16,7 @@ from ..streams import split_seed
 from . import kernel, kernel_nodes
 from .effects import CELLS, EFFECTS, OUTPUTS, WALLS
 from .fields import ar1
+from .march import NODES, REALIZATIONS, march_blocks
 from .pointwise import WALL_KINDS
 from .problem import BinProblem
 
@@ -127,26 +128,24 @@ def march(
         layout = "nodes" if n_real <= kernel_nodes.NODES_UP_TO else "realizations"
     if layout not in ("nodes", "realizations"):
         raise ValueError(f"layout = {layout!r}: must be 'nodes' or 'realizations'")
-    run = kernel_nodes.march_nodes if layout == "nodes" else kernel.march_kernel
-    r_bad, n_bad, j_bad = run(
-        prm,
-        correlation(p),
-        grid,
-        kernel.Streams(realizations.start, k0, k1),
+    setup = kernel.Setup(
         np.ascontiguousarray(initial[0], dtype=ft),
         np.ascontiguousarray(initial[1], dtype=ft),
         np.ascontiguousarray(levels, dtype=np.int64),
         np.ascontiguousarray(nodes, dtype=np.int64),
-        out["sigma_xy"],
-        out["sigma_yy"],
-        out["sigma_xx"],
-        out_f,
-        out_fw,
-        caps,
-        caps_w,
-        cfl,
-        load,
-        shear,
+    )
+    outputs = kernel.Outputs(
+        out["sigma_xy"], out["sigma_yy"], out["sigma_xx"], out_f, out_fw, caps, caps_w, cfl,
+        load, shear,
+    )  # fmt: skip
+    r_bad, n_bad, j_bad = march_blocks(
+        NODES if layout == "nodes" else REALIZATIONS,
+        prm,
+        correlation(p),
+        grid,
+        kernel.Streams(realizations.start, k0, k1),
+        setup,
+        outputs,
     )
     if r_bad >= 0:
         grid = "node" if n_bad % 2 == 0 else "cell"

@@ -1,0 +1,61 @@
+"""Where numba keeps the compiled kernels: a cache folder keyed by the kernels' sources.
+
+numba's own cache checks only the file of the function it compiled: a kernel whose callees
+live in other files (the one block loop of :mod:`pipeline.equilibrium.march` calls both
+layouts; every kernel calls :mod:`pipeline.streams` and :mod:`pipeline.vecmath`) would go on
+running the old callees after an edit, silently. Keyed by a hash of every file that jitted
+code comes from, a cache never outlives the code it was compiled from; editing the
+orchestration (scene, cli, ...) recompiles nothing.
+
+It reads the files and sets ``NUMBA_CACHE_DIR`` (or numba's config, where numba is already
+imported); it imports no numba itself. A ``NUMBA_CACHE_DIR`` the user set is kept.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+# the files jitted code is compiled from: the physics packages and the helpers they jit
+JIT_SOURCES = ("equilibrium", "janssen", "streams.py", "vecmath.py", "typed.py", "precision.py")
+PREFIX = "numba-"
+
+
+def jit_source_hash() -> str:
+    """sha256 over the files jitted code is compiled from (path and text)."""
+    h = hashlib.sha256()
+    for name in JIT_SOURCES:
+        path = ROOT / name
+        for f in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
+            h.update(str(f.relative_to(ROOT)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def cache_dir() -> Path:
+    """The cache folder of the kernels as they are on disk now."""
+    return ROOT / "__pycache__" / f"{PREFIX}{jit_source_hash()[:16]}"
+
+
+def configure() -> None:
+    """Point numba's cache at :func:`cache_dir` (unless the user chose a folder), and remove
+    the folders of earlier versions of the kernels."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    try:
+        folder = cache_dir()
+    except OSError:  # an unreadable source tree: numba's default then
+        return
+    os.environ["NUMBA_CACHE_DIR"] = str(folder)
+    config = sys.modules.get("numba.core.config")
+    if config is not None:  # numba imported before binstress: its config is read already
+        config.CACHE_DIR = str(folder)
+    try:
+        for old in folder.parent.glob(f"{PREFIX}*"):
+            if old != folder:
+                shutil.rmtree(old, ignore_errors=True)
+    except OSError:
+        pass
