@@ -3,6 +3,14 @@ description: binstress workflow configuration (params/config.yaml)
 type: object
 additionalProperties: false
 required: [figures, zeta, effects]
+$defs:
+  labelled_scenes:
+    type: object
+    additionalProperties: false
+    required: [scenes, labels]
+    properties:
+      scenes: {type: array, items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}, minItems: 1}
+      labels: {type: array, items: {type: string, pattern: "^[^']*$"}, minItems: 1}
 properties:
   zeta: {type: number, minimum: 0, description: relative spread of every random effect}
   effects:
@@ -23,6 +31,14 @@ properties:
         properties:
           scene: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
       sde_accuracy: {type: object, additionalProperties: false}
+      qmodel_distribution:
+        type: object
+        additionalProperties: false
+        required: [scene]
+        properties:
+          scene: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
+      qmodel_contrast: {$ref: "#/$defs/labelled_scenes"}
+      short_bin: {$ref: "#/$defs/labelled_scenes"}
       janssen_moments:
         type: object
         additionalProperties: false

@@ -29,6 +29,15 @@ figures:
   # silo design loads in kPa (binstress loads, docs/loads.md): the EN 1991-4 load cases
   # and the stochastic wall pressure of a wheat silo with random wall friction
   loads: {scene: wheat_stochastic}
+  # the q-model beside the continuum (docs/qmodel.md): its P(v) against depth, the paper's
+  # Figure 7 contrast, and the short bin of Mueth et al. (1998)
+  qmodel_distribution: {scene: qmodel_deep}
+  qmodel_contrast:
+    scenes: [fig7, fig7_field, qmodel_fig7]
+    labels: ["continuum, node-wise friction", "continuum, friction field ell 0.1", "q-model, 50 sites, 50 widths"]
+  short_bin:
+    scenes: [shortbin_friction, shortbin_density, shortbin_density_field, qmodel_shortbin]
+    labels: ["continuum, random friction", "continuum, random density", "continuum, density field ell 0.1", "q-model, walls"]
   # beyond the paper: correlated friction (binstress study field-beyond, committed result)
   field_beyond: {}
   # what accuracy costs (docs/accuracy.md), drawn from the committed study results under

@@ -33,6 +33,7 @@ REDUCTIONS = {
     "saturation": "saturation_stats",
     "spectrum": "spectrum",
     "histogram": "histogram",
+    "distribution": "distribution",
 }
 # figure name -> (function, number of inputs; None: any, with --label per input; "many": any,
 # unlabelled, handed over as one list)
@@ -50,6 +51,9 @@ FIGURES = {
     "fluctuations": ("fluctuations", None),
     "spectra": ("spectra", None),
     "histogram": ("histogram", None),
+    "qmodel-distribution": ("qmodel_distribution", 1),
+    "contrast": ("distribution_contrast", None),
+    "short-bin": ("short_bin", None),
 }
 
 

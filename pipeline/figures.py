@@ -574,3 +574,130 @@ def sde_accuracy(ds: xr.Dataset, out) -> list[Path]:
     fig.suptitle("What accuracy costs: the stochastic Janssen equation")
     fig.tight_layout()
     return _save(fig, out)
+
+
+def qmodel_distribution(ds: xr.Dataset, out) -> list[Path]:
+    """The q-model's P(v) at several depths (a ``distribution`` product of one run keeping
+    several layers), on a log axis, with the mean-field law; and its variance against depth
+    with the mean-field 1/N, bars 2 SE."""
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 4.8))
+    n_layers = ds.sizes["y"]
+    for i in range(n_layers):
+        d = ds.isel(y=i)
+        keep = d.density.values > 0
+        ax.semilogy(
+            d.v.values[keep], d.density.values[keep], "o-", ms=3, lw=1, color=f"C{i % 10}",
+            label=f"D = {int(d.layer)}: tail rate {float(d.tail_rate):.2f} ± "
+            f"{float(d.tail_rate_se):.2f}",
+        )  # fmt: skip
+    if "mean_field" in ds:
+        rate = ds.attrs["mean_field_tail_rate"]
+        label = f"mean field (tail-fit rate {rate:.2f})"
+        ax.semilogy(ds.v, ds.mean_field, "k--", lw=1.5, label=label)
+    ax.set_xlabel("v = w / mean w")
+    ax.set_ylabel("P(v)")
+    ax.set_ylim(1e-5, 2)
+    ax.legend(fontsize=7)
+    a = ds.attrs
+    ax.set_title(
+        f"q-model, L = {a.get('lattice_width')}, N = {a.get('neighbours')}, "
+        f"{a.get('q_distribution')} q, {a['realizations']} realizations"
+    )
+    layers = ds.layer.values
+    bx.errorbar(layers, ds.variance, yerr=2 * ds.variance_se, fmt="o-", capsize=3,
+                label="variance of v (2 SE)")  # fmt: skip
+    if "mean_field_variance" in ds.attrs:
+        bx.axhline(ds.attrs["mean_field_variance"], color="k", ls="--", label="mean field 1/N")
+    bx.set_xscale("log")
+    bx.set_xlabel("depth D [layers]")
+    bx.set_ylabel("Var v")
+    bx.legend(fontsize=8)
+    bx.set_title("the variance approaches 1/N slowly from below")
+    fig.tight_layout()
+    return _save(fig, out)
+
+
+def _pdf_of_v(d: xr.Dataset):
+    """(v, P(v)) of a distribution product at one depth: from the standardized histogram
+    when the spread is small (the fixed v bins would hold it in one bin)."""
+    sd = float(d.variance) ** 0.5
+    if sd < 0.2:
+        return 1.0 + sd * d.z.values, d.density_z.values / sd
+    return d.v.values, d.density.values
+
+
+def distribution_contrast(datasets: list[xr.Dataset], labels, title, out) -> list[Path]:
+    """The paper's contrast: continuum and q-model distributions of the load over its mean
+    at the bottom, (a) as v - 1 and (b) standardized, on log axes; the Gaussian-against-Gamma
+    test in the legend."""
+    import numpy as np
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 4.8))
+    for i, (ds, lab) in enumerate(zip(datasets, labels, strict=True)):
+        d = ds.isel(y=-1)
+        v, p = _pdf_of_v(d)
+        keep = p > 0
+        p_text = f"{float(d.lr_pvalue):.2g}" if np.isfinite(float(d.lr_pvalue)) else "n/a"
+        text = f"{lab}: std {float(d.variance) ** 0.5:.3g}, Gaussian vs Gamma p = {p_text}"
+        ax.semilogy(v[keep] - 1.0, p[keep], "o-", ms=3, lw=1, color=f"C{i}", label=text)
+        zk = d.density_z.values > 0
+        bx.semilogy(d.z.values[zk], d.density_z.values[zk], "o-", ms=3, lw=1, color=f"C{i}",
+                    label=lab)  # fmt: skip
+    z = np.linspace(-5, 8, 200)
+    bx.semilogy(z, np.exp(-0.5 * z * z) / np.sqrt(2 * np.pi), "k--", lw=1, label="Gaussian")
+    ax.set_xlabel("(s - mean) / mean")
+    ax.set_ylabel("probability density")
+    ax.set_xlim(-1.05, 4.5)
+    ax.set_ylim(1e-4, None)
+    ax.legend(fontsize=7)
+    ax.set_title("normalized to the mean: the continuum is a narrow peak")
+    bx.set_xlabel("(s - mean) / std")
+    bx.set_ylim(1e-5, 1)
+    bx.legend(fontsize=8)
+    bx.set_title("standardized: a Gaussian is the dashed parabola, an exponential a line")
+    fig.suptitle(title or "Continuum against q-model")
+    fig.tight_layout()
+    return _save(fig, out)
+
+
+# Mueth, Jaeger & Nagel (1998), Phys. Rev. E 57, 3164: P(f) = a (1 - b exp(-f^2)) exp(-beta f)
+# for f the force over its mean, with these values as recalled (not checked against the text)
+MUETH_BETA, MUETH_B = 1.5, 0.75
+
+
+def mueth_fit(f):
+    """The empirical law of Mueth et al. (1998), normalized on f >= 0."""
+    import numpy as np
+
+    g = np.linspace(0, 40, 40001)
+    shape = (1 - MUETH_B * np.exp(-g * g)) * np.exp(-MUETH_BETA * g)
+    norm = np.trapezoid(shape, g)
+    return (1 - MUETH_B * np.exp(-f * f)) * np.exp(-MUETH_BETA * f) / norm
+
+
+def short_bin(datasets: list[xr.Dataset], labels, title, out) -> list[Path]:
+    """The short bin of Mueth et al. (1998): the distribution of bottom loads over their
+    mean from the continuum (random friction, random density) and the q-model with walls,
+    beside the published empirical law."""
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    for i, (ds, lab) in enumerate(zip(datasets, labels, strict=True)):
+        d = ds.isel(y=-1)
+        v, p = _pdf_of_v(d)
+        keep = p > 0
+        rate = float(d.tail_rate)
+        tail = f", tail rate {rate:.2f} ± {float(d.tail_rate_se):.2f}" if np.isfinite(rate) else ""
+        ax.semilogy(v[keep], p[keep], "o-", ms=3, lw=1, color=f"C{i}",
+                    label=f"{lab}: std {float(d.variance) ** 0.5:.3g}{tail}")  # fmt: skip
+    f = np.linspace(0, 6, 300)
+    fit = f"Mueth et al. 1998: (1 - {MUETH_B} e^(-f²)) e^(-{MUETH_BETA} f)"
+    ax.semilogy(f, mueth_fit(f), "k--", lw=1.5, label=fit)
+    ax.set_xlabel("f = bottom load / its mean")
+    ax.set_ylabel("P(f)")
+    ax.set_ylim(1e-4, 50)
+    ax.set_xlim(0, 6)
+    ax.legend(fontsize=7)
+    ax.set_title(title or "Short bin: bottom loads")
+    fig.tight_layout()
+    return _save(fig, out)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from .distributions import distribution  # noqa: F401  (a product: binstress reduce)
 from .janssen import closed_forms as janssen
 from .models.registry import SPECS
 from .units import model_unit

@@ -318,11 +318,9 @@ def scene_yaml(scene: Scene) -> str:
 
 
 def random_effects(scene: Scene) -> list[str]:
-    """Names of the listed effects whose strength is non-zero: the only randomness drawn."""
-    effects = getattr(scene, "effects", None)
-    if effects is None:
-        return []
-    return [name for name, eff in effects if eff is not None and eff.strength > 0]
+    """Names of what the scene draws random numbers for (the listed effects of non-zero
+    strength, and a model's own randomness): the only randomness drawn."""
+    return scene.random_parts()
 
 
 def sweep_axes(scene: Scene) -> dict[str, tuple]:

@@ -21,7 +21,7 @@ from .errors import SceneError
 MAX_STRING = 4096  # characters of any one string (a description is a paragraph)
 
 
-def _number(v: Any) -> float:
+def number(v: Any) -> float:
     """A real number as YAML gives it: int or float, finite; never a bool or a string."""
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise ValueError(f"must be a number, got {type(v).__name__}")
@@ -45,7 +45,7 @@ def _integer(v: Any) -> int:
     return v
 
 
-Num = Annotated[float, BeforeValidator(_number)]
+Num = Annotated[float, BeforeValidator(number)]
 Int = Annotated[int, BeforeValidator(_integer)]
 
 
@@ -109,13 +109,13 @@ class Ensemble(Strict):
     seed: Int = Field(default=1, ge=0, lt=2**64)
 
 
-Length = Annotated[float, BeforeValidator(_number), Field(gt=0)]
+Length = Annotated[float, BeforeValidator(number), Field(gt=0)]
 
 
 def positive_length(v: Any, axis: str = "") -> float:
     where = f"{axis}: " if axis else ""
     try:
-        x = _number(v)
+        x = number(v)
     except ValueError as exc:
         raise ValueError(f"{where}{exc} (a length in D)") from None
     if not x > 0:
@@ -138,8 +138,12 @@ PRECISION_HELP = (
 
 
 class Sweep(Strict):
-    """The sweep axes every model has: the material's friction angles. A model's own sweep
-    class adds its axes (a spread, a noise intensity, a correlation length)."""
+    """A scene's ``sweep:``; each model's sweep class lists its axes."""
+
+
+class MaterialSweep(Sweep):
+    """The sweep axes of a model with a material: its friction angles. The model's own
+    sweep class adds the rest (a spread, a noise intensity, a correlation length)."""
 
     phi: tuple[Num, ...] | None = None
     delta: tuple[Num, ...] | None = None
@@ -150,7 +154,7 @@ class SceneBase(Strict):
 
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=100)
     model: str
-    material: Material
+    material: Material | None = None  # required by the models that have one
     bin: Bin | None = None
     ensemble: Ensemble = Ensemble()
     sweep: Sweep | None = None
@@ -159,6 +163,14 @@ class SceneBase(Strict):
     def yaml(self) -> str:
         """The scene as canonical YAML text (what a result file records)."""
         return self._yaml_text
+
+    def random_parts(self) -> list[str]:
+        """Names of what the scene draws random numbers for: its listed effects of non-zero
+        strength (a model with randomness of its own adds it)."""
+        effects = getattr(self, "effects", None)
+        if effects is None:
+            return []
+        return [name for name, eff in effects if eff is not None and eff.strength > 0]
 
     @cached_property
     def _yaml_text(self) -> str:
@@ -170,14 +182,14 @@ class SceneBase(Strict):
 # --- what the shared checks and sweeps of a model are made of ------------------------------
 
 
-def check_output_depths(scene: Any, depth: float) -> None:
-    """Refuse ``output.y`` depths outside [0, depth]."""
+def check_output_depths(scene: Any, depth: float, what: str = "grid.depth") -> None:
+    """Refuse ``output.y`` depths outside [0, depth] (``what``: the depth's name)."""
     out = getattr(scene, "output", None)
     if out is not None and out.y is not None:
         bad = [v for v in out.y if not 0 <= v <= depth]
         if bad:
             raise SceneError(
-                f"output.y = {list(out.y)!r}: depths must lie in [0, grid.depth = {depth!r}]"
+                f"output.y = {list(out.y)!r}: depths must lie in [0, {what} = {depth!r}]"
             )
 
 

@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PHYSICS = [
     m
     for m in sources.modules()
-    if m == "pipeline.streams" or m.startswith(("pipeline.equilibrium.", "pipeline.janssen."))
+    if m == "pipeline.streams"
+    or m.startswith(("pipeline.equilibrium.", "pipeline.janssen.", "pipeline.qmodel."))
 ]
 ORCHESTRATION = ("runs", "ensemble", "store", "cli", "models", "provenance", "products")
 ORCHESTRATION += ("figures", "studies", "scene")
@@ -93,13 +94,14 @@ def test_every_model_offers_the_same_interface():
     from pipeline.models.spec import ModelSpec
     from pipeline.scene import MODELS as SCENE_MODELS
 
-    assert set(SPECS) == set(SCENE_MODELS) and len(SPECS) >= 3
+    assert set(SPECS) == set(SCENE_MODELS) and len(SPECS) >= 4
     for name, model in models().items():
         spec = SPECS[name]
         assert isinstance(spec, ModelSpec) and spec.name == name
         assert isinstance(model, Model) and model.name == name
         assert spec.scene.model_fields["model"].annotation.__args__ == (name,)
-        assert callable(spec.check) and set(spec.sweep) >= {"phi", "delta"}
+        assert callable(spec.check) and callable(spec.load)
+        assert spec.fields or not model.simulates  # closed forms keep no realizations
         assert set(spec.sweep) <= set(
             spec.scene.model_fields["sweep"].annotation.__args__[0].model_fields
         )
@@ -119,10 +121,15 @@ def test_scene_py_names_no_model():
 
 def test_no_module_outside_a_models_package_imports_its_physics():
     # a model's physics: its own package of pipeline.models and the physics package it runs
-    physics = {"equilibrium": "pipeline.equilibrium", "janssen": "pipeline.janssen"}
+    physics = {
+        "equilibrium": "pipeline.equilibrium",
+        "janssen": "pipeline.janssen",
+        "qmodel": "pipeline.qmodel",
+    }
     allowed = {
         "pipeline.equilibrium": ("pipeline.equilibrium", "pipeline.models.equilibrium"),
         "pipeline.janssen": ("pipeline.janssen", "pipeline.models.janssen"),
+        "pipeline.qmodel": ("pipeline.qmodel", "pipeline.models.qmodel"),
     }
     # the engineering loads, the studies and the products use the physics as libraries
     libraries = ("pipeline.loads", "pipeline.studies", "pipeline.products")

@@ -16,12 +16,13 @@ from ..errors import SceneError
 from .equilibrium import SPEC as EQUILIBRIUM
 from .janssen import SPEC as JANSSEN
 from .janssen_sde import SPEC as JANSSEN_SDE
+from .qmodel import SPEC as QMODEL
 from .spec import ModelSpec, runtime
 
 if TYPE_CHECKING:  # pragma: no cover
     from .base import Model
 
-SPECS: dict[str, ModelSpec] = {s.name: s for s in (JANSSEN, JANSSEN_SDE, EQUILIBRIUM)}
+SPECS: dict[str, ModelSpec] = {s.name: s for s in (JANSSEN, JANSSEN_SDE, EQUILIBRIUM, QMODEL)}
 
 # the scene of any model (for annotations; validation dispatches on ``model``)
 Scene = functools.reduce(operator.or_, (s.scene for s in SPECS.values()))

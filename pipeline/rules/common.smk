@@ -10,7 +10,7 @@ PRODUCTS = "data/products"
 FIGURES = "data/figures"
 ZETA = config["zeta"]  # default spread; a figure may sweep its own list `zeta`
 EFFECTS = config["effects"]  # templates: ZETA is replaced by the point's zeta
-PRODUCT_NAMES = "moments|profiles|cross-section|saturation|spectrum|histogram"
+PRODUCT_NAMES = "moments|profiles|cross-section|saturation|spectrum|histogram|distribution"
 
 
 wildcard_constraints:

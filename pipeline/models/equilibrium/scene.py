@@ -15,11 +15,12 @@ from ...schema import (
     Ell,
     Int,
     Length,
+    Material,
+    MaterialSweep,
     Num,
     Precision,
     SceneBase,
     Strict,
-    Sweep,
     check_output_depths,
     effect_value,
     mapping_of_lengths,
@@ -141,7 +142,7 @@ class EquilibriumOutput(Strict):
     )
 
 
-class EquilibriumSweep(Sweep):
+class EquilibriumSweep(MaterialSweep):
     """Axes of an equilibrium sweep: phi, delta, the spread and the correlation length."""
 
     zeta: tuple[Num, ...] | None = None
@@ -154,6 +155,7 @@ class EquilibriumScene(SceneBase):
     """The full Mohr-Coulomb equilibrium problem (solver issue)."""
 
     model: Literal["equilibrium"]
+    material: Material
     effects: EquilibriumEffects = EquilibriumEffects()
     grid: EquilibriumGrid = EquilibriumGrid()
     wall: Literal["coulomb", "paper", "periodic"] = "coulomb"

@@ -14,10 +14,11 @@ from pydantic import Field
 from ...errors import SceneError
 from ...schema import (
     Length,
+    Material,
+    MaterialSweep,
     Num,
     SceneBase,
     Strict,
-    Sweep,
     check_output_depths,
     effect_value,
     set_material,
@@ -83,7 +84,7 @@ class SdeGrid(Strict):
     scheme: Literal["euler", "milstein"] = "milstein"
 
 
-class JanssenSweep(Sweep):
+class JanssenSweep(MaterialSweep):
     """Axes of a Janssen-family sweep: phi, delta, the noise intensity, its correlation."""
 
     eps: tuple[Num, ...] | None = None
@@ -96,6 +97,7 @@ class JanssenScene(SceneBase):
     """Closed forms only: the Janssen mean and the exact moments of the stochastic forms."""
 
     model: Literal["janssen"]
+    material: Material
     effects: SdeEffects = SdeEffects()
     grid: SdeGrid = SdeGrid()
     sweep: JanssenSweep | None = None

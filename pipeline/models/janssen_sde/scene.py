@@ -7,7 +7,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from ...schema import PRECISION_HELP, Int, Num, Precision, SceneBase, Strict
+from ...schema import PRECISION_HELP, Int, Material, Num, Precision, SceneBase, Strict
 from ..janssen.scene import JanssenSweep, SdeEffects, SdeGrid, check_depth_step, check_noise
 
 
@@ -28,6 +28,7 @@ class SdeScene(SceneBase):
     """Monte Carlo ensembles of the stochastic Janssen equation."""
 
     model: Literal["janssen-sde"]
+    material: Material
     effects: SdeEffects = SdeEffects()
     grid: SdeSimulationGrid = SdeSimulationGrid()
     output: SdeOutput = SdeOutput()

@@ -68,3 +68,15 @@ sde_accuracy:
   claim: "(Beyond the paper) Euler-Maruyama and Milstein errors and the Monte Carlo error of the stochastic Janssen equation."
   measured: "Strong orders EM 0.58, Milstein 1.05 (multiplicative noise); weak orders 1.04-1.10; MC error ~ N^-0.49."
   verdict: "As theory says (docs/accuracy.md). Drawn from the committed study result."
+qmodel_distribution:
+  claim: "(The q-model the paper contrasts itself with; Coppersmith et al. 1996) For uniform q the mean-field law P(v) = 4 v exp(-2 v) (N = 2): variance 1/2, an exponential tail."
+  measured: "L = 256, periodic, 1,000 realizations: Var v = 0.326 at D = 32 layers, 0.407 at 128, 0.452 at 512, 0.478 at 2048 (SE 0.001-0.002); 1/2 - Var falls by about 0.7 per doubling of D (about D^-0.5). Tail rate above v = 2: 2.75 at D = 32 to 1.76 at 2048, against 1.67 for the mean-field law itself."
+  verdict: "Approaches the mean field from below, slowly; exponential tail at every depth."
+qmodel_contrast:
+  claim: "Figure 7: the continuum's histogram is Gaussian, not exponential as predicted by the q-model."
+  measured: "Gaussian against Gamma (likelihood ratio, centre position, independent realizations): the continuum keeps the Gaussian (node-wise friction, 10,000 realizations: std 0.0108 of the mean, p = 0.93; friction field ell 0.1, 2,000: std 0.043, p = 0.38); the q-model in the same geometry (50 sites, 50 widths, 4,000 realizations) rejects it, p = 9e-287, std 0.69 (docs/qmodel.md)."
+  verdict: "The contrast holds, computed: Gaussian continuum, exponential q-model. Matched: the same bin width in sites and depth in widths, not the variance."
+short_bin:
+  claim: "Mueth et al. (1998): in short bins (aspect 1-1.5, friction 10-15 degrees) forces above the mean decay exponentially; the paper: hydrostatic-like, the walls do not support the pack, random packing one possible explanation."
+  measured: "Aspect 1.25, phi 15, delta 10, 2,000 realizations: the continuum's bottom loads spread 0.36% (random friction or node-wise density zeta 0.25) and 1.8% (density field ell 0.1): Gaussian. The q-model with walls (transfer 0.18): std 0.61, tail rate 2.36 +- 0.03 against the empirical law's 1.5."
+  verdict: "Only the q-model is exponential; neither matches the empirical law's rate; the continuum, even with random packing, gives percent-level spreads, not the experiment's order-one ones."
