@@ -2,18 +2,56 @@
 
 :mod:`.kernel` (realizations innermost, the SIMD axis) and :mod:`.kernel_nodes` (nodes
 innermost, for a few realizations) each march one block; this loop hands them their
-columns of the outputs, block by block, and stops at the first non-finite value. One jitted
-function with a layout flag rather than the block function as an argument: a numba function
-that takes a dispatcher is compiled afresh in every process (its cache never hits).
+columns of the outputs, block by block, and stops at the first non-finite value.
+
+The layout is a compile-time constant (``numba.literally``) and :func:`_block` resolves to
+one layout's block function when it is typed, so a run compiles (and caches) the layout it
+uses and not the other. Neither of two simpler forms would do: a numba function that takes
+the block function as an argument is compiled afresh in every process (its cache never
+hits), and a branch on a run-time flag types, and so compiles, both layouts.
 """
 
 from __future__ import annotations
 
 import numba
+from numba.core import types
+from numba.extending import overload
 
 from . import kernel, kernel_nodes
 
 REALIZATIONS, NODES = 0, 1
+
+
+def _block(layout, prm, cor, grid, streams, r_off, setup, out):  # pragma: no cover
+    """One block of the march in ``layout`` (resolved at typing time: :func:`_ov_block`)."""
+    raise NotImplementedError("compiled only")
+
+
+@overload(_block)
+def _ov_block(layout, prm, cor, grid, streams, r_off, setup, out):
+    if not isinstance(layout, types.IntegerLiteral):
+        return None
+    if layout.literal_value == NODES:
+        return lambda layout, prm, cor, grid, streams, r_off, setup, out: kernel_nodes._march_block(
+            prm, cor, grid, streams, r_off, setup, out
+        )
+    return lambda layout, prm, cor, grid, streams, r_off, setup, out: kernel._march_block(
+        prm, cor, grid, streams, r_off, setup, out
+    )
+
+
+def _block_rows(layout, nx):  # pragma: no cover
+    """Realizations a block of ``layout`` marches (resolved at typing time)."""
+    raise NotImplementedError("compiled only")
+
+
+@overload(_block_rows)
+def _ov_block_rows(layout, nx):
+    if not isinstance(layout, types.IntegerLiteral):
+        return None
+    if layout.literal_value == NODES:
+        return lambda layout, nx: kernel_nodes.NODE_BLOCK
+    return lambda layout, nx: kernel.block_size(nx + 1)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -24,17 +62,12 @@ def march_blocks(layout, prm, cor, grid, streams, setup, out):
 
     Returns (realization, half step, node) of the first non-finite value, or (-1, -1, -1).
     """
+    numba.literally(layout)
     n_real = out.caps.shape[0]
-    if layout == NODES:
-        block = kernel_nodes.NODE_BLOCK
-    else:
-        block = kernel.block_size(grid.nx + 1)
+    block = _block_rows(layout, grid.nx)
     for a in range(0, n_real, block):
         part = kernel.outputs_block(out, a, min(a + block, n_real))
-        if layout == NODES:
-            res = kernel_nodes._march_block(prm, cor, grid, streams, a, setup, part)
-        else:
-            res = kernel._march_block(prm, cor, grid, streams, a, setup, part)
+        res = _block(layout, prm, cor, grid, streams, a, setup, part)
         if res[0] >= 0:
             return res
     return -1, -1, -1
