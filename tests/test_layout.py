@@ -75,17 +75,15 @@ def test_more_realizations_than_a_node_block_are_the_same_numbers():
 def test_the_solver_picks_the_node_layout_below_the_crossover(monkeypatch):
     p = build_problem(30, 15, dx=0.1, depth=0.5)
     from pipeline.equilibrium import solver
-    from pipeline.equilibrium.march import NODES
 
     calls = []
-    real = solver.march_blocks
+    real = solver.march_nodes
 
-    def spy(layout, *a):
-        if layout == NODES:
-            calls.append(a[-1].caps.shape[0])  # caps: one per realization
-        return real(layout, *a)
+    def spy(*a):
+        calls.append(a[-1].caps.shape[0])  # caps: one per realization
+        return real(*a)
 
-    monkeypatch.setattr(solver, "march_blocks", spy)
+    monkeypatch.setattr(solver, "march_nodes", spy)
     for n in (1, kernel_nodes.NODES_UP_TO, kernel_nodes.NODES_UP_TO + 1):
         march(p, range(n), 0, np.array([p.n_half]), np.array([5]), ("sigma_yy",))
     assert calls == [1, kernel_nodes.NODES_UP_TO]

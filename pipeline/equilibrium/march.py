@@ -4,11 +4,13 @@
 innermost, for a few realizations) each march one block; this loop hands them their
 columns of the outputs, block by block, and stops at the first non-finite value.
 
-The layout is a compile-time constant (``numba.literally``) and :func:`_block` resolves to
-one layout's block function when it is typed, so a run compiles (and caches) the layout it
-uses and not the other. Neither of two simpler forms would do: a numba function that takes
-the block function as an argument is compiled afresh in every process (its cache never
-hits), and a branch on a run-time flag types, and so compiles, both layouts.
+The layout is a compile-time constant (``numba.literally``; :func:`march_realizations` and
+:func:`march_nodes` pass it) and :func:`_block` resolves to one layout's block function when
+it is typed, so a run compiles (and caches) the layout it uses and not the other. Three
+simpler forms would not do: a numba function that takes the block function as an argument is
+compiled afresh in every process (its cache never hits); a branch on a run-time flag types,
+and so compiles, both layouts; and the literal passed from Python re-enters numba's literal
+dispatch on every call (R = 1 marches ran at 0.3 of their speed).
 """
 
 from __future__ import annotations
@@ -62,7 +64,7 @@ def march_blocks(layout, prm, cor, grid, streams, setup, out):
 
     Returns (realization, half step, node) of the first non-finite value, or (-1, -1, -1).
     """
-    numba.literally(layout)
+    numba.literally(layout)  # a constant at every call site below: typed as a literal there
     n_real = out.caps.shape[0]
     block = _block_rows(layout, grid.nx)
     for a in range(0, n_real, block):
@@ -71,3 +73,19 @@ def march_blocks(layout, prm, cor, grid, streams, setup, out):
         if res[0] >= 0:
             return res
     return -1, -1, -1
+
+
+# The entry points, one a layout: a call from Python with the layout as an argument would go
+# through numba's literal dispatch on every call (slow); from here it is a constant.
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def march_realizations(prm, cor, grid, streams, setup, out):
+    """:func:`march_blocks` in the realization layout (:mod:`.kernel`)."""
+    return march_blocks(REALIZATIONS, prm, cor, grid, streams, setup, out)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def march_nodes(prm, cor, grid, streams, setup, out):
+    """:func:`march_blocks` in the nodes layout (:mod:`.kernel_nodes`)."""
+    return march_blocks(NODES, prm, cor, grid, streams, setup, out)

@@ -16,7 +16,7 @@ from ..streams import split_seed
 from . import kernel, kernel_nodes
 from .effects import CELLS, EFFECTS, OUTPUTS, WALLS
 from .fields import ar1
-from .march import NODES, REALIZATIONS, march_blocks
+from .march import march_nodes, march_realizations
 from .pointwise import WALL_KINDS
 from .problem import BinProblem
 
@@ -138,8 +138,8 @@ def march(
         out["sigma_xy"], out["sigma_yy"], out["sigma_xx"], out_f, out_fw, caps, caps_w, cfl,
         load, shear,
     )  # fmt: skip
-    r_bad, n_bad, j_bad = march_blocks(
-        NODES if layout == "nodes" else REALIZATIONS,
+    run = march_nodes if layout == "nodes" else march_realizations
+    r_bad, n_bad, j_bad = run(
         prm,
         correlation(p),
         grid,
