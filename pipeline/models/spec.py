@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from functools import cache
 from typing import TYPE_CHECKING, Any
 
-from ..schema import SweepSetter
+from ..schema import SweepSetter, effect_value, set_material, set_on_every_effect
 
 if TYPE_CHECKING:  # pragma: no cover
     from .base import Model
@@ -39,6 +39,26 @@ class SweepAxis:
     apply: SweepSetter
     coordinate: Callable[[Any], Any] | None = None
     attrs: Mapping[str, str] = field(default_factory=dict)
+
+
+def material_axes() -> dict[str, SweepAxis]:
+    """The sweep axes of a model with a material: phi and delta (already coordinates of
+    every point's result)."""
+    return {"phi": SweepAxis(set_material("phi")), "delta": SweepAxis(set_material("delta"))}
+
+
+def effect_axis(key: str) -> SweepAxis:
+    """A sweep axis that sets ``key`` of every listed effect (a spread, an intensity)."""
+    return SweepAxis(set_on_every_effect(key), lambda s: effect_value(s, key))
+
+
+def correlation_length_axis() -> SweepAxis:
+    """The sweep axis ``ell``: the correlation length of every listed effect."""
+    return SweepAxis(
+        set_on_every_effect("ell", "correlation_length"),
+        lambda s: effect_value(s, "correlation_length"),
+        {"units": "D", "long_name": "correlation length"},
+    )
 
 
 @dataclass(frozen=True, eq=False)  # compared and hashed by identity: one spec a model

@@ -22,12 +22,9 @@ from ...schema import (
     SceneBase,
     Strict,
     check_output_depths,
-    effect_value,
     mapping_of_lengths,
-    set_material,
-    set_on_every_effect,
 )
-from ..spec import SweepAxis
+from ..spec import correlation_length_axis, effect_axis, material_axes
 
 
 class Zeta(Strict):
@@ -231,15 +228,6 @@ def check(scene: EquilibriumScene) -> None:
     check_output_depths(scene, scene.grid.depth)
 
 
-SWEEP = {
-    "phi": SweepAxis(set_material("phi")),
-    "delta": SweepAxis(set_material("delta")),
-    "zeta": SweepAxis(set_on_every_effect("zeta"), lambda s: effect_value(s, "zeta")),
-    "ell": SweepAxis(
-        set_on_every_effect("ell", "correlation_length"),
-        lambda s: effect_value(s, "correlation_length"),
-        {"units": "D", "long_name": "correlation length"},
-    ),
-}
+SWEEP = {**material_axes(), "zeta": effect_axis("zeta"), "ell": correlation_length_axis()}
 # coordinates that follow from the swept parameters
 DERIVED = ("alpha", "zeta_", "ell_")

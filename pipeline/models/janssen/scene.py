@@ -20,11 +20,8 @@ from ...schema import (
     SceneBase,
     Strict,
     check_output_depths,
-    effect_value,
-    set_material,
-    set_on_every_effect,
 )
-from ..spec import SweepAxis
+from ..spec import correlation_length_axis, effect_axis, material_axes
 
 
 class Eps(Strict):
@@ -170,15 +167,6 @@ def check_closed_forms_finite(scene: JanssenScene) -> None:
     )
 
 
-SWEEP = {
-    "phi": SweepAxis(set_material("phi")),
-    "delta": SweepAxis(set_material("delta")),
-    "eps": SweepAxis(set_on_every_effect("eps"), lambda s: effect_value(s, "eps")),
-    "ell": SweepAxis(
-        set_on_every_effect("ell", "correlation_length"),
-        lambda s: effect_value(s, "correlation_length"),
-        {"units": "D", "long_name": "correlation length"},
-    ),
-}
+SWEEP = {**material_axes(), "eps": effect_axis("eps"), "ell": correlation_length_axis()}
 # coordinates that follow from the swept parameters
 DERIVED = ("alpha", "eps_", "ell_")

@@ -16,11 +16,9 @@ from ...schema import (
     Strict,
     Sweep,
     check_output_depths,
-    effect_value,
     number,
-    set_on_every_effect,
 )
-from ..spec import SweepAxis
+from ..spec import SweepAxis, effect_axis
 
 MAX_WIDTH = 1_000_000
 
@@ -173,7 +171,7 @@ def _set_transfer(raw: dict, value) -> None:
 
 
 SWEEP = {
-    "zeta": SweepAxis(set_on_every_effect("zeta"), lambda s: effect_value(s, "zeta")),
+    "zeta": effect_axis("zeta"),
     "alpha": SweepAxis(_set_q("alpha"), lambda s: s.q.alpha),
     "transfer": SweepAxis(_set_transfer, lambda s: s.wall.transfer),
 }
