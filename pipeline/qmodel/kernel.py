@@ -80,13 +80,8 @@ def _fractions(q, p, layer, r0, k0, k1, scratch):
     if dist == FIXED:
         q[: width * n, :] = 1.0 / n
         return
-    if dist == UNIFORM and n == 2:
-        _fill_words(scratch, width, layer, r0, STREAM_Q, k0, k1)
-        for j in range(width):
-            for r in range(n_real):
-                q[2 * j, r] = scratch[j, r]
-                q[2 * j + 1, r] = 1.0 - scratch[j, r]
-        return
+    # uniform q on the staggered lattice (N = 2) never comes here: _march passes it on
+    # straight from its uniforms (_pass_on_uniform2)
     if dist == UNIFORM:  # N = 3: normalized exponentials
         _fill_words(scratch, width * n, layer, r0, STREAM_Q, k0, k1)
         for j in range(width):
