@@ -8,13 +8,16 @@ from __future__ import annotations
 
 import argparse
 import errno
+import os
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 
 from . import __version__
 from .errors import LockedError, NonFiniteError, SceneError, SchedulerError
-from .scene import load_scene, sweep_points
+from .scene import load_scene
 from .store import (
     check_output_path,
     clean_stale_temps,
@@ -77,6 +80,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--float32", action="store_true", help="store stresses as float32")
     run.add_argument(
+        "--force", action="store_true", help="replace an output file that binstress did not write"
+    )
+    run.add_argument(
         "--compress",
         type=int,
         default=0,
@@ -127,6 +133,9 @@ def _parser() -> argparse.ArgumentParser:
     loads.add_argument("scene", help="scene YAML file with silo and bulk sections")
     loads.add_argument("-o", "--output", help="NetCDF file (default data/runs/NAME.loads.nc)")
     loads.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    loads.add_argument(
+        "--force", action="store_true", help="replace an output file that binstress did not write"
+    )
 
     show = sub.add_parser("show", help="print a summary of a result file")
     show.add_argument("file")
@@ -135,6 +144,9 @@ def _parser() -> argparse.ArgumentParser:
     red.add_argument("product", choices=sorted(REDUCTIONS), help="which product")
     red.add_argument("file", help="result file")
     red.add_argument("-o", "--output", required=True, help="product file (.nc)")
+    red.add_argument(
+        "--force", action="store_true", help="replace an output file that binstress did not write"
+    )
 
     study = sub.add_parser(
         "study",
@@ -177,22 +189,38 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .point import resolve_points
     from .runs import run_all, total_realizations
 
+    cores = _cores()
     for flag in ("threads", "workers"):
         n = getattr(args, flag)
         if n is not None and n < 1:
             return _fail(f"--{flag} = {n}: must be at least 1")
+        if n is not None and n > cores:
+            return _fail(
+                f"--{flag} = {n}: more than the {cores} cores this machine gives the run; "
+                f"give at most {cores} (a larger cluster: --scheduler ADDRESS)"
+            )
+    if args.scheduler is not None and not args.scheduler.strip():
+        return _fail("--scheduler = '': give a scheduler address such as tcp://host:8786")
+    if args.scheduler is not None and args.workers is not None:
+        return _fail("--workers and --scheduler: give one (local processes, or a cluster)")
     if not 0 <= args.compress <= 9:
         return _fail(f"--compress = {args.compress}: must be a zlib level from 0 (none) to 9")
     scene = load_scene(args.scene, args.overrides)
-    if args.output:
+    if args.output is not None:
         out = Path(args.output)
     else:
         out = safe_output_path(f"{scene.name}.nc", root=DEFAULT_RUNS)
-    out = check_output_path(out)  # before any work: nothing is made for a path we cannot write
+    # before any work: nothing is made for a path we cannot or must not write
+    out = check_output_path(out, inputs=(args.scene,), force=args.force)
     from .limits import check
 
     points = resolve_points(scene)  # each point's problem and chunk, once
-    check(points, out, float32=args.float32, allow_large=args.allow_large)
+    e = check(
+        points, out, float32=args.float32, allow_large=args.allow_large, keep_shards=args.shards
+    )
+    if len(points) > 1:
+        print(f"binstress: note: a sweep of {len(points)} points: {_cost(e, points)}",
+              file=sys.stderr)  # fmt: skip
     for point in points:
         if point.note:
             print(f"binstress: note: {point.note}", file=sys.stderr)
@@ -224,24 +252,45 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 )
         except NonFiniteError as exc:
             return _fail(str(exc), status=1)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:
             kept = _kept_shards(out)
+            how = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
             return _fail(
-                f"interrupted: {kept} finished chunk(s) kept beside {str(out)!r}; run the same "
+                f"{how}: {kept} finished chunk(s) kept beside {str(out)!r}; run the same "
                 "command again to resume from them",
-                status=130,
+                status=143 if isinstance(exc, Terminated) else 130,
             )
         except OSError as exc:
-            if exc.errno in (errno.ENOSPC, errno.EDQUOT):
-                where = exc.filename or str(out)
-                return _fail(
-                    f"no space left on device writing {where!r}; finished chunks are kept, "
-                    "free space and run the same command again to resume",
-                    status=1,
-                )
-            raise
+            return _fail(_os_error_line(exc, out) + "; finished chunks are kept, run the same "
+                         "command again to resume", status=1)  # fmt: skip
     print(str(result))
     return 0
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (what a batch scheduler sends), handled as an interrupt: cleanup, one line."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise Terminated
+
+
+def _os_error_line(exc: OSError, out: Path | str) -> str:
+    """One line for an error of the file system met while writing ``out``."""
+    where = exc.filename or str(out)
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return f"no space left on device writing {str(where)!r}; free space"
+    if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+        return f"cannot write {str(where)!r} ({exc.strerror}); make it writable"
+    return f"writing {str(where)!r} failed: {exc.strerror or exc}"
+
+
+def _cores() -> int:
+    """Cores this process may run on (its affinity, as a batch scheduler sets it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def _kept_shards(out: Path) -> int:
@@ -265,10 +314,10 @@ def _cmd_loads(args: argparse.Namespace) -> int:
         return _fail(f"{args.scene}: has no silo and bulk sections (binstress loads needs both)")
     out = (
         Path(args.output)
-        if args.output
+        if args.output is not None
         else safe_output_path(f"{scene.name}.loads.nc", root=DEFAULT_RUNS)
     )
-    out = check_output_path(out)
+    out = check_output_path(out, inputs=(args.scene,), force=args.force)
     design = design_loads(scene)  # validates the depth grid before any ensemble
     if scene.stochastic:
         from .loads import check_ensemble_size
@@ -283,10 +332,11 @@ def _cmd_loads(args: argparse.Namespace) -> int:
         import xarray as xr
 
         ds = xr.merge([stochastic_loads(scene, design), ds], combine_attrs="override")
-    print(_loads_table(ds))
-    with output_lock(out):
+    with output_lock(out):  # the file first: a reader of the table may stop early (| head)
         clean_stale_temps(out)
-        print(str(write_atomic(ds, out)))
+        written = write_atomic(ds, out)
+    print(_loads_table(ds))
+    print(str(written))
     return 0
 
 
@@ -328,17 +378,31 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     if loads is not None:
         print(f"{args.scene}: valid design-load scene {loads.name!r} ({loads.model})")
         return 0
+    from .limits import check
+    from .point import resolve_points
+
     scene = load_scene(args.scene, args.overrides)
-    points = sweep_points(scene)
+    points = resolve_points(scene)
+    # every check a run makes before its work, but the free disk (no output is named)
+    e = check(points, None)
     extra = f", {len(points)} sweep points" if len(points) > 1 else ""
-    print(f"{args.scene}: valid {scene.model} scene {scene.name!r}{extra}")
+    print(f"{args.scene}: valid {scene.model} scene {scene.name!r}{extra} ({_cost(e, points)})")
     return 0
+
+
+def _cost(e, points) -> str:
+    from .limits import _size
+
+    n = sum(p.realizations for p in points)
+    return f"{n} realizations, {e.cells:.3g} cell updates, {_size(e.output_bytes)} of output"
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
     import numpy as np
 
     path = Path(args.file)
+    if path.is_dir():
+        return _show_folder(path)
     with open_result(path) as ds:
         a = ds.attrs
         print(f"{path}: {a.get('title', '(no title)')}")
@@ -361,21 +425,58 @@ def _cmd_show(args: argparse.Namespace) -> int:
             if not np.issubdtype(var.dtype, np.number) or var.size == 0:
                 print(f"{head}: {var.dtype}, {var.size} values")
                 continue
-            v = var.values
+            try:
+                v = var.values
+            except Exception as exc:  # a colleague's variable netCDF4 cannot decode
+                print(f"{head}: {var.dtype}, {var.size} values, not readable here ({exc})")
+                continue
+            if v.dtype.kind == "O":  # variable-length (VLEN) arrays, as xarray reads them
+                print(f"{head}: {var.size} variable-length values (not summarised)")
+                continue
             print(
                 f"{head}: min {np.nanmin(v):.6g}, mean {np.nanmean(v):.6g}, max {np.nanmax(v):.6g}"
             )
     return 0
 
 
+def _show_folder(path: Path) -> int:
+    """A shard folder (``run --shards``): complete (its manifest) or what an interrupted run
+    left; any other folder is refused."""
+    from .ensemble import shard_folder_state
+
+    state = shard_folder_state(path)
+    if state["complete"]:
+        print(
+            f"{path}: complete shard folder of scene {state.get('scene_name', '?')!r}: "
+            f"{state['realizations']} realizations in {state['shards']} shards of "
+            f"{state['chunk']} (seed {state.get('seed', '?')}, commit "
+            f"{state.get('git_commit') or 'unknown'}); open with {state['open_with']}"
+        )
+        if state["shard_files"] != state["shards"]:
+            return _fail(
+                f"{path}: holds {state['shard_files']} shard files, its manifest lists "
+                f"{state['shards']}: not the folder the run left",
+                status=1,
+            )
+        return 0
+    if state["shard_files"] == 0:
+        return _fail(f"file = {str(path)!r}: a folder, not a NetCDF file or a shard folder")
+    print(
+        f"{path}: INCOMPLETE shard folder: {state['shard_files']} shard file(s) and no "
+        "manifest (the run did not finish); run the same command again to complete it"
+    )
+    return 1
+
+
 def _cmd_reduce(args: argparse.Namespace) -> int:
     from . import products
 
-    out = check_output_path(Path(args.output))
+    out = check_output_path(Path(args.output), inputs=(args.file,), force=args.force)
     with open_result(args.file) as ds:
         try:
-            product = getattr(products, REDUCTIONS[args.product])(ds.load())
-        except (ValueError, KeyError, AttributeError, IndexError) as exc:
+            reduce = getattr(products, REDUCTIONS[args.product])
+            product = _per_sweep_point(reduce, ds.load())
+        except (ValueError, KeyError, AttributeError, IndexError, TypeError) as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             return _fail(
                 f"reduce {args.product} {args.file!r}: this file does not hold what the product "
@@ -384,6 +485,33 @@ def _cmd_reduce(args: argparse.Namespace) -> int:
     write_atomic(product, out)
     print(args.output)
     return 0
+
+
+def _per_sweep_point(reduce, ds):
+    """``reduce(ds)``, or for a combined sweep (attribute ``sweep_axes``) the product of
+    each point, put back together along the swept axes (with the coordinates, such as
+    alpha, that vary along them)."""
+    import itertools
+
+    import xarray as xr
+
+    axes = [a for a in str(ds.attrs.get("sweep_axes", "")).split() if a in ds.dims]
+    if not axes:
+        return reduce(ds)
+    along = {c: ds[c] for c in ds.coords if c not in axes and set(ds[c].dims) <= set(axes)}
+    parts = []
+    for index in itertools.product(*(range(ds.sizes[a]) for a in axes)):
+        point = ds.isel(dict(zip(axes, index, strict=True)))
+        part = reduce(point)
+        part = part.drop_vars([c for c in (*axes, *along) if c in part.coords])
+        values = {a: ds[a].values[i] for a, i in zip(axes, index, strict=True)}
+        parts.append(part.expand_dims({a: [v] for a, v in values.items()}))
+    out = xr.combine_by_coords(parts, combine_attrs="drop_conflicts")
+    for a in axes:
+        out[a].attrs = ds[a].attrs
+    out = out.assign_coords(along)
+    out.attrs = {**parts[0].attrs, "sweep_axes": " ".join(axes)}
+    return out
 
 
 def _cmd_study(args: argparse.Namespace) -> int:
@@ -399,6 +527,14 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from . import figures
 
     name, n_inputs = FIGURES[args.figure]
+    out = Path(args.output)
+    if out.suffix not in ("", ".png", ".pdf"):
+        return _fail(
+            f"--output = {args.output!r}: a figure is written as .png and .pdf; give "
+            "NAME.png, NAME.pdf or NAME"
+        )
+    if n_inputs is not None and args.label:
+        return _fail(f"plot {args.figure}: takes no --label (its curves are named by the figure)")
     if isinstance(n_inputs, int) and len(args.inputs) != n_inputs:
         return _fail(f"plot {args.figure}: takes {n_inputs} product files, got {len(args.inputs)}")
     if n_inputs is None and len(args.label) != len(args.inputs):
@@ -409,15 +545,30 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     datasets = [open_result(p) for p in args.inputs]
     try:
         loaded = [d.load() for d in datasets]
+        for path, ds in zip(args.inputs, loaded, strict=True):
+            if ds.attrs.get("sweep_axes") and n_inputs is None:
+                return _fail(
+                    f"plot {args.figure}: {path!r} is a sweep over {ds.attrs['sweep_axes']}; "
+                    "this figure draws one point per input (give the point files of "
+                    "OUT.points/, or their products)"
+                )
         func = getattr(figures, name)
-        if n_inputs == "many":
-            paths = func(loaded, args.output)
-        elif n_inputs is not None:
-            paths = func(*loaded, args.output)
-        elif args.figure == "centerlines":
-            paths = func(loaded, args.label, args.title, args.output, wall=False)
-        else:
-            paths = func(loaded, args.label, args.title, args.output)
+        try:
+            if n_inputs == "many":
+                paths = func(loaded, args.output)
+            elif n_inputs is not None:
+                paths = func(*loaded, args.output)
+            elif args.figure == "centerlines":
+                paths = func(loaded, args.label, args.title, args.output, wall=False)
+            else:
+                paths = func(loaded, args.label, args.title, args.output)
+        except (ValueError, KeyError, AttributeError, IndexError, TypeError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            return _fail(
+                f"plot {args.figure}: the files given do not hold what this figure draws "
+                f"({type(exc).__name__}: {first}); see docs/figures.md for the products each "
+                "figure takes"
+            )
     finally:
         for d in datasets:
             d.close()
@@ -438,6 +589,7 @@ def main(argv: list[str] | None = None) -> int:
         "study": _cmd_study,
     }
     saved = warnings.formatwarning
+    sigterm = _install_sigterm()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
@@ -447,8 +599,32 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(str(exc))
     except LockedError as exc:
         return _fail(str(exc), status=1)
+    except BrokenPipeError:
+        # the reader of stdout went away (| head): end quietly; what the command writes to
+        # files is written before its table is printed
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+    except KeyboardInterrupt as exc:
+        terminated = isinstance(exc, Terminated)
+        return _fail("terminated (SIGTERM)" if terminated else "interrupted",
+                     status=143 if terminated else 130)  # fmt: skip
+    except OSError as exc:
+        if exc.errno is None:
+            raise
+        return _fail(_os_error_line(exc, getattr(args, "output", None) or ""), status=1)
     finally:
         warnings.formatwarning = saved
+        if sigterm is not None:
+            signal.signal(signal.SIGTERM, sigterm)
+
+
+def _install_sigterm():
+    """SIGTERM raises :class:`Terminated` in the main thread (None where it cannot be set:
+    the command runs in another thread)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _on_sigterm)
 
 
 if __name__ == "__main__":  # pragma: no cover

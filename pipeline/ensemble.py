@@ -20,9 +20,12 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import itertools
+import json
 import os
+import re
 import shutil
 import threading
+import time
 import warnings
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -71,6 +74,64 @@ def shard_dir_for(out: Path) -> Path:
 
 def shard_path(folder: Path, block: range) -> Path:
     return folder / f"r{block.start:09d}-{block.stop:09d}.nc"
+
+
+SHARD_NAME = re.compile(r"r(\d{9})-(\d{9})\.nc")
+#: written into a shard folder kept as the result once every shard is in it
+MANIFEST = "MANIFEST.json"
+
+
+def prune_shards(folder: Path, n_real: int, chunk: int) -> list[str]:
+    """Remove from ``folder`` every shard that is not a block of this run's plan (another
+    realization count or chunk: never left to be merged by ``open_mfdataset``) and the
+    completion manifest of an earlier run; return the names removed."""
+    (folder / MANIFEST).unlink(missing_ok=True)
+    removed = []
+    for path in folder.glob("r*.nc"):
+        m = SHARD_NAME.fullmatch(path.name)
+        if m is not None:
+            a, b = int(m[1]), int(m[2])
+            if a % chunk == 0 and a < n_real and b == min(a + chunk, n_real):
+                continue
+        path.unlink()
+        removed.append(path.name)
+    return sorted(removed)
+
+
+def write_manifest(folder: Path, point: RunPoint, key: str) -> Path:
+    """Mark a shard folder complete: what it holds and what made it (atomically)."""
+    from .provenance import provenance
+
+    n_shards = -(-point.realizations // point.chunk)
+    record = {
+        "complete": True,
+        "realizations": point.realizations,
+        "chunk": point.chunk,
+        "shards": n_shards,
+        "shard_key": key,
+        "open_with": f"xarray.open_mfdataset('{folder.name}/r*.nc')",
+        **{k: v for k, v in provenance(point.scene).items() if isinstance(v, str | int | float)},
+    }
+    path = folder / MANIFEST
+    tmp = folder / f".{MANIFEST}.{os.getpid()}.tmp"
+    tmp.write_text(json.dumps(record, indent=1, sort_keys=True))
+    os.replace(tmp, path)
+    return path
+
+
+def shard_folder_state(folder: Path) -> dict:
+    """What a shard folder holds: its manifest if the run completed, else the shard count
+    of a run that did not finish ({'complete': False, 'shard_files': n})."""
+    manifest = folder / MANIFEST
+    n = sum(1 for p in folder.glob("r*.nc") if SHARD_NAME.fullmatch(p.name))
+    if manifest.is_file():
+        try:
+            record = json.loads(manifest.read_text())
+        except (OSError, ValueError):
+            record = None
+        if isinstance(record, dict) and record.get("complete") is True:
+            return {**record, "shard_files": n}
+    return {"complete": False, "shard_files": n}
 
 
 def shard_status(path: Path, key: str, block: range) -> str:
@@ -235,6 +296,62 @@ def _window_tasks(point, batch, n, done, sink, key, float32, keep, compress):
     return tasks, wholes + [k for _, k in pieces]
 
 
+# a Dask comm frame header is the length of the frames that follow; a scheduler's first
+# message (its handshake) is a few hundred bytes
+_MAX_HANDSHAKE_BYTES = 1 << 20
+
+
+def probe_scheduler(address: str, deadline: float) -> None:
+    """Check, by ``deadline`` (time.monotonic), that a Dask scheduler speaks at a tcp
+    ``address``: a scheduler writes its handshake as soon as a connection opens, a frame
+    of a sane length. An HTTP server or a silent listener sends nothing (the probe times
+    out), and a server that answers something else sends a header that is not a length;
+    each is one :class:`SchedulerError` line. Other protocols (tls://, ucx://) are left
+    to dask."""
+    import socket
+    import struct
+
+    text = address.strip()
+    if "://" in text:
+        proto, _, rest = text.partition("://")
+        if proto != "tcp":
+            return
+    else:
+        rest = text
+    host, sep, port = rest.rpartition(":")
+    host = host.strip("[]")
+    if not sep or not port.isdigit() or not host:
+        raise SchedulerError(
+            f"--scheduler {address!r}: not an address; give HOST:PORT or tcp://HOST:PORT"
+        )
+    where = f"--scheduler {address!r}"
+    late = f"{where}: no Dask scheduler answered within {SCHEDULER_TIMEOUT_S} s"
+    connected = False
+    try:
+        left = max(0.1, deadline - time.monotonic())
+        with socket.create_connection((host, int(port)), timeout=left) as sock:
+            connected = True
+            head = b""
+            while len(head) < 8:
+                sock.settimeout(max(0.05, deadline - time.monotonic()))
+                more = sock.recv(8 - len(head))
+                if not more:
+                    raise SchedulerError(f"{where}: the peer closed the connection; not a "
+                                         "Dask scheduler")  # fmt: skip
+                head += more
+    except TimeoutError:
+        why = " (something listens there but does not speak Dask's protocol)" if connected else ""
+        raise SchedulerError(late + why) from None
+    except OSError as exc:
+        raise SchedulerError(f"{late} ({exc.strerror or type(exc).__name__})") from None
+    (n,) = struct.unpack("Q", head)  # as distributed.comm.tcp reads it
+    if not 0 < n <= _MAX_HANDSHAKE_BYTES:
+        raise SchedulerError(
+            f"{where}: the server there answered, but not as a Dask scheduler (its first "
+            f"bytes {head!r})"
+        )
+
+
 def connect(workers: int | None = None, scheduler: str | None = None):
     """A distributed client for ``workers`` local processes or the cluster at ``scheduler``;
     None for the threaded scheduler. Fails fast on an address nobody answers."""
@@ -244,13 +361,32 @@ def connect(workers: int | None = None, scheduler: str | None = None):
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        try:
-            return Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SchedulerError(
-                f"--scheduler {scheduler!r}: no Dask scheduler answered within "
-                f"{SCHEDULER_TIMEOUT_S} s ({type(exc).__name__}: {exc})"
-            ) from None
+        deadline = time.monotonic() + SCHEDULER_TIMEOUT_S
+        probe_scheduler(scheduler, deadline)
+        # the handshake itself, bounded too: a peer that passed the probe and then stalls
+        box: dict = {}
+
+        def make() -> None:
+            try:
+                box["client"] = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
+            except Exception as exc:  # reported below, in one line
+                box["error"] = exc
+
+        thread = threading.Thread(target=make, daemon=True)
+        thread.start()
+        thread.join(max(0.5, deadline - time.monotonic()) + 1.0)
+        if "client" in box:
+            return box["client"]
+        exc = box.get("error")
+        why = (
+            f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+            if exc
+            else ("the handshake did not finish")
+        )
+        raise SchedulerError(
+            f"--scheduler {scheduler!r}: no Dask scheduler answered within "
+            f"{SCHEDULER_TIMEOUT_S} s ({why})"
+        )
     cluster = LocalCluster(
         n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
     )
@@ -288,6 +424,14 @@ def run_ensemble(
     key = scene_key(scene, float32)
     n_real = point.realizations
     recomputed = {"foreign": [0, []], "damaged": [0, []]}
+    stray = prune_shards(folder, n_real, point.chunk)
+    if stray:
+        warnings.warn(
+            f"{len(stray)} shard(s) in {str(folder)!r} are not blocks of this run "
+            f"({', '.join(stray[:5])}{', ...' if len(stray) > 5 else ''}): removed them",
+            ShardWarning,
+            stacklevel=2,
+        )
     # the result file is written as blocks land, unless the shards are the result or the
     # blocks are moments to combine (a few numbers each: combined at the end)
     sink = None
@@ -347,6 +491,10 @@ def run_ensemble(
                     stacklevel=2,
                 )
     if keep_shards:
+        write_manifest(folder, point, key)
+        # the folder is the result now: a result file of an earlier run under the same
+        # name would stand beside it as if it were this run's
+        out.unlink(missing_ok=True)
         return folder
     if sink is None:
         paths = [shard_path(folder, b) for b in blocks(range(n_real), point.chunk)]

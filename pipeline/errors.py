@@ -52,6 +52,10 @@ class ResolutionWarning(UserWarning):
     """A correlation length below the grid spacing: the field is not resolved by the grid."""
 
 
+class AccuracyWarning(UserWarning):
+    """A depth step that a scheme takes stably but inaccurately (the bound is named)."""
+
+
 class PrecisionWarning(UserWarning):
     """A float32 run whose rounding error is estimated to pass the scheme's error."""
 

@@ -83,14 +83,35 @@ def _size(n: float) -> str:
     return f"{n:.3g} EB"
 
 
+# what HDF5 and netCDF add to a file whatever its data (a small result estimated at 6 kB
+# is 50 kB on disk): headers, chunk indexes, attributes (the scene, the provenance)
+FILE_OVERHEAD_BYTES = 64 * 1024
+
+
+def disk_needed(points: list[RunPoint], output_bytes: int, keep_shards: bool = False) -> int:
+    """Bytes the run holds on disk at its peak. A chunked run writes each block as a shard
+    (its resume record) and into the result, and deletes the shards only at the end, so it
+    holds its output twice; a sweep adds the point files to the combined file; a run kept
+    as shards holds them once. Every file adds :data:`FILE_OVERHEAD_BYTES`."""
+    files = sum(-(-p.realizations // p.chunk) for p in points if p.simulates)
+    copies = 1 if keep_shards else 2
+    if len(points) > 1:
+        copies += 1  # the point files beside the combined one
+        files += len(points)
+    return copies * output_bytes + (files + 1) * FILE_OVERHEAD_BYTES
+
+
 def check(
     points: list[RunPoint] | Scene,
-    out: str | Path,
+    out: str | Path | None,
     float32: bool = False,
     allow_large: bool = False,
+    keep_shards: bool = False,
 ) -> Estimate:
     """Refuse, with one line, a run of these points that cannot fit or is almost surely a
-    mistake."""
+    mistake. ``out`` None: every check but the free disk (``binstress validate``)."""
+    if not isinstance(points, list):
+        points = resolve_points(points)
     e = estimate(points, float32)
     if not allow_large:
         if e.steps > MAX_STEPS:
@@ -110,12 +131,15 @@ def check(
                 f"of {_size(MAX_OUTPUT_BYTES)}; keep fewer fields, levels (output.y_every, "
                 "output.y) or nodes (output.x), reduce to moments, or --allow-large"
             )
-    free = _free_disk(Path(out))
-    if e.output_bytes > free:
-        raise SceneError(
-            f"output: the result would take {_size(e.output_bytes)}, more than the "
-            f"{_size(free)} free where {str(out)!r} goes"
-        )
+    if out is not None:
+        need = disk_needed(points, e.output_bytes, keep_shards)
+        free = _free_disk(Path(out))
+        if need > free:
+            raise SceneError(
+                f"output: the run would hold {_size(need)} on disk (the result "
+                f"{_size(e.output_bytes)}, its shards and files), more than the {_size(free)} "
+                f"free where {str(out)!r} goes"
+            )
     mem = _available_memory()
     workers = os.cpu_count() or 1
     if mem is not None and e.task_bytes * workers > mem:

@@ -11,8 +11,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 
+import numpy as np
 import xarray as xr
 
+from .errors import SceneError
 from .models.registry import spec_of
 from .point import RunPoint, as_point, resolve_points
 from .scene import Scene, scene_yaml, sweep_axes
@@ -92,6 +94,7 @@ def combine_points(scene: Scene, points: list[RunPoint], results: list[xr.Datase
     derived = tuple(spec.derived)
     parts = []
     for point, ds in zip(points, results, strict=True):
+        ds = _label_requested_depths(point, ds)
         for axis in axes:
             sweep_axis = spec.sweep[axis]
             if sweep_axis.coordinate is not None:
@@ -100,6 +103,8 @@ def combine_points(scene: Scene, points: list[RunPoint], results: list[xr.Datase
         ds = ds.expand_dims(axes)
         scalar = [c for c in ds.coords if ds[c].ndim == 0 and c not in axes]
         varying = [c for c in scalar if c in derived or c.startswith(derived_prefixes(derived))]
+        if "y_depth" in ds.coords:  # the level each point kept for a requested depth
+            varying.append("y_depth")
         parts.append(ds.assign_coords({c: ds[c].expand_dims(axes) for c in varying}))
     combined = xr.combine_by_coords(
         parts,
@@ -118,6 +123,29 @@ def combine_points(scene: Scene, points: list[RunPoint], results: list[xr.Datase
         "sweep_points": len(points),
     }
     return combined
+
+
+def _label_requested_depths(point: RunPoint, ds: xr.Dataset) -> xr.Dataset:
+    """A point that kept the depths ``output.y`` asked for, labelled by those depths.
+
+    Each point of a sweep over phi or delta has its own depth step, so the level nearest a
+    requested depth lies at a slightly different y in each: labelled by the requested depth
+    (coordinate ``y``), with the depth each point kept as ``y_depth`` along the sweep, the
+    points line up. Two requested depths that fall on one level are refused."""
+    want = getattr(getattr(point.scene, "output", None), "y", None)
+    if want is None or "y" not in ds.dims:
+        return ds
+    ys = sorted(set(want))
+    if ds.sizes["y"] != len(ys):
+        raise SceneError(
+            f"output.y = {list(want)!r}: point {point.name!r} keeps {ds.sizes['y']} levels for "
+            f"{len(ys)} depths (two fall on one level of its grid); give depths further apart"
+        )
+    kept = ds.y.variable.copy()
+    kept.attrs = {**kept.attrs, "long_name": "depth of the level kept for y"}
+    return ds.assign_coords(y_depth=kept).assign_coords(
+        y=("y", np.asarray(ys, dtype=float), {**ds.y.attrs, "long_name": "requested depth"})
+    )
 
 
 def derived_prefixes(derived: tuple[str, ...]) -> tuple[str, ...]:

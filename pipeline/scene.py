@@ -79,13 +79,22 @@ def _one_line(cls: type[BaseModel], err: dict, raw: Any = None) -> str:
         parent, bad = loc[:-1], str(loc[-1])
         valid = _fields_at(cls, parent)
         if parent == ("effects",):
-            other = [m for m, s in SPECS.items() if bad in _fields_at(s.scene, ("effects",))]
-            model = cls.model_fields["model"].annotation.__args__[0]
-            where = f" (it belongs to model {other[0]!r})" if other else ""
-            return (
-                f"effects.{bad}: not an effect of model {model!r}{where}; "
-                f"allowed: {', '.join(valid)}"
-            )
+            models = cls.model_fields["model"].annotation.__args__
+            loads = cls.__name__ == "LoadsScene"
+            what = "a design-load scene (silo and bulk)" if loads else f"model {models[0]!r}"
+            other = [
+                m
+                for m, s in SPECS.items()
+                if s.scene is not cls and bad in _fields_at(s.scene, ("effects",))
+            ]
+            where = ""
+            if other:
+                where = (
+                    f"; it is an effect of model {other[0]!r} scenes without silo and bulk"
+                    if loads
+                    else f" (it belongs to model {other[0]!r})"
+                )
+            return f"effects.{bad}: not an effect of {what}{where}; allowed: {', '.join(valid)}"
         if parent == ("sweep",):
             model = cls.model_fields["model"].annotation.__args__[0]
             return f"sweep.{bad}: not a sweep axis of model {model!r}; allowed: {', '.join(valid)}"
@@ -108,6 +117,25 @@ def _check_sweep(scene: Scene) -> None:
     for axis, values in scene.sweep:
         if values is not None and len(values) == 0:
             raise SceneError(f"sweep.{axis} = []: give at least one value")
+    sweeps.check(sweep_axes(scene))
+
+
+def _check_output(scene: Scene) -> None:
+    """An output that keeps something: at least one field, at least one depth."""
+    out = getattr(scene, "output", None)
+    if out is None:
+        return
+    if getattr(out, "fields", None) == ():
+        allowed = type(out).model_fields["fields"].annotation.__args__[0].__args__
+        raise SceneError(
+            f"output.fields = []: keeps nothing; give at least one of {', '.join(allowed)}"
+        )
+    for key in ("y", "x"):
+        if getattr(out, key, None) == ():
+            raise SceneError(
+                f"output.{key} = []: keeps no level; give at least one value, or leave "
+                f"output.{key} out to keep them all"
+            )
 
 
 # --- public API -----------------------------------------------------------------------------
@@ -134,6 +162,7 @@ def validate(raw: Mapping[str, Any]) -> Scene:
         raise SceneError(f"model = {model!r}: must be one of {', '.join(MODELS)}{did}")
     spec = SPECS[model]
     scene = validate_model(spec.scene, raw)
+    _check_output(scene)
     spec.check(scene)
     _check_sweep(scene)
     # ensemble.chunk: auto stays as written; a run point resolves it from the problem it
@@ -228,6 +257,11 @@ def parse_yaml(text: str, where: str = "scene") -> Any:
         raise SceneError(f"{where}: not valid YAML: {_yaml_error(exc)}") from None
     except RecursionError:
         raise SceneError(f"{where}: nested too deeply") from None
+    except ValueError as exc:  # an integer beyond Python's limit on digits (4300)
+        raise SceneError(
+            f"{where}: not a usable number ({str(exc).split(':')[0]}); a scene's numbers "
+            "have a few digits"
+        ) from None
     _check_size(data, where)
     return data
 

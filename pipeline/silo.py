@@ -89,16 +89,37 @@ class Silo(Strict):
 
 
 class Bulk(Strict):
-    """Mean values and scatter factors of EN 1991-4 Annex E, Table E.1."""
+    """Mean values and scatter factors of EN 1991-4 Annex E, Table E.1.
 
-    unit_weight_kN_m3: Num = Field(gt=0, description="upper characteristic gamma_u [kN m-3]")
-    K_m: Num = Field(gt=0, description="mean lateral pressure ratio K_m")
-    a_K: Num = Field(ge=1, description="scatter factor of K")
-    mu_m: Num = Field(gt=0, description="mean wall friction coefficient mu_m")
-    a_mu: Num = Field(ge=1, description="scatter factor of mu")
+    Bounded by what a stored solid can be, with room around the table's ranges (gamma 6-22
+    kN/m3, K_m 0.36-0.65, mu_m 0.24-0.57, scatter factors 1.02-1.50, C_op 0.3-1.0): a
+    value outside is a typing error, not a solid."""
+
+    unit_weight_kN_m3: Num = Field(
+        gt=0, le=50, description="upper characteristic gamma_u [kN m-3] (at most 50: ore)"
+    )
+    K_m: Num = Field(gt=0, lt=1, description="mean lateral pressure ratio K_m (below 1)")
+    a_K: Num = Field(ge=1, le=2, description="scatter factor of K (1 to 2)")
+    mu_m: Num = Field(gt=0, le=1, description="mean wall friction coefficient mu_m (at most 1)")
+    a_mu: Num = Field(ge=1, le=2, description="scatter factor of mu (1 to 2)")
     phi_im: Num = Field(gt=0, lt=90, description="mean angle of internal friction [deg]")
-    a_phi: Num = Field(ge=1, description="scatter factor of phi_i")
-    C_op: Num = Field(ge=0, description="patch load solid reference factor")
+    a_phi: Num = Field(ge=1, le=2, description="scatter factor of phi_i (1 to 2)")
+    C_op: Num = Field(ge=0, le=2, description="patch load solid reference factor (0 to 2)")
+
+    @model_validator(mode="after")
+    def _upper_values(self) -> Bulk:
+        if self.K_m * self.a_K >= 1:
+            raise ValueError(
+                f"K_m a_K = {self.K_m:g} x {self.a_K:g} = {self.K_m * self.a_K:.4g}: the upper "
+                "characteristic lateral pressure ratio must stay below 1 (a solid at rest "
+                "presses less sideways than down)"
+            )
+        if self.phi_im * self.a_phi >= 90:
+            raise ValueError(
+                f"phi_im a_phi = {self.phi_im:g} x {self.a_phi:g}: the upper characteristic "
+                "angle of internal friction must stay below 90 degrees"
+            )
+        return self
 
 
 class LoadsGrid(Strict):
@@ -152,6 +173,31 @@ def validate_loads(raw: Mapping[str, Any]) -> LoadsScene:
     """Validate a design-load scene (one-line errors, as :func:`pipeline.scene.validate`)."""
     scene = validate_model(LoadsScene, raw)
     s = scene.silo
+    if s.eccentricity_m > s.d_c / 2:
+        raise SceneError(
+            f"silo.eccentricity_m = {s.eccentricity_m:g}: the filling eccentricity e_f must "
+            f"lie inside the silo, at most d_c/2 = {s.d_c / 2:g} m"
+        )
+    if scene.stochastic:
+        from .janssen.stability import check_step
+
+        length = 2.0 * s.hydraulic_radius_m  # the model's unit of length (pipeline.loads)
+        noise = scene.effects.wall_friction_noise
+        check_step(
+            2.0 * scene.bulk.K_m * scene.bulk.mu_m,
+            scene.grid.dz_m / length,
+            scheme="heun",
+            eps_friction=noise.cov,  # only whether it is on matters for the check
+            ell_friction=noise.correlation_length_m / length,
+            key="grid.dz_m",
+            scale=length,
+            unit="m",
+        )
+    if scene.stochastic and scene.ensemble.realizations < 2:
+        raise SceneError(
+            f"ensemble.realizations = {scene.ensemble.realizations}: the stochastic loads "
+            "report a spread and an exceedance; give at least 2 (thousands for a 95% value)"
+        )
     if s.aspect <= SQUAT:
         raise SceneError(
             f"silo: h_c/d_c = {s.height_m:g}/{s.d_c:g} = {s.aspect:.4g} is a retaining silo "

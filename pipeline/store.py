@@ -7,8 +7,10 @@ exists is complete. What a result records about its making is :mod:`pipeline.pro
 from __future__ import annotations
 
 import contextlib
+import errno
 import fcntl
 import os
+import shutil
 import tempfile
 import threading
 import zlib
@@ -20,7 +22,13 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .errors import LockedError, OutputPathError, ResultFileError, UnsafePathError
+from .errors import (
+    LockedError,
+    NonFiniteError,
+    OutputPathError,
+    ResultFileError,
+    UnsafePathError,
+)
 from .units import SCALES as _SCALES
 from .units import cf_attributes, model_unit
 
@@ -30,7 +38,26 @@ _HDF5_WRITE_LOCK = threading.Lock()
 
 # A result file is read only if its declared variables fit in this much memory (a colleague's
 # 76 kB file may declare 8 GiB of zeros); raise it with BINSTRESS_MAX_LOAD_BYTES.
-MAX_LOAD_BYTES = int(os.environ.get("BINSTRESS_MAX_LOAD_BYTES", 4 * 2**30))
+MAX_LOAD_BYTES: int | None = None  # None: from the environment, else 4 GiB
+DEFAULT_MAX_LOAD_BYTES = 4 * 2**30
+
+
+def max_load_bytes() -> int:
+    """The read limit: :data:`MAX_LOAD_BYTES` if set, else ``BINSTRESS_MAX_LOAD_BYTES`` (a
+    whole number of bytes >= 1, e.g. 8589934592), else 4 GiB. A bad value is one
+    :class:`ResultFileError` line when a file is opened, not an error at import."""
+    if MAX_LOAD_BYTES is not None:
+        return MAX_LOAD_BYTES
+    text = os.environ.get("BINSTRESS_MAX_LOAD_BYTES")
+    if text is None:
+        return DEFAULT_MAX_LOAD_BYTES
+    t = text.strip()
+    if not t.isdigit() or int(t) < 1 or len(t) > 20:
+        raise ResultFileError(
+            f"BINSTRESS_MAX_LOAD_BYTES = {text!r}: must be a whole number of bytes >= 1 "
+            "(e.g. 8589934592 for 8 GiB), or unset for 4 GiB"
+        )
+    return int(t)
 
 
 def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
@@ -38,7 +65,7 @@ def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
     file whose declared variables fit in ``max_bytes``; one-line :class:`ResultFileError`
     otherwise. Nothing is decoded with pickle or eval: NetCDF holds arrays and attributes."""
     p = Path(path)
-    limit = MAX_LOAD_BYTES if max_bytes is None else max_bytes
+    limit = max_load_bytes() if max_bytes is None else max_bytes
     name = str(path)
     if not p.exists():
         raise ResultFileError(f"file = {name!r}: no such file")
@@ -79,17 +106,61 @@ def safe_output_path(path: str | Path, root: str | Path | None = None) -> Path:
     return full
 
 
-def check_output_path(out: str | Path) -> Path:
-    """Refuse, before any work, an output that cannot be written: a folder, a path under a
-    file, a folder that is not writable. Nothing is created here."""
+def is_binstress_file(path: str | Path) -> bool:
+    """Whether ``path`` is a NetCDF file that binstress wrote (global attribute ``source``
+    'binstress ...'): only such a file is replaced without ``--force``."""
+    p = Path(path)
+    try:
+        with open(p, "rb") as f:
+            magic = f.read(8)
+    except OSError:
+        return False
+    if not (magic.startswith(b"CDF") or magic.startswith(b"\x89HDF")):
+        return False
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(p) as nc:
+            source = str(getattr(nc, "source", ""))
+    except Exception:  # a damaged file is not one of ours to replace silently
+        return False
+    return source.startswith("binstress")
+
+
+def check_output_path(
+    out: str | Path, inputs: tuple[str | Path, ...] = (), force: bool = False
+) -> Path:
+    """Refuse, before any work, an output that cannot or must not be written: a folder, a
+    path under a file, a folder that is not writable, one of the command's ``inputs``, a
+    file binstress did not write (unless ``force``), a file where the run's shard or point
+    folder goes. Nothing is created here."""
     out = Path(out)
     name = str(out)
+    if not name or name == ".":
+        raise OutputPathError("--output = '': give a file name ending in .nc")
     if out.suffix != ".nc":
         raise OutputPathError(f"--output = {name!r}: must end in .nc")
     if out.is_dir():
         raise OutputPathError(f"--output = {name!r}: is a folder; name a .nc file in it")
     if out.exists() and not out.is_file():
         raise OutputPathError(f"--output = {name!r}: exists and is not a regular file")
+    for inp in inputs:
+        if Path(inp).exists() and Path(inp).resolve() == out.resolve():
+            raise OutputPathError(
+                f"--output = {name!r}: is this command's input; give another output"
+            )
+    if out.is_file() and not force and not is_binstress_file(out):
+        raise OutputPathError(
+            f"--output = {name!r}: exists and is not a binstress result; give another output, "
+            "or --force to replace it"
+        )
+    for suffix in (".shards", ".points"):
+        side = out.with_name(out.name + suffix)
+        if side.exists() and not side.is_dir():
+            raise OutputPathError(
+                f"--output = {name!r}: {str(side)!r} exists and is not a folder (a run keeps "
+                "its shards or points there); move it away"
+            )
     anc = out.resolve().parent
     while not anc.exists():
         anc = anc.parent
@@ -115,7 +186,12 @@ def output_lock(out: str | Path) -> Iterator[None]:
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     lock = out.with_name(f".{out.name}.lock")
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise OutputPathError(
+            f"--output = {str(out)!r}: cannot make its lock {str(lock)!r} ({exc.strerror})"
+        ) from None
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -232,6 +308,50 @@ def prepared_for_writing(
     return ds, encoding
 
 
+_F32_MAX = float(np.finfo(np.float32).max)
+
+
+def check_storable(ds: xr.Dataset, float32: bool = False) -> None:
+    """Refuse to store, with ``float32``, a finite float64 value beyond float32's range:
+    the cast would write it as inf. Raises :class:`NonFiniteError` naming the variable and
+    where (its coordinates). NaN where a product is undefined (a ratio at z = 0) is left as
+    it is, and the kernels report their own non-finite values where they arise. Lazy (dask)
+    variables are left to the blocks they were made of, which were checked when written."""
+    if not float32:
+        return
+    for name, var in ds.data_vars.items():
+        if var.dtype != np.float64 or var.chunks is not None:
+            continue
+        v = var.values
+        with np.errstate(invalid="ignore"):
+            bad = np.isfinite(v) & (np.abs(v) > _F32_MAX)
+        if bad.any():
+            idx = np.unravel_index(int(np.argmax(bad)), v.shape)
+            where = ", ".join(
+                f"{d} = {var[d].values[i]:g}" if d in var.coords else f"{d} index {i}"
+                for d, i in zip(var.dims, idx, strict=True)
+            )
+            raise NonFiniteError(
+                f"{name} = {v[idx]:.6g} at {where or 'its only value'}: beyond float32's range, "
+                "it would be stored as inf; nothing was written; store as float64 (no --float32)"
+            )
+
+
+def check_space(path: Path, nbytes: int) -> None:
+    """Raise ENOSPC before writing ``nbytes`` (plus a file's overhead) where ``path`` goes
+    if the file system has less free: one clear line, not an HDF5 error half way."""
+    anc = path.resolve().parent
+    while not anc.exists():
+        anc = anc.parent
+    free = shutil.disk_usage(anc).free
+    if nbytes + 64 * 1024 > free:
+        raise OSError(
+            errno.ENOSPC,
+            f"No space left on device ({nbytes / 1e6:.3g} MB to write, {free / 1e6:.3g} MB free)",
+            str(path),
+        )
+
+
 def write_atomic(
     ds: xr.Dataset,
     path: str | Path,
@@ -240,9 +360,16 @@ def write_atomic(
     complevel: int = COMPLEVEL,
 ) -> Path:
     """Write ``ds`` to NetCDF (netCDF4 engine) via a temporary file and an atomic rename,
-    as :func:`prepared_for_writing` prepares it."""
-    ds, encoding = prepared_for_writing(ds, float32, realization_chunk, complevel)
+    as :func:`prepared_for_writing` prepares it, after :func:`check_storable` and
+    :func:`check_space`."""
+    check_storable(ds, float32)
     path = Path(path)
+    stored = sum(
+        v.size * (4 if float32 and v.dtype == np.float64 else v.dtype.itemsize)
+        for v in ds.variables.values()
+    )
+    check_space(path, stored)
+    ds, encoding = prepared_for_writing(ds, float32, realization_chunk, complevel)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_path(path)
     try:

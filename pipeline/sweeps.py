@@ -13,8 +13,38 @@ import itertools
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from .errors import SceneError
+
 # axes whose value is named with the axis in front (phi30); the others stand alone (paper)
 NUMERIC_AXES = ("phi", "delta", "zeta", "eps", "ell")
+
+
+def check(axes: Mapping[str, Sequence[Any]], where: str = "sweep") -> None:
+    """Refuse, before any work, axes whose points would collide: no axis, an axis without
+    values, a value given twice, or two values that give one point name (names keep 6
+    significant digits, so 0.1 and 0.1000001 would write one file)."""
+    if not axes:
+        raise SceneError(f"{where}: names no axis; give at least one, or leave {where} out")
+    for axis, values in axes.items():
+        values = list(values)
+        if not values:
+            raise SceneError(f"{where}.{axis} = []: give at least one value")
+        seen: dict[str, Any] = {}
+        for v in values:
+            name = fmt(v)
+            if name in seen:
+                other = seen[name]
+                why = (
+                    f"{v!r} is given twice"
+                    if other == v
+                    else f"{other!r} and {v!r} both name the point '{axis}{name}' (a name "
+                    "keeps 6 significant digits)"
+                )
+                raise SceneError(
+                    f"{where}.{axis} = {values!r}: {why}; give each value once, distinct in "
+                    "its first 6 significant digits"
+                )
+            seen[name] = v
 
 
 def expand(axes: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:

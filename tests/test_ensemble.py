@@ -1,6 +1,7 @@
 """Chunked ensembles: invariant to chunking and workers, resumable, never merging bad shards."""
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -128,9 +129,7 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
             a.attrs.pop("history"), b.attrs.pop("history")
             xr.testing.assert_identical(a, b)  # data_crc32 included
         for folder in (one, two):
-            for f in folder.glob("*.nc"):
-                f.unlink()
-            folder.rmdir()
+            shutil.rmtree(folder)  # its shards and the manifest of the finished run
         a = run_ensemble(scene, tmp_path / "one.nc", threads=1)
         b = run_ensemble(scene, tmp_path / "two.nc", threads=2)
         xr.testing.assert_identical(data(a).drop_attrs(), data(b).drop_attrs())

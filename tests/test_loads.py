@@ -117,6 +117,13 @@ def test_slenderness_classes_and_a_retaining_silo_is_said():
         ({"silo__volume_m3": 5}, "silo.volume_m3: unknown key"),
         ({"grid__dz_m": 0.7}, "grid.dz_m = 0.7: must divide"),
         ({"grid__dz_m": 1e-6}, "24000000 depth steps"),
+        # physical ranges (EN 1991-4 Table E.1 with room around it), with the reason
+        ({"silo__eccentricity_m": 100}, "at most d_c/2 = 3 m"),
+        ({"bulk__mu_m": 5}, "bulk.mu_m = 5: Input should be less than or equal to 1"),
+        ({"bulk__a_K": 1e300}, "bulk.a_K = 1e+300"),
+        ({"bulk__K_m": 1.5}, "bulk.K_m = 1.5"),
+        ({"bulk__K_m": 0.6, "bulk__a_K": 1.8}, "must stay below 1"),
+        ({"bulk__unit_weight_kN_m3": 900}, "bulk.unit_weight_kN_m3 = 900"),
     ],
 )
 def test_bad_engineering_input_is_refused_in_one_line(change, message):
@@ -260,3 +267,45 @@ def test_loads_command_prints_the_table_and_writes_the_file(tmp_path):
     )
     assert res.returncode == 2 and "bulk.a_K = 0.5" in res.stderr
     assert not (tmp_path / "x.nc").exists()
+
+
+@pytest.mark.parametrize(
+    "change,message",
+    [
+        ({"ensemble": {"realizations": 1}}, "give at least 2"),
+        (
+            {"effects": {"wall_friction_noise": {"cov": 0.1, "correlation_length_m": 0.01}}},
+            "below half a step",
+        ),
+    ],
+)
+def test_a_stochastic_load_scene_without_a_spread_to_measure_is_refused(change, message):
+    with pytest.raises(SceneError, match=message):
+        validate_loads(with_(STOCH, **change))
+
+
+@pytest.mark.parametrize("ell_m", [1e6, 1e20, 1e50, 1e300])
+def test_the_exact_loads_stay_finite_for_any_correlation_length(ell_m):
+    """As ell -> infinity the friction is one random constant per silo: the exact std tends
+    to its first-order value (exact for a random constant) and never overflows."""
+    scene = validate_loads(
+        with_(STOCH, effects={"wall_friction_noise": {"cov": 0.1, "correlation_length_m": ell_m}})
+    )
+    length = 2.0 * scene.silo.hydraulic_radius_m
+    a = 2.0 * scene.bulk.K_m * scene.bulk.mu_m
+    ell = ell_m / length
+    eps = a * 0.1 * np.sqrt(2.0 * ell)
+    y = np.linspace(0, 24 / length, 33)
+    mean, std = correlated_moments(y, a, eps, ell)
+    assert np.all(np.isfinite(mean)) and np.all(np.isfinite(std))
+    # the limit: one normal g per silo, rate a (1 + cov g), s = (1 - exp(-r y)) / r, its
+    # moments over g by Gauss-Hermite quadrature; the OU path differs from a constant by
+    # O(y / ell) <= 1e-5 relative over the silo
+    g, w = np.polynomial.hermite_e.hermegauss(80)
+    w = w / w.sum()
+    r = a * (1 + 0.1 * g)[:, None]
+    s = -np.expm1(-r * y) / r
+    m_lim = w @ s
+    std_lim = np.sqrt(w @ (s - m_lim) ** 2)
+    np.testing.assert_allclose(mean, m_lim, rtol=1e-4)
+    np.testing.assert_allclose(std[1:], std_lim[1:], rtol=1e-4)

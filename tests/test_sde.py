@@ -124,7 +124,10 @@ def gbm_errors(problem, scheme, n_real, seed):
     hs, strong, weak1, weak2, se = [], [], [], [], []
     for m in SUBSTEPS:
         nsteps = N_FINE // m
-        x = simulate(problem, T / nsteps, nsteps, range(n_real), seed, scheme, [nsteps], m)[0]
+        x = simulate(
+            problem, T / nsteps, nsteps, range(n_real), seed, scheme, [nsteps], m,
+            check_domain=False,  # the scheme's errors as they are, excursions below 0 too
+        )[0]  # fmt: skip
         hs.append(T / nsteps)
         strong.append(np.mean(np.abs(x - exact)))
         # weak errors through common random numbers: E[x - exact] has the weak error as
@@ -172,3 +175,75 @@ def test_without_noise_the_kernel_is_euler_for_the_janssen_ode():
     want = (1 - (1 - a * dy) ** np.arange(n + 1)) / a  # closed form of s_{k+1} = s_k(1-a dy)+dy
     np.testing.assert_allclose(s[:, 0], want, rtol=1e-12, atol=1e-15)
     np.testing.assert_array_equal(s[:, 0], s[:, 1])
+
+
+# --- steps the schemes cannot take ------------------------------------------------------------
+
+SCENE = {
+    "name": "steps",
+    "model": "janssen-sde",
+    "material": {"phi": 30, "delta": 15},
+    "effects": {"friction_noise": {"eps": 0.3}},
+    "grid": {"depth": 40.0, "dy": 0.01},
+    "ensemble": {"realizations": 200, "chunk": 100},
+}
+
+
+def _validate(*overrides):
+    from pipeline.scene import apply_overrides, validate
+
+    return validate(apply_overrides(SCENE, list(overrides)))
+
+
+@pytest.mark.parametrize("dy", [2.0, 1.25])
+@pytest.mark.parametrize("scheme", ["euler", "milstein"])
+def test_a_step_where_the_mean_diverges_is_refused(dy, scheme):
+    """alpha dy >= 2: the step's factor 1 - alpha dy has modulus >= 1 (dy = 2 gave a bottom
+    mean of -4.2e6 against Janssen's 0.622 before this check)."""
+    from pipeline.errors import SceneError
+
+    a = janssen.alpha(30, 15)
+    assert a * 1.25 >= 2  # both steps are past the bound for this material
+    with pytest.raises(SceneError, match=r"alpha dy = .* >= 2"):
+        _validate(f"grid.dy={dy}", f"grid.scheme={scheme}")
+
+
+def test_an_inaccurate_step_is_warned_about_well_before_the_bound():
+    import warnings
+
+    from pipeline.errors import AccuracyWarning
+
+    a = janssen.alpha(30, 15)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        _validate("grid.dy=0.2", "grid.scheme=euler", "effects={}")  # alpha dy = 0.32
+        _validate("grid.dy=0.04", "grid.scheme=euler", "effects={}")  # alpha dy = 0.064
+    warned = [str(w.message) for w in seen if issubclass(w.category, AccuracyWarning)]
+    assert len(warned) == 1 and f"alpha dy = {0.2 * a:.3g}" in warned[0]
+
+
+def test_milstein_is_refused_where_its_step_can_cross_zero_and_accepted_where_it_cannot():
+    """The Milstein factor 1 - x - eps sqrt(dy) xi + eps^2 dy (xi^2 - 1) / 2 has no real
+    root in xi exactly when dy (2 alpha + eps^2) < 1."""
+    from pipeline.errors import SceneError
+
+    a, eps = janssen.alpha(30, 15), 30.0
+    coarse = 1 / float(np.floor(2 * a + eps**2))  # just past the bound
+    fine = 1 / float(np.ceil(2 * a + eps**2))  # just inside it
+    assert coarse * (2 * a + eps**2) >= 1 > fine * (2 * a + eps**2)
+    with pytest.raises(SceneError, match=r"dy \(2 alpha \+ eps\^2\) < 1"):
+        _validate(f"effects.friction_noise.eps={eps}", f"grid.dy={coarse!r}",
+                  f"grid.depth={100 * coarse!r}")  # fmt: skip
+    _validate(f"effects.friction_noise.eps={eps}", f"grid.dy={fine!r}",
+              f"grid.depth={100 * fine!r}")  # fmt: skip
+    s = simulate(SdeProblem(a, eps), fine, 100, range(5000), 5, "milstein")
+    assert s.min() >= 0  # on every path and level, as the bound says
+
+
+def test_an_euler_path_that_leaves_the_domain_fails_with_where():
+    p = SdeProblem(janssen.alpha(30, 15), 30.0)
+    with pytest.raises(NonFiniteError, match=r"left its domain .* realization \d+ at depth y"):
+        simulate(p, 0.01, 100, range(100), 5, "euler")
+    # the convergence studies switch the check off and see the excursions as they are
+    s = simulate(p, 0.01, 3, range(100), 5, "euler", check_domain=False)
+    assert s.min() < 0

@@ -149,3 +149,76 @@ def test_a_correlated_closed_form_scene_and_the_moments_product(tmp_path, capsys
 def test_bad_correlation_lengths_are_refused(override, message):
     with pytest.raises(SceneError, match=message):
         validate(apply_overrides(SDE, [override]))
+
+
+# --- every finite correlation length, and steps that do not resolve it ----------------------
+
+
+@pytest.mark.parametrize("ell", [1e-300, 1e-12, 1e-3, 1.0, 1e3, 1e12, 1e16, 1e50, 1e300])
+def test_the_exact_moments_are_finite_and_meet_both_limits_for_every_ell(ell):
+    """ell -> 0: the Stratonovich equation (Wong-Zakai); ell -> infinity: eta is one normal of
+    variance 1/(2 ell) per path, and the std is its first-order effect, eps / sqrt(2 ell)
+    int_0^y t exp(-alpha t) dt (relative corrections O(eps^2 / ell)). Computed without the
+    cancellations of t - ell (1 - exp(-t / ell)) or of E s^2 - (E s)^2."""
+    eps, y = 0.3, np.array([0.5, 2.0, 5.0])
+    mean, std = janssen.correlated_moments(y, A, eps, ell)
+    assert np.all(np.isfinite(mean)) and np.all(np.isfinite(std)) and np.all(std > 0)
+    if ell <= 1e-12:
+        np.testing.assert_allclose(mean, janssen.stratonovich_mean(y, A, eps), rtol=1e-9)
+    if ell >= 1e12:
+        first = eps / np.sqrt(2 * ell) * (1 - np.exp(-A * y) * (1 + A * y)) / A**2
+        np.testing.assert_allclose(std, first, rtol=1e-9)
+        np.testing.assert_allclose(mean, janssen.mean_stress(y, 30, 15), rtol=1e-9)
+
+
+def test_the_integrated_variance_has_no_cancellation():
+    t = np.array([1e-6, 0.05, 0.0999, 0.1001, 1.0, 30.0])
+    for ell in (1.0, 1e8, 1e200):
+        exact = np.array(
+            [quad(lambda s, ti=ti: (ti - s) * np.exp(-s / ell) / ell, 0, ti, epsabs=0,
+                  epsrel=1e-13)[0] for ti in t]
+        )  # fmt: skip
+        np.testing.assert_allclose(janssen.ou_integrated_variance(t, ell), exact, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "ell,outcome",
+    [(0.008, "ok"), (0.004, "warn"), (0.002, "refused"), (1e-300, "refused")],
+)
+def test_a_step_longer_than_the_correlation_length_is_warned_then_refused(ell, outcome):
+    """dy = 0.005: resolved at ell >= dy, warned up to dy = 2 ell (std up to 15 % high,
+    measured in pipeline.janssen.stability), refused beyond."""
+    import warnings
+
+    from pipeline.errors import ResolutionWarning
+
+    for term in ("friction_noise", "density_noise"):
+        raw = apply_overrides(
+            SDE, [f"effects={{{term}: {{eps: 0.3, correlation_length: {ell}}}}}"]
+        )
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            if outcome == "refused":
+                with pytest.raises(SceneError, match="below half a step"):
+                    validate(raw)
+                continue
+            validate(raw)
+        warned = [w for w in seen if issubclass(w.category, ResolutionWarning)]
+        assert bool(warned) == (outcome == "warn")
+
+
+def test_the_unresolved_step_is_as_biased_as_the_refusal_says():
+    """What the bound stands on: at dy = ell the std is a few per cent high, at dy = 2 ell
+    about 15 %, at dy = 4 ell about 50 % (20,000 paths: standard error 0.5 %)."""
+    dy, depth, n_real = 0.01, 5.0, 20_000
+    n = round(depth / dy)
+    ratios = {}
+    for k in (1, 2, 4):
+        ell = dy / k
+        p = OuProblem(alpha=A, eps_density=0.3, ell_density=ell)
+        x = simulate_ou(p, dy, n, range(n_real), 3, np.array([n]))[0]
+        ratios[k] = x.std() / janssen.correlated_moments([depth], A, 0, 1.0, 0.3, ell)[1][0]
+    se = 4 / np.sqrt(2 * n_real)
+    assert abs(ratios[1] - 1) < 0.08 and ratios[1] > 1 - se
+    assert 0.10 < ratios[2] - 1 < 0.20
+    assert ratios[4] - 1 > 0.35

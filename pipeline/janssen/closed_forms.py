@@ -272,7 +272,21 @@ def ou_integrated_variance(t: ArrayLike, ell: float) -> NDArray[np.float64]:
     """V(t) = Var int_0^t eta = t - ell (1 - exp(-t / ell)) for the Ornstein-Uhlenbeck eta of
     :mod:`pipeline.janssen.ou` (covariance exp(-|dy| / ell) / (2 ell)); V -> t as ell -> 0."""
     t = np.asarray(t, dtype=float)
-    return t + ell * np.expm1(-t / ell)
+    x = t / ell
+    # V = ell g(x), g(x) = x - 1 + exp(-x): for small x the two terms cancel to x^2 / 2,
+    # so below x = 0.1 the series V = (t x / 2) (1 - x/3 + x^2/12 - ...) replaces them (to
+    # x^12: terms below 1e-19 of V), written so that t x / 2 does not underflow for ell
+    # up to 1e300
+    small = x < 0.1
+    xs = np.where(small, x, 0.0)
+    ratio = np.zeros_like(xs)
+    term = np.ones_like(xs)
+    for k in range(3, 15):
+        ratio += term
+        term = -term * xs / k
+    with np.errstate(over="ignore", invalid="ignore"):
+        direct = t + ell * np.expm1(-np.where(small, 1.0, x))
+    return np.where(small, 0.5 * t * xs * ratio, direct)
 
 
 def _gauss(b: NDArray, x: NDArray, w: NDArray, scale: float) -> tuple[NDArray, NDArray]:
@@ -320,22 +334,28 @@ def correlated_moments(
 
     x, wx = np.polynomial.legendre.leggauss(n)
     mean = np.empty_like(yy)
-    second = np.empty_like(yy)
+    var = np.empty_like(yy)
     for i, yi in enumerate(yy):
         if yi <= 0:
-            mean[i], second[i] = 0.0, 0.0
+            mean[i], var[i] = 0.0, 0.0
             continue
         t, w = (v[0] for v in _gauss(np.array([yi]), x, wx, scale))
         mean[i] = rho_g * np.sum(w * np.exp(-a * t + 0.5 * ef2 * vf(t)))
         # the inner integral over tau in [0, t1], for every outer node t1 at once
         t1 = t[:, None]
         tau, wt = _gauss(t, x, wx, scale)
-        expo = -a * (2.0 * t1 - tau) + 0.5 * ef2 * (2.0 * vf(t1) + 2.0 * vf(t1 - tau) - vf(tau))
-        dens = 1.0 + ed2 * np.exp(-tau / ell_density) / (2.0 * ell_density) if ed2 else 1.0
-        total = float(np.sum(w * np.sum(wt * np.exp(expo) * dens, axis=1)))
-        second[i] = 2.0 * rho_g**2 * total
-    var = np.maximum(second - mean**2, 0.0)
-    return mean, np.sqrt(var)
+        t2 = t1 - tau
+        v1, v2 = vf(t1), vf(t2)
+        # the variance itself, not E s^2 - (E s)^2 (which cancels to nothing when the noise
+        # is weak, e.g. ell -> infinity): with Cov(X(t1), X(t2)) = (V1 + V2 - V(tau)) / 2,
+        # E[s1 s2] - E s1 E s2 = f1 f2 (exp(eps^2 Cov) (1 + density term) - 1)
+        cov = 0.5 * (v1 + v2 - vf(tau)) if ef2 else 0.0 * tau
+        base = -a * (t1 + t2) + 0.5 * ef2 * (v1 + v2)
+        dens = ed2 * np.exp(-tau / ell_density) / (2.0 * ell_density) if ed2 else 0.0 * tau
+        excess = np.expm1(ef2 * cov) + np.exp(ef2 * cov) * dens
+        total = float(np.sum(w * np.sum(wt * np.exp(base) * excess, axis=1)))
+        var[i] = 2.0 * rho_g**2 * total
+    return mean, np.sqrt(np.maximum(var, 0.0))
 
 
 def stratonovich_mean(y: ArrayLike, a: float, eps_friction: float, rho_g: float = 1.0):

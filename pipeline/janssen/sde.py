@@ -69,9 +69,10 @@ def _add_normals(dw, cache, fine, r0, stream, k0, k1, like):
 
 
 @numba.njit(nogil=True, cache=True)
-def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
+def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, positive, k0, k1, r0):
     """Advance paths r0 .. r0+R-1; out[j, r] = s at level keep[j]. Returns (r, step) of a
-    non-finite value, or (-1, -1)."""
+    non-finite value, or of a negative one if ``positive`` (the model's domain), or
+    (-1, -1)."""
     a, eps_f, eps_d, rho_g, s0 = p[0], p[1], p[2], p[3], p[4]
     n_real = out.shape[1]
     # the precision of p (grid.precision) throughout; dy is cast to it too
@@ -109,10 +110,10 @@ def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, k0, k1, r0):
             if milstein:
                 xn += half_ff * x * (wf * wf - dy) - half_fd * wf * wd
             s[r] = xn
-            bad |= not np.isfinite(xn)
+            bad |= not np.isfinite(xn) or (positive and xn < zero)
         if bad:
             for r in range(n_real):
-                if not np.isfinite(s[r]):
+                if not np.isfinite(s[r]) or (positive and s[r] < zero):
                     return r0 + r, n + 1
         if j < keep.shape[0] and keep[j] == n + 1:
             out[j, :] = s
@@ -130,6 +131,7 @@ def simulate(
     keep: np.ndarray | None = None,
     substeps: int = 1,
     precision: str = "float64",
+    check_domain: bool = True,
 ) -> np.ndarray:
     """Integrate a batch of paths; returns s at the kept levels, shape (len(keep), R).
 
@@ -154,11 +156,15 @@ def simulate(
     precision : {"float64", "float32"}
         Compute precision (grid.precision): the state, the increments and the Box-Muller
         transform in that type (the uniforms are made in double and rounded).
+    check_domain : bool
+        With friction noise alone (the exact s never goes below 0), fail where a path
+        does; off for convergence studies, which measure the scheme's errors as they are.
 
     Raises
     ------
     NonFiniteError
-        Naming the realization and depth where the first NaN or inf appeared.
+        Naming the realization and depth where the first NaN or inf appeared, or the
+        first negative value under ``check_domain``.
     """
     if scheme not in ("euler", "milstein"):
         raise ValueError(f"scheme = {scheme!r}: must be 'euler' or 'milstein'")
@@ -168,9 +174,21 @@ def simulate(
         [problem.alpha, problem.eps_friction, problem.eps_density, problem.rho_g, problem.s0],
         dtype=precision,
     )
+    # with friction noise alone the exact solution is an integral of a geometric Brownian
+    # motion: never below 0
+    positive = check_domain and problem.eps_density == 0 and problem.rho_g >= 0 and problem.s0 >= 0
     r_bad, n_bad = _sde_kernel(
-        out, keep, p, dy, nsteps, substeps, scheme == "milstein", k0, k1, realizations.start
-    )
+        out, keep, p, dy, nsteps, substeps, scheme == "milstein", positive, k0, k1,
+        realizations.start,
+    )  # fmt: skip
+    if r_bad >= 0 and positive:
+        # the kernel stopped at a finite negative value, or at a non-finite one
+        raise NonFiniteError(
+            f"sigma_bar left its domain (below 0, or not finite) in realization {r_bad} at "
+            f"depth y = {n_bad * dy:.6g} (step {n_bad}): the {scheme} step with friction noise "
+            f"eps = {problem.eps_friction:g} crossed 0, which the model never does; reduce "
+            "grid.dy (Milstein stays positive for dy (2 alpha + eps^2) < 1)"
+        )
     check_finite(r_bad, n_bad, dy)
     return out
 

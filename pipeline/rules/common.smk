@@ -74,6 +74,7 @@ def figure_points(fig):
     f = config["figures"][fig]
     axes = {"wall": f["walls"], "effects": as_list(f["effects"]), "phi": f["phi"],
             "delta": f["delta"], "zeta": f.get("zeta", [ZETA])}
+    sweeps.check(axes, where=f"config figures.{fig}")
     return [tuple(p.values()) for p in sweeps.expand(axes)]
 
 

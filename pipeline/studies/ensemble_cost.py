@@ -11,7 +11,6 @@ threads, as an ensemble runs). Writes data/benchmarks/ensemble_cost.json.
 
 from __future__ import annotations
 
-import argparse
 import json
 from datetime import UTC, datetime
 from pathlib import Path
@@ -21,6 +20,7 @@ import numpy as np
 from ..equilibrium.problem import build_problem
 from ..equilibrium.solver import march
 from ..provenance import machine_line
+from . import options
 from .timing import march_threads
 
 NAME = "ensemble-cost"
@@ -38,7 +38,7 @@ def seconds(n_real: int, depth: float, nx: int) -> tuple[float, int]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap = options.parser(NAME)
     ap.add_argument("--quick", action="store_true", help="small sweeps (a smoke run)")
     args = ap.parse_args(argv)
     f = 0.1 if args.quick else 1.0

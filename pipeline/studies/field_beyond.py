@@ -20,7 +20,6 @@ centreline sigma_yy, per realization; mean and SE):
 
 from __future__ import annotations
 
-import argparse
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -30,6 +29,7 @@ from scipy import signal, stats
 
 from ..provenance import code_version, machine_line
 from ..store import write_atomic
+from . import options
 from .field_grid import field_problem as problem
 from .noise_grid import CFL, WALLS, Y0, Y1
 from .timing import march_threads
@@ -60,12 +60,13 @@ def amplitude(s: np.ndarray) -> tuple[float, float]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap = options.parser(NAME)
     ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/field_beyond.nc"))
-    ap.add_argument("--realizations", type=int, default=64)
-    ap.add_argument("--histogram-realizations", type=int, default=2000)
+    ap.add_argument("--realizations", type=options.REALIZATIONS, default=64)
+    ap.add_argument("--histogram-realizations", type=options.REALIZATIONS, default=2000)
     ap.add_argument("--quick", action="store_true", help="coarse and short (a smoke run)")
     args = ap.parse_args(argv)
+    options.output_file(args.output)  # before any work
     n, nx, depth = args.realizations, NX, Y1
     n_hist, nx_hist = args.histogram_realizations, 50
     if args.quick:

@@ -13,7 +13,6 @@ converge as dx -> 0 where the node-wise noise's does not. Writes NetCDF.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,7 @@ import numpy as np
 from ..equilibrium.problem import build_problem
 from ..provenance import code_version
 from ..store import write_atomic
+from . import options
 from .noise_grid import CFL, WALLS, Y1, AmplitudeTable
 
 NAME = "field-grid"
@@ -45,21 +45,21 @@ def field_problem(wall, zeta, ell, internal=True, walls=True, nx=96, depth=Y1):
     )
 
 
+GRIDS = (12, 24, 48, 96, 192, 384, 768, 1536)  # 12 * 2^k
+
+
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap = options.parser(NAME)
     ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/field_grid.nc"))
-    ap.add_argument("--realizations", type=int, default=64)
-    ap.add_argument("--max-nx", type=int, default=192, help="finest grid (12 * 2^k)")
-    ap.add_argument("--min-nx", type=int, default=12, help="coarsest grid (12 * 2^k)")
-    ap.add_argument("--ell", type=float, nargs="+", default=list(ELLS))
+    ap.add_argument("--realizations", type=options.REALIZATIONS, default=64)
+    ap.add_argument("--max-nx", type=int, default=192, help=f"finest grid, one of {GRIDS}")
+    ap.add_argument("--min-nx", type=int, default=12, help=f"coarsest grid, one of {GRIDS}")
+    ap.add_argument("--ell", type=options.length, nargs="+", default=list(ELLS))
     ap.add_argument("--walls", nargs="+", default=list(WALLS), choices=WALLS)
     ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
     args = ap.parse_args(argv)
-    nxs = (
-        [12, 24]
-        if args.quick
-        else [n for n in (12, 24, 48, 96, 192, 384, 768, 1536) if args.min_nx <= n <= args.max_nx]
-    )
+    options.output_file(args.output)  # before any work
+    nxs = [12, 24] if args.quick else options.grid_sizes(GRIDS, args.min_nx, args.max_nx)
     depth = 24.0 if args.quick else Y1
     if args.quick:
         args.realizations = min(args.realizations, 8)

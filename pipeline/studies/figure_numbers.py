@@ -14,6 +14,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..errors import SceneError
+from . import options
+
 NAME = "figure-numbers"
 
 DATA = Path("data")
@@ -27,6 +30,15 @@ def load(rel):
 
 
 def main(argv: list[str] | None = None) -> None:
+    options.parser(NAME, description=__doc__.splitlines()[0]).parse_args(argv)
+    missing = [
+        str(P / rel) for rel in ("profile", "fluct", "fig7.histogram.nc") if not (P / rel).exists()
+    ]
+    if missing:
+        raise SceneError(
+            f"study {NAME}: reads the main job's products, and {', '.join(missing)} is not "
+            "there; run snakemake --cores 2 first"
+        )
     rec: dict = {"date": datetime.now(UTC).strftime("%Y-%m-%d")}
     for wall in ("paper", "coulomb"):
         for eff in ("none", "both"):

@@ -12,7 +12,6 @@ longer covers the 95% quantile.
 
 from __future__ import annotations
 
-import argparse
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from ..provenance import code_version, machine_line
 from ..scene import read_yaml
 from ..silo import validate_loads
 from ..store import write_atomic
+from . import options
 
 NAME = "loads-sweep"
 COVS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4)
@@ -32,11 +32,12 @@ SCENE = "params/scenes/wheat.yaml"  # the silo and bulk solid, from the reposito
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap = options.parser(NAME)
     ap.add_argument("-o", "--output", default="data/benchmarks/loads_sweep.nc")
-    ap.add_argument("--realizations", type=int, default=4000)
+    ap.add_argument("--realizations", type=options.REALIZATIONS, default=4000)
     ap.add_argument("--scene", default=SCENE, help="a design-load scene (silo, bulk)")
     args = ap.parse_args(argv)
+    options.output_file(args.output)  # before any work
     wheat = {**read_yaml(args.scene), "name": "wheat_sweep", "model": "janssen-sde"}
     shape = (len(COVS), len(ELLS_M))
     r_patch, r_fill, q_mean, p_patch, clipped = (np.full(shape, np.nan) for _ in range(5))

@@ -19,7 +19,6 @@ Seconds are wall-clock on both cores (two dask threads). Writes NetCDF.
 
 from __future__ import annotations
 
-import argparse
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -29,6 +28,7 @@ import xarray as xr
 from ..equilibrium.problem import build_problem
 from ..provenance import code_version, machine_line
 from ..store import write_atomic
+from . import options
 from .timing import march_threads
 
 NAME = "noise-grid"
@@ -106,21 +106,21 @@ class AmplitudeTable:
         )
 
 
+GRIDS = (12, 24, 48, 96, 192, 384, 768)  # 12 * 2^k: each halves the last one's dx
+
+
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap = options.parser(NAME)
     ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/noise_grid.nc"))
-    ap.add_argument("--realizations", type=int, default=64)
-    ap.add_argument("--max-nx", type=int, default=192, help="finest grid (12 * 2^k)")
+    ap.add_argument("--realizations", type=options.REALIZATIONS, default=64)
+    ap.add_argument("--max-nx", type=int, default=192, help=f"finest grid, one of {GRIDS}")
     ap.add_argument("--walls", nargs="+", default=list(WALLS), choices=WALLS)
     ap.add_argument("--sweeps", nargs="+", default=list(SWEEPS), choices=SWEEPS)
     ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
     args = ap.parse_args(argv)
+    options.output_file(args.output)  # before any work
     walls, sweeps = tuple(args.walls), tuple(args.sweeps)
-    nxs = (
-        [12, 24, 48]
-        if args.quick
-        else [n for n in (12, 24, 48, 96, 192, 384, 768) if n <= args.max_nx]
-    )
+    nxs = [12, 24, 48] if args.quick else options.grid_sizes(GRIDS, None, args.max_nx)
     depth = 24.0 if args.quick else Y1
     if args.quick:
         args.realizations = min(args.realizations, 8)

@@ -17,7 +17,6 @@ Writes data/benchmarks/equilibrium_study.json and prints a table.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from datetime import UTC, datetime
@@ -28,6 +27,7 @@ import numpy as np
 from ..equilibrium.problem import build_problem
 from ..equilibrium.solver import march
 from ..janssen import closed_forms as janssen
+from . import options
 
 NAME = "paper-claims"
 
@@ -91,8 +91,8 @@ def fluctuations(wall, coupling, delta, n_real, cfl=0.45, cap_speed=None, seed=7
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
-    ap.add_argument("--realizations", type=int, default=32)
+    ap = options.parser(NAME)
+    ap.add_argument("--realizations", type=options.REALIZATIONS, default=32)
     args = ap.parse_args(argv)
     rec = {
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),

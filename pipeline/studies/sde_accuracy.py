@@ -24,7 +24,6 @@ seconds it took, beside the actual error against the exact moments.
 
 from __future__ import annotations
 
-import argparse
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -36,6 +35,7 @@ from ..janssen import closed_forms as janssen
 from ..janssen.sde import SdeProblem, simulate
 from ..provenance import code_version, machine_line
 from ..store import write_atomic
+from . import options
 
 NAME = "sde-accuracy"
 
@@ -59,16 +59,19 @@ def timed(problem, dy, nsteps, n_real, scheme, repeats=3):
     best = np.inf
     for _ in range(repeats):
         t = time.perf_counter()
-        x = simulate(problem, dy, nsteps, range(n_real), SEED, scheme, [nsteps])[0]
+        x = simulate(
+            problem, dy, nsteps, range(n_real), SEED, scheme, [nsteps], check_domain=False
+        )[0]
         best = min(best, time.perf_counter() - t)
     return x, best
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap = options.parser(NAME)
     ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/sde_accuracy.nc"))
     ap.add_argument("--quick", action="store_true", help="fewer paths and steps (a smoke run)")
     args = ap.parse_args(argv)
+    options.output_file(args.output)  # before any work
     n_paths = 2000 if args.quick else 20000
     steps = np.array([16, 32, 64] if args.quick else [16, 32, 64, 128, 256, 512, 1024])
     ns = np.array([100, 1000, 10000] if args.quick else [100, 1000, 10000, 100000])
@@ -81,8 +84,8 @@ def main(argv: list[str] | None = None) -> None:
     secs = np.full(shape, np.nan)
     ref_bias = {k: np.full(len(probs), np.nan) for k in ("mean", "mean_se", "var", "var_se")}
     for ip, (name, prob) in enumerate(probs.items()):
-        simulate(prob, Y / 4, 4, range(4), SEED, "milstein", [4])  # compile
-        simulate(prob, Y / 4, 4, range(4), SEED, "euler", [4])
+        simulate(prob, Y / 4, 4, range(4), SEED, "milstein", [4], check_domain=False)  # compile
+        simulate(prob, Y / 4, 4, range(4), SEED, "euler", [4], check_domain=False)
         ref = simulate(prob, Y / N_FINE, N_FINE, range(n_paths), SEED, "milstein", [N_FINE])[0]
         m_ex, s_ex = janssen.moments(Y, prob.alpha, prob.eps_friction, prob.eps_density)
         dm = ref - m_ex
@@ -106,6 +109,7 @@ def main(argv: list[str] | None = None) -> None:
                     scheme,
                     [nsteps],
                     N_FINE // nsteps,
+                    check_domain=False,  # the scheme's errors as they are
                 )[0]
                 d = x - ref
                 d2 = (x - x.mean()) ** 2 - (ref - ref.mean()) ** 2

@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from . import options
+
 NAME = "tables"
 
 DATA = Path("data") / "benchmarks"
@@ -138,6 +140,8 @@ def ensemble_cost(rec: dict) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
+    options.parser(NAME, description="print the docs' tables from data/benchmarks").parse_args(argv)
+
     def load(name):
         if not (DATA / name).exists():
             return None

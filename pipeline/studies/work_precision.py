@@ -23,7 +23,6 @@ reference, its seconds, and its difference from the float64 run: the rounding fl
 
 from __future__ import annotations
 
-import argparse
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -35,6 +34,7 @@ from ..equilibrium.problem import build_problem
 from ..equilibrium.solver import march
 from ..provenance import code_version, machine_line
 from ..store import write_atomic
+from . import options
 
 NAME = "work-precision"
 
@@ -114,10 +114,11 @@ def with_cheapest(ds: xr.Dataset) -> xr.Dataset:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(prog=f"binstress study {NAME}")
+    ap = options.parser(NAME)
     ap.add_argument("-o", "--output", default=str(DATA / "benchmarks/work_precision.nc"))
     ap.add_argument("--quick", action="store_true", help="coarse grids only (a smoke run)")
     args = ap.parse_args(argv)
+    options.output_file(args.output)  # before any work
     nxs = [12, 24, 48] if args.quick else [12, 24, 48, 96, 192, 384, 768]
     n_ref = 2 * nxs[-1]
     shape = (len(CASES), len(SCHEMES), len(nxs))

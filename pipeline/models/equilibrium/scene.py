@@ -157,7 +157,14 @@ class EquilibriumScene(SceneBase):
     grid: EquilibriumGrid = EquilibriumGrid()
     wall: Literal["coulomb", "paper", "periodic"] = "coulomb"
     coupling: Literal["coefficient", "conservative"] = "coefficient"
-    surcharge: Num = Field(default=0.0, ge=0, description="uniform sigma_yy at y = 0")
+    surcharge: Num = Field(
+        default=0.0,
+        ge=0,
+        le=1e6,
+        description="uniform sigma_yy at y = 0 [rho g D]; at most 1e6 (a million bin widths "
+        "of material on top: beyond it the squared stresses of the yield condition leave "
+        "float32's range)",
+    )
     output: EquilibriumOutput = EquilibriumOutput()
     sweep: EquilibriumSweep | None = None
 

@@ -38,3 +38,22 @@ class SdeScene(SceneBase):
 def check(scene: SdeScene) -> None:
     check_noise(scene)
     check_depth_step(scene)
+    check_scheme_step(scene)
+
+
+def check_scheme_step(scene: SdeScene) -> None:
+    """The step the ensemble's scheme takes stably, in the model's domain, and resolving
+    the noise (:func:`pipeline.janssen.stability.check_step`)."""
+    from ...janssen.closed_forms import alpha
+    from ...janssen.stability import check_step
+
+    m, e = scene.material, scene.effects
+    check_step(
+        alpha(m.phi, m.delta, m.state),
+        scene.grid.dy,
+        scheme="heun" if e.correlated else scene.grid.scheme,
+        eps_friction=e.eps_friction,
+        eps_density=e.eps_density,
+        ell_friction=e.ell_friction or None,
+        ell_density=e.ell_density or None,
+    )
