@@ -257,6 +257,8 @@ def parse_yaml(text: str, where: str = "scene") -> Any:
         raise SceneError(f"{where}: not valid YAML: {_yaml_error(exc)}") from None
     except RecursionError:
         raise SceneError(f"{where}: nested too deeply") from None
+    except SceneError:  # a duplicate key, said by the constructor
+        raise
     except ValueError as exc:  # an integer beyond Python's limit on digits (4300)
         raise SceneError(
             f"{where}: not a usable number ({str(exc).split(':')[0]}); a scene's numbers "

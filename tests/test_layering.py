@@ -131,8 +131,9 @@ def test_no_module_outside_a_models_package_imports_its_physics():
         "pipeline.janssen": ("pipeline.janssen", "pipeline.models.janssen"),
         "pipeline.qmodel": ("pipeline.qmodel", "pipeline.models.qmodel"),
     }
-    # the engineering loads, the studies and the products use the physics as libraries
-    libraries = ("pipeline.loads", "pipeline.studies", "pipeline.products")
+    # the engineering loads (their scene checks the step as the janssen-sde scene does), the
+    # studies and the products use the physics as libraries
+    libraries = ("pipeline.loads", "pipeline.silo", "pipeline.studies", "pipeline.products")
     for m in sources.modules():
         for pkg in physics.values():
             if m.startswith(allowed[pkg]) or m.startswith(libraries):

@@ -521,13 +521,15 @@ def test_a_run_that_fails_numerically_is_one_line_exit_1_and_leaves_no_folder(tm
         "name": "blowup",
         "model": "janssen-sde",
         "material": {"phi": 30, "delta": 15},
+        # Euler (Milstein refuses this step before any work): the first step crosses 0
         "effects": {"friction_noise": {"eps": 1e300}},
-        "grid": {"depth": 1.0, "dy": 0.01},
+        "grid": {"depth": 1.0, "dy": 0.01, "scheme": "euler"},
         "ensemble": {"realizations": 8, "chunk": 4},
     }
     scene = write(tmp_path / "s.yaml", raw)
     before = listing(tmp_path)
     status, err = cli(capsys, "run", str(scene), "-o", str(tmp_path / "r.nc"))
-    assert status == 1 and err.count("\n") == 1 and "non-finite sigma_bar in realization" in err
-    assert "at depth y = 0.01 (step 1)" in err
+    assert status == 1 and err.count("\n") == 1 and "sigma_bar left its domain" in err
+    # s = dy > 0 after the first step from s = 0; the noise, proportional to s, acts next
+    assert "in realization" in err and "at depth y = 0.02 (step 2)" in err
     assert listing(tmp_path) == before
