@@ -175,7 +175,7 @@ def test_the_integrated_variance_has_no_cancellation():
     t = np.array([1e-6, 0.05, 0.0999, 0.1001, 1.0, 30.0])
     for ell in (1.0, 1e8, 1e200):
         exact = np.array(
-            [quad(lambda s, ti=ti: (ti - s) * np.exp(-s / ell) / ell, 0, ti, epsabs=0,
+            [quad(lambda s, ti=ti, ell=ell: (ti - s) * np.exp(-s / ell) / ell, 0, ti, epsabs=0,
                   epsrel=1e-13)[0] for ti in t]
         )  # fmt: skip
         np.testing.assert_allclose(janssen.ou_integrated_variance(t, ell), exact, rtol=1e-12)
