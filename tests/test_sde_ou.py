@@ -193,9 +193,7 @@ def test_a_step_longer_than_the_correlation_length_is_warned_then_refused(ell, o
     from pipeline.errors import ResolutionWarning
 
     for term in ("friction_noise", "density_noise"):
-        raw = apply_overrides(
-            SDE, [f"effects={{{term}: {{eps: 0.3, correlation_length: {ell}}}}}"]
-        )
+        raw = apply_overrides(SDE, [f"effects={{{term}: {{eps: 0.3, correlation_length: {ell}}}}}"])
         with warnings.catch_warnings(record=True) as seen:
             warnings.simplefilter("always")
             if outcome == "refused":
