@@ -21,6 +21,7 @@ import contextlib
 import hashlib
 import itertools
 import json
+import logging
 import os
 import re
 import shutil
@@ -387,8 +388,14 @@ def connect(workers: int | None = None, scheduler: str | None = None):
             f"--scheduler {scheduler!r}: no Dask scheduler answered within "
             f"{SCHEDULER_TIMEOUT_S} s ({why})"
         )
+    # the workers' own log at error level: a cancelled task on Ctrl-C or SIGTERM is not
+    # worth two lines of warning beside binstress's one
     cluster = LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
     )
     return Client(cluster)
 
