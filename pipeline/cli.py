@@ -137,6 +137,15 @@ def _parser() -> argparse.ArgumentParser:
         "--force", action="store_true", help="replace an output file that binstress did not write"
     )
 
+    exp = sub.add_parser(
+        "export",
+        help="write a Zarr store (run -o OUT.zarr) as one NetCDF file, to archive or share",
+    )
+    exp.add_argument("store", help="a finished store, OUT.zarr")
+    exp.add_argument("-o", "--output", required=True, help="NetCDF file (.nc)")
+    exp.add_argument("--compress", type=int, default=0, metavar="LEVEL", help="zlib level 0-9")
+    exp.add_argument("--force", action="store_true", help="replace a file binstress did not write")
+
     show = sub.add_parser("show", help="print a summary of a result file")
     show.add_argument("file")
 
@@ -211,12 +220,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
     else:
         out = safe_output_path(f"{scene.name}.nc", root=DEFAULT_RUNS)
     # before any work: nothing is made for a path we cannot or must not write
-    out = check_output_path(out, inputs=(args.scene,), force=args.force)
+    out = check_output_path(out, inputs=(args.scene,), force=args.force, allow_store=True)
+    store = out.suffix == ".zarr"
+    if store and args.shards:
+        return _fail(f"--shards with --output = {str(out)!r}: a store's blocks are its own "
+                     "resume record (give OUT.nc for shards)")  # fmt: skip
+    if store and getattr(getattr(scene, "output", None), "reduce", "none") == "moments":
+        return _fail(f"--output = {str(out)!r}: a moments-only run is a few numbers; write it "
+                     "to a .nc file (a store is for ensembles of fields)")  # fmt: skip
     from .limits import check
 
     points = resolve_points(scene)  # each point's problem and chunk, once
     e = check(
-        points, out, float32=args.float32, allow_large=args.allow_large, keep_shards=args.shards
+        points,
+        out,
+        float32=args.float32,
+        allow_large=args.allow_large,
+        keep_shards=args.shards or store,  # a store is written once, as kept shards are
     )
     if len(points) > 1:
         print(f"binstress: note: a sweep of {len(points)} points: {_cost(e, points)}",
@@ -400,8 +420,10 @@ def _cost(e, points) -> str:
 def _cmd_show(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from .zarrstore import is_binstress_store
+
     path = Path(args.file)
-    if path.is_dir():
+    if path.is_dir() and not is_binstress_store(path):
         return _show_folder(path)
     with open_result(path) as ds:
         a = ds.attrs
@@ -466,6 +488,22 @@ def _show_folder(path: Path) -> int:
         "manifest (the run did not finish); run the same command again to complete it"
     )
     return 1
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    if not 0 <= args.compress <= 9:
+        return _fail(f"--compress = {args.compress}: must be a zlib level from 0 (none) to 9")
+    if not Path(args.store).is_dir():
+        return _fail(f"store = {args.store!r}: not a Zarr store (a folder OUT.zarr)")
+    out = check_output_path(Path(args.output), inputs=(args.store,), force=args.force)
+    with open_result(args.store) as ds, output_lock(out):
+        clean_stale_temps(out)
+        chunk = int(ds.chunks["realization"][0]) if "realization" in ds.chunks else 256
+        float32 = ds.attrs.get("storage_dtype") == "float32"
+        written = write_atomic(ds, out, float32=float32, realization_chunk=chunk,
+                               complevel=args.compress)  # fmt: skip
+    print(str(written))
+    return 0
 
 
 def _cmd_reduce(args: argparse.Namespace) -> int:
@@ -585,6 +623,7 @@ def main(argv: list[str] | None = None) -> int:
         "show": _cmd_show,
         "loads": _cmd_loads,
         "reduce": _cmd_reduce,
+        "export": _cmd_export,
         "plot": _cmd_plot,
         "study": _cmd_study,
     }

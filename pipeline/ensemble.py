@@ -45,6 +45,7 @@ from .runs import blocks, concat_blocks, run_block
 from .scene import Scene, scene_yaml
 from .sources import source_hash
 from .store import data_checksum, write_atomic
+from .zarrstore import ZarrSink, is_store_path
 
 SCHEDULER_TIMEOUT_S = 5
 
@@ -167,23 +168,29 @@ def _reduced(scene: Scene) -> bool:
 def _compute_shard(
     point: RunPoint,
     block: range,
-    path: str,
+    path: str | None,
     key: str,
     float32: bool,
     keep: bool = False,
     compress: int = 0,
     parts: list[xr.Dataset] | None = None,
     done: Callable[[int], None] | None = None,
-    sink: BlockFile | None = None,
-) -> str:
+    sink: BlockFile | ZarrSink | None = None,
+) -> str | None:
     """Compute a block, write its shard and return the shard's path; then write the block
-    into the run's result file ``sink``, if any, and call ``done(len(block))``.
-    ``parts``: the block already computed as consecutive sub-blocks (:func:`split_block`),
-    which are the same numbers as the whole block (realization r does not depend on the
-    block it runs in), so the shard is the same file."""
+    into the run's result ``sink`` (a file or a store), if any, and call
+    ``done(len(block))``. ``path`` None: no shard (a store's block is its own resume
+    record). ``parts``: the block already computed as consecutive sub-blocks
+    (:func:`split_block`), which are the same numbers as the whole block (realization r does
+    not depend on the block it runs in), so the shard is the same file."""
     ds = run_block(point, block) if parts is None else concat_blocks(list(parts))
     if _reduced(point.scene):
         ds = chunk_moments(ds)
+    if path is None:
+        sink.write(block, ds)
+        if done is not None:
+            done(len(block))
+        return None
     ds.attrs.update({"shard_key": key, "shard_start": block.start, "shard_stop": block.stop})
     ds.attrs["data_crc32"] = data_checksum(ds, float32)
     # a shard that is combined and deleted is written uncompressed (zlib was half the run
@@ -281,7 +288,7 @@ def _window_tasks(point, batch, n, done, sink, key, float32, keep, compress):
         task = dask.delayed(_compute_shard)(
             point,
             b,
-            str(p),
+            None if p is None else str(p),
             key,
             float32,
             keep,
@@ -424,6 +431,9 @@ def run_ensemble(
     out = Path(out)
     point = as_point(point)
     scene = point.scene
+    if is_store_path(out):
+        return _run_into_store(point, out, workers, scheduler, float32, progress, threads,
+                               compress)  # fmt: skip
     client = connect(workers, scheduler)  # first: a bad address fails before any work
     point.prepared  # made once here, not by the first tasks at the same time  # noqa: B018
     folder = shard_dir_for(out)
@@ -520,6 +530,61 @@ def run_ensemble(
     return out
 
 
+def _run_into_store(point, out, workers, scheduler, float32, progress, threads, compress):
+    """:func:`run_ensemble` into a Zarr store (:mod:`pipeline.zarrstore`): every block is
+    written once, into its region, by the task that computed it, on threads or on the
+    workers of a cluster; no shard, no pass through the client."""
+    scene = point.scene
+    client = connect(workers, scheduler)
+    point.prepared  # noqa: B018
+    key = scene_key(scene, float32)
+    sink = ZarrSink(out, point.realizations, point.chunk, key, float32=float32,
+                    complevel=compress)  # fmt: skip
+    found = sink.prepare()
+    damaged: list[str] = []
+
+    def pending() -> Iterator[tuple[range, None]]:
+        for block in blocks(range(point.realizations), point.chunk):
+            status = sink.status(block)
+            if status == "valid":
+                if progress is not None:
+                    progress(len(block))
+                continue
+            if status == "damaged":
+                damaged.append(f"r{block.start}-{block.stop}")
+            yield block, None
+
+    try:
+        todo = pending()
+        if client is None:
+            n = threads or max(1, os.cpu_count() or 1)
+            done = _locked(progress)
+            while batch := list(itertools.islice(todo, WINDOW_PER_THREAD * n)):
+                tasks, order = _window_tasks(point, batch, n, done, sink, key, float32, False,
+                                             compress)  # fmt: skip
+                with _StartOrder(order):
+                    dask.compute(*tasks, scheduler="threads", num_workers=n)
+        else:
+            _run_distributed(client, point, todo, key, float32, False, progress, compress, sink)
+        sink.close(lambda ds: point.model.finish(scene, ds, True))
+    finally:
+        if client is not None:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None and workers:
+                cluster.close()
+        for what, names in (("of another run: emptied the store", found),
+                            ("failing their checksum: written again", damaged)):  # fmt: skip
+            if names:
+                warnings.warn(
+                    f"{str(out)!r}: {len(names)} block(s) {what} ({', '.join(names[:5])}"
+                    f"{', ...' if len(names) > 5 else ''})",
+                    ShardWarning,
+                    stacklevel=3,
+                )
+    return out
+
+
 def _pending(point, folder, key, progress, recomputed, kept) -> Iterator[tuple[range, Path]]:
     """The blocks still to compute, in order: a valid shard is kept (appended to ``kept``
     and counted as done), any other file under a block's name is deleted, never merged."""
@@ -548,17 +613,20 @@ def _run_distributed(client, point, pending, key, float32, keep, progress, compr
     window = 2 * max(1, sum(client.nthreads().values()))
     todo = {}
 
+    store = isinstance(sink, ZarrSink)  # the worker writes its block into the store
+
     def submit(item):
         block, path = item
         fut = client.submit(
             _compute_shard,
             point,
             block,
-            str(path),
+            None if store else str(path),
             key,
             float32,
             keep,
             compress=compress,
+            sink=sink if store else None,
             pure=False,
         )
         todo[fut.key] = block, path
@@ -568,7 +636,7 @@ def _run_distributed(client, point, pending, key, float32, keep, progress, compr
     for fut in running:
         fut.result()
         block, path = todo.pop(fut.key)
-        if sink is not None:
+        if sink is not None and not store:
             sink.write_shard(block, path)
         if progress is not None:
             progress(len(block))
@@ -591,16 +659,25 @@ def run_sweep(
     out = Path(out)
     folder = out.with_name(out.name + ".points")
     points = resolve_points(scene) if points is None else points
-    paths = [run_ensemble(p, folder / f"{p.name}.nc", **kwargs) for p in points]
+    suffix = ".zarr" if is_store_path(out) else ".nc"
+    paths = [run_ensemble(p, folder / f"{p.name}{suffix}", **kwargs) for p in points]
     # lazily: the combined file is written point by point, not held whole
-    results = [xr.open_dataset(path, engine="netcdf4", chunks={}) for path in paths]
+    if suffix == ".zarr":
+        from .zarrstore import open_store, write_store
+
+        results = [open_store(path) for path in paths]
+    else:
+        results = [xr.open_dataset(path, engine="netcdf4", chunks={}) for path in paths]
     try:
-        write_atomic(
-            combine_points(scene, points, results),
-            out,
-            realization_chunk=max(p.chunk for p in points),
-            complevel=kwargs.get("compress", 0),
-        )
+        combined = combine_points(scene, points, results)
+        chunk = max(p.chunk for p in points)
+        if suffix == ".zarr":
+            write_store(combined, out, key=scene_key(scene, kwargs.get("float32", False)),
+                        realization_chunk=chunk, float32=kwargs.get("float32", False),
+                        complevel=kwargs.get("compress", 0))  # fmt: skip
+        else:
+            write_atomic(combined, out, realization_chunk=chunk,
+                         complevel=kwargs.get("compress", 0))  # fmt: skip
     finally:
         for ds in results:
             ds.close()

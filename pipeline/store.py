@@ -69,6 +69,15 @@ def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
     name = str(path)
     if not p.exists():
         raise ResultFileError(f"file = {name!r}: no such file")
+    from .zarrstore import is_binstress_store, open_store
+
+    if p.is_dir() and is_binstress_store(p):
+        try:
+            ds = open_store(p)
+        except OutputPathError as exc:
+            raise ResultFileError(str(exc)) from None
+        _check_declared(ds, name, limit)
+        return ds
     if p.is_dir():
         raise ResultFileError(f"file = {name!r}: a folder, not a NetCDF file")
     if not p.is_file():
@@ -84,6 +93,11 @@ def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
     except Exception as exc:  # netCDF4/HDF5 raise many kinds for a damaged file
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ResultFileError(f"file = {name!r}: not a readable NetCDF file ({first})") from None
+    _check_declared(ds, name, limit)
+    return ds
+
+
+def _check_declared(ds: xr.Dataset, name: str, limit: int) -> None:
     declared = sum(v.size * v.dtype.itemsize for v in ds.variables.values())
     if declared > limit:
         ds.close()
@@ -91,7 +105,6 @@ def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
             f"file = {name!r}: declares {declared / 2**30:.3g} GiB of data, above the limit of "
             f"{limit / 2**30:.3g} GiB (BINSTRESS_MAX_LOAD_BYTES raises it)"
         )
-    return ds
 
 
 def safe_output_path(path: str | Path, root: str | Path | None = None) -> Path:
@@ -128,7 +141,10 @@ def is_binstress_file(path: str | Path) -> bool:
 
 
 def check_output_path(
-    out: str | Path, inputs: tuple[str | Path, ...] = (), force: bool = False
+    out: str | Path,
+    inputs: tuple[str | Path, ...] = (),
+    force: bool = False,
+    allow_store: bool = False,
 ) -> Path:
     """Refuse, before any work, an output that cannot or must not be written: a folder, a
     path under a file, a folder that is not writable, one of the command's ``inputs``, a
@@ -138,8 +154,11 @@ def check_output_path(
     name = str(out)
     if not name or name == ".":
         raise OutputPathError("--output = '': give a file name ending in .nc")
+    if allow_store and out.suffix == ".zarr":
+        return _check_store_path(out, inputs, force)
     if out.suffix != ".nc":
-        raise OutputPathError(f"--output = {name!r}: must end in .nc")
+        allowed = ".nc (or .zarr, a store)" if allow_store else ".nc"
+        raise OutputPathError(f"--output = {name!r}: must end in {allowed}")
     if out.is_dir():
         raise OutputPathError(f"--output = {name!r}: is a folder; name a .nc file in it")
     if out.exists() and not out.is_file():
@@ -176,6 +195,33 @@ def check_output_path(
         raise OutputPathError(
             f"--output = {name!r}: cannot write in {str(anc)!r} ({exc.strerror})"
         ) from None
+    return out
+
+
+def _check_store_path(out: Path, inputs: tuple[str | Path, ...], force: bool) -> Path:
+    """:func:`check_output_path` of a Zarr store (a folder): new, or a binstress store."""
+    name = str(out)
+    if out.exists() and not out.is_dir():
+        raise OutputPathError(f"--output = {name!r}: exists and is not a folder (a store is one)")
+    for inp in inputs:
+        if Path(inp).exists() and Path(inp).resolve() == out.resolve():
+            raise OutputPathError(f"--output = {name!r}: is this command's input")
+    from .zarrstore import is_binstress_store
+
+    if out.is_dir() and not force and not is_binstress_store(out):
+        if any(out.iterdir()):
+            raise OutputPathError(
+                f"--output = {name!r}: a folder that is not a binstress store; give another "
+                "output, or --force to replace it"
+            )
+    side = out.with_name(out.name + ".points")
+    if side.exists() and not side.is_dir():
+        raise OutputPathError(f"--output = {name!r}: {str(side)!r} exists and is not a folder")
+    anc = out.resolve().parent
+    while not anc.exists():
+        anc = anc.parent
+    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
+        raise OutputPathError(f"--output = {name!r}: folder {str(anc)!r} is not writable")
     return out
 
 

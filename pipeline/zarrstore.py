@@ -1,0 +1,386 @@
+"""A run's working store: one Zarr (format 3) store, written once, block by block, by the
+task that computed each block, on threads or on a ``dask.distributed`` cluster alike.
+
+Why: a run into NetCDF writes every block twice, as its shard (the resume record) and into
+the result, and on a cluster every block passes through the client, since HDF5 takes no
+parallel writes without MPI. In a chunked Zarr store every realization block is its own
+chunk objects: a task writes its region directly (a shared file system is assumed), and a
+finished region, with its record, is its own resume record.
+
+Layout of ``OUT.zarr`` (docs/ensembles.md):
+
+- the result's variables, coordinates and CF attributes, as the NetCDF result has them,
+  chunked along ``realization`` by the ensemble's chunk (whole along the other dimensions),
+  uncompressed unless ``--compress`` (zstd at that level); consolidated metadata;
+- the group ``binstress`` (xarray opens the root group only, so a colleague never sees
+  it): its attributes say what made the store (the shard key: scene, seed, precision and
+  code) and its plan (realizations, chunk), and ``complete`` once every block is in and
+  the attributes that need every realization are set; its array ``crc32`` (one element a
+  chunk, one chunk a block) holds each finished block's CRC-32 of its data as stored,
+  written after the block's region (0: not written).
+
+A killed run resumes from the blocks whose record is there and whose data, read back,
+still has the recorded checksum; a block that was being written when the kill came has no
+record and is written again (its region is its own chunks, so nothing else is touched).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import os
+import shutil
+import threading
+import warnings
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from .blockfile import SHARD_ATTRS
+from .errors import OutputPathError
+from .store import check_storable, data_checksum
+from .units import cf_attributes
+
+SUFFIX = ".zarr"
+META = "binstress"  # the store's own group
+_LOCKS: dict[str, threading.Lock] = {}
+_LOCKS_GUARD = threading.Lock()
+
+
+def is_store_path(path: str | Path) -> bool:
+    return Path(path).suffix == SUFFIX
+
+
+def _group(path: Path, mode: str = "r"):
+    import zarr
+
+    with _quiet():
+        return zarr.open_group(path / META, mode=mode, zarr_format=3)
+
+
+def _record(path: Path) -> dict[str, Any]:
+    """The store's own attributes (its group ``binstress``), {} for a folder without."""
+    if not (path / META / "zarr.json").is_file():
+        return {}
+    try:
+        return dict(_group(path).attrs)
+    except Exception:  # a damaged record is no record
+        return {}
+
+
+def is_binstress_store(path: str | Path) -> bool:
+    """A folder binstress made as a store (its group ``binstress``)."""
+    return bool(_record(Path(path)).get("shard_key"))
+
+
+def store_state(path: str | Path) -> dict[str, Any]:
+    """What a store holds: its run record, blocks recorded, and whether it completed."""
+    p = Path(path)
+    run = _record(p)
+    blocks = 0
+    if run:
+        try:
+            blocks = int(np.count_nonzero(_group(p)["crc32"][:]))
+        except Exception:
+            blocks = 0
+    return {**run, "blocks_recorded": blocks, "complete": bool(run.get("complete"))}
+
+
+def _process_lock(path: Path) -> threading.Lock:
+    with _LOCKS_GUARD:
+        return _LOCKS.setdefault(str(path.resolve()), threading.Lock())
+
+
+@contextlib.contextmanager
+def _file_lock(path: Path) -> Iterator[None]:
+    """An exclusive lock across processes (the workers of a cluster share the folder)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _write_json(path: Path, record: dict) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
+    tmp.write_text(json.dumps(record, indent=1, sort_keys=True, default=str))
+    os.replace(tmp, path)
+
+
+def _along_realization(ds: xr.Dataset) -> list[str]:
+    return [str(n) for n, v in ds.variables.items() if "realization" in v.dims]
+
+
+def _region(ds: xr.Dataset) -> xr.Dataset:
+    """What a block writes into its region: its variables along realization."""
+    drop = [n for n, v in ds.variables.items() if "realization" not in v.dims]
+    return ds.drop_vars(drop)
+
+
+def _block_checksum(ds: xr.Dataset, float32: bool) -> str:
+    """CRC-32 of a block's variables along realization as stored (float64 data as float32
+    under ``float32``), the same from the block in memory and read back from the store."""
+    return data_checksum(_region(ds), float32)
+
+
+class ZarrSink:
+    """The store at ``path`` of a run of ``n_real`` realizations in blocks of ``chunk``.
+
+    Plain attributes only, so that a task on a distributed worker gets a copy and writes
+    through it; the locks are per process (threads) and per file (processes).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        n_real: int,
+        chunk: int,
+        key: str,
+        *,
+        float32: bool = False,
+        complevel: int = 0,
+    ):
+        self.path = Path(path)
+        self.n_real = n_real
+        self.chunk = chunk
+        self.key = key
+        self.float32 = float32
+        self.complevel = complevel
+
+    def __dask_tokenize__(self):
+        return ("ZarrSink", str(self.path), self.key, self.n_real, self.chunk)
+
+    # --- the plan and its records ------------------------------------------------------
+
+    def prepare(self) -> list[str]:
+        """Before a run: a store of another run (scene, seed, precision, code or plan) is
+        emptied, since its blocks are not this run's; the completion mark of an earlier run
+        is removed. Returns what was found that is not reused (for the warning)."""
+        import zarr
+
+        found: list[str] = []
+        state = store_state(self.path)
+        plan = {"shard_key": self.key, "realizations": self.n_real, "chunk": self.chunk,
+                "float32": self.float32}  # fmt: skip
+        if self.path.exists() and any(state.get(k) != v for k, v in plan.items()):
+            if state.get("blocks_recorded"):
+                found.append(f"{state['blocks_recorded']} block(s) of another run")
+            shutil.rmtree(self.path)
+        self.path.mkdir(parents=True, exist_ok=True)
+        n_blocks = -(-self.n_real // self.chunk)
+        if not state or found or any(state.get(k) != v for k, v in plan.items()):
+            with _quiet():
+                g = zarr.open_group(self.path / META, mode="w", zarr_format=3)
+                g.create_array("crc32", shape=(n_blocks,), chunks=(1,), dtype="uint32",
+                               fill_value=0, compressors=None)  # fmt: skip
+                g.attrs.update({**plan, "complete": False, "defined": False})
+        else:
+            _group(self.path, "r+").attrs["complete"] = False
+        return found
+
+    def _index(self, block: range) -> int:
+        return block.start // self.chunk
+
+    def status(self, block: range) -> str:
+        """'valid' (its checksum is recorded and its data, read back, still have it),
+        'missing' or 'damaged' (recorded, but the data read back differ or cannot be
+        read: written again)."""
+        crc = int(_group(self.path)["crc32"][self._index(block)])
+        if crc == 0:
+            return "missing"
+        try:
+            with _quiet(), xr.open_zarr(self.path, consolidated=False) as ds:
+                part = _region(ds).isel(realization=slice(block.start, block.stop)).load()
+            ok = f"{crc:08x}" == _block_checksum(part, False)
+        except Exception:  # a chunk that does not decode
+            ok = False
+        if not ok:
+            _group(self.path, "r+")["crc32"][self._index(block)] = 0
+        return "valid" if ok else "damaged"
+
+    # --- writing ------------------------------------------------------------------------
+
+    def write(self, block: range, ds: xr.Dataset) -> None:
+        """Write the realizations ``block`` of ``ds`` (a block's labelled dataset) into
+        their region, then their record; the first block to arrive defines the store."""
+        check_storable(ds, self.float32)
+        with _process_lock(self.path):
+            if not self._defined():
+                lock = self.path.with_name(f".{self.path.name}.define.lock")
+                with _file_lock(lock):
+                    if not self._defined():
+                        self._define(ds)
+        part = _region(ds)
+        part.attrs = {}
+        with _quiet():
+            part.to_zarr(
+                self.path,
+                region={"realization": slice(block.start, block.stop)},
+                zarr_format=3,
+                consolidated=False,
+            )
+        crc = int(_block_checksum(ds, self.float32), 16)
+        _group(self.path, "r+")["crc32"][self._index(block)] = crc or 1  # 0 means unwritten
+
+    def _defined(self) -> bool:
+        return bool(_record(self.path).get("defined"))
+
+    def _define(self, ds: xr.Dataset) -> None:
+        """The store's variables from a block's structure, ``n_real`` realizations long,
+        no data written yet but the coordinates that do not run along realization."""
+        import dask.array as da
+
+        bad = [n for n in _along_realization(ds) if ds[n].dtype.kind not in "biuf"]
+        if bad:
+            raise TypeError(f"a store holds numbers only along realization, not {bad}")
+        ds = ds.copy(deep=False)
+        ds.attrs = {k: v for k, v in ds.attrs.items() if k not in SHARD_ATTRS}
+        ds = cf_attributes(ds)
+        if self.float32:
+            ds = ds.assign_attrs(storage_dtype="float32")
+        template = {}
+        encoding: dict[str, dict[str, Any]] = {}
+        for name in _along_realization(ds):
+            var = ds[name]
+            shape = tuple(self.n_real if d == "realization" else n for d, n in var.sizes.items())
+            chunks = tuple(min(self.chunk, self.n_real) if d == "realization" else n
+                           for d, n in var.sizes.items())  # fmt: skip
+            dtype = var.dtype
+            if self.float32 and dtype == np.float64:
+                dtype = np.dtype(np.float32)
+            if name == "realization":
+                continue
+            template[name] = xr.Variable(
+                var.dims, da.zeros(shape, dtype=var.dtype, chunks=chunks), var.attrs
+            )
+            encoding[name] = {"chunks": chunks, "dtype": dtype, "compressors": self._codecs()}
+        coords = {c: ds[c].variable for c in ds.coords if "realization" not in ds[c].dims}
+        real = ds["realization"]
+        coords["realization"] = xr.Variable(
+            ("realization",), np.arange(self.n_real, dtype=real.dtype), real.attrs
+        )
+        shell = xr.Dataset(
+            {n: v for n, v in template.items() if n in ds.data_vars},
+            coords={**coords, **{n: v for n, v in template.items() if n in ds.coords}},
+            attrs=ds.attrs,
+        )
+        for c in shell.coords:
+            if shell[c].dtype.kind == "f" and c not in encoding:
+                encoding[c] = {"_FillValue": None}
+        with _quiet():
+            shell.to_zarr(self.path, compute=False, mode="a", zarr_format=3,
+                          consolidated=False, encoding=encoding)  # fmt: skip
+        _group(self.path, "r+").attrs["defined"] = True
+
+    def _codecs(self):
+        if not self.complevel:
+            return None
+        from zarr.codecs import ZstdCodec
+
+        return (ZstdCodec(level=int(self.complevel)),)
+
+    def close(self, finish: Callable[[xr.Dataset], xr.Dataset]) -> Path:
+        """Set the attributes ``finish`` (the model's, on the whole result) adds or
+        changes, consolidate the metadata and mark the store complete; every block must
+        be recorded."""
+        import zarr
+
+        missing = int(np.count_nonzero(_group(self.path)["crc32"][:] == 0))
+        if missing:
+            raise RuntimeError(f"{self.path}: {missing} block(s) not written")
+        with _quiet(), xr.open_zarr(self.path, consolidated=False) as ds:
+            before = dict(ds.attrs)
+            after = dict(finish(ds).attrs)
+        with _quiet():
+            group = zarr.open_group(self.path, mode="r+", zarr_format=3)
+            for k in set(before) - set(after):
+                del group.attrs[k]
+            group.attrs.update({k: _plain(v) for k, v in after.items()})
+            zarr.consolidate_metadata(self.path, zarr_format=3)
+        _group(self.path, "r+").attrs["complete"] = True
+        self.path.with_name(f".{self.path.name}.define.lock").unlink(missing_ok=True)
+        return self.path
+
+    def discard(self) -> None:
+        """A failed or interrupted run: the recorded blocks stay for the rerun."""
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return v
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """Zarr's notices about consolidated metadata in format 3 (not yet in its
+    specification; xarray reads it) say nothing a user can act on."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
+        yield
+
+
+def open_store(path: str | Path) -> xr.Dataset:
+    """Open a finished store lazily, as :func:`pipeline.store.open_result` opens a file;
+    one-line :class:`OutputPathError` for a folder that is not a finished binstress store."""
+    p = Path(path)
+    name = str(path)
+    if not is_binstress_store(p):
+        raise OutputPathError(f"file = {name!r}: a folder that is not a binstress Zarr store")
+    st = store_state(p)
+    if not st["complete"]:
+        raise OutputPathError(
+            f"file = {name!r}: the store of a run that did not finish ({st['blocks_recorded']} "
+            "block(s) recorded); run the same command again to complete it"
+        )
+    with _quiet():
+        return xr.open_zarr(p, consolidated=True)
+
+
+def write_store(
+    ds: xr.Dataset,
+    path: str | Path,
+    *,
+    key: str,
+    realization_chunk: int,
+    float32: bool = False,
+    complevel: int = 0,
+) -> Path:
+    """Write a whole dataset (a sweep's combined points, lazily) as a finished store: the
+    layout a run's store has, its blocks all recorded complete at once."""
+    import zarr
+
+    path = Path(path)
+    if path.exists():
+        shutil.rmtree(path)
+    ds = cf_attributes(ds)
+    if float32:
+        ds = ds.assign_attrs(storage_dtype="float32")
+    codecs = ZarrSink(path, 1, 1, key, complevel=complevel)._codecs()
+    encoding: dict[str, dict[str, Any]] = {}
+    for name, var in ds.data_vars.items():
+        chunks = tuple(min(realization_chunk, n) if d == "realization" else n
+                       for d, n in var.sizes.items())  # fmt: skip
+        e: dict[str, Any] = {"chunks": chunks, "compressors": codecs}
+        if float32 and var.dtype == np.float64:
+            e["dtype"] = np.dtype(np.float32)
+        encoding[name] = e
+    for c in ds.coords:
+        if ds[c].dtype.kind == "f":
+            encoding[c] = {"_FillValue": None}
+    ds = ds.chunk({d: -1 for d in ds.dims if d != "realization"})
+    if "realization" in ds.dims:
+        ds = ds.chunk({"realization": realization_chunk})
+    with _quiet():
+        ds.to_zarr(path, mode="w", zarr_format=3, consolidated=True, encoding=encoding)
+        g = zarr.open_group(path / META, mode="w", zarr_format=3)
+        g.attrs.update({"shard_key": key, "complete": True, "defined": True})
+    return path
