@@ -180,21 +180,7 @@ def check_output_path(
                 f"--output = {name!r}: {str(side)!r} exists and is not a folder (a run keeps "
                 "its shards or points there); move it away"
             )
-    anc = out.resolve().parent
-    while not anc.exists():
-        anc = anc.parent
-    if not anc.is_dir():
-        raise OutputPathError(f"--output = {name!r}: {str(anc)!r} is a file, not a folder")
-    if not os.access(anc, os.W_OK | os.X_OK):
-        raise OutputPathError(f"--output = {name!r}: folder {str(anc)!r} is not writable")
-    try:  # e.g. /proc: access() says yes, creating a file does not
-        fd, probe = tempfile.mkstemp(dir=anc, prefix=".binstress-probe-")
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        raise OutputPathError(
-            f"--output = {name!r}: cannot write in {str(anc)!r} ({exc.strerror})"
-        ) from None
+    _check_writable_folder(out)
     return out
 
 
@@ -217,12 +203,28 @@ def _check_store_path(out: Path, inputs: tuple[str | Path, ...], force: bool) ->
     side = out.with_name(out.name + ".points")
     if side.exists() and not side.is_dir():
         raise OutputPathError(f"--output = {name!r}: {str(side)!r} exists and is not a folder")
+    _check_writable_folder(out)
+    return out
+
+
+def _check_writable_folder(out: Path) -> None:
+    """Refuse an output whose first existing ancestor is not a folder we can write in."""
+    name = str(out)
     anc = out.resolve().parent
     while not anc.exists():
         anc = anc.parent
-    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
+    if not anc.is_dir():
+        raise OutputPathError(f"--output = {name!r}: {str(anc)!r} is a file, not a folder")
+    if not os.access(anc, os.W_OK | os.X_OK):
         raise OutputPathError(f"--output = {name!r}: folder {str(anc)!r} is not writable")
-    return out
+    try:  # e.g. /proc: access() says yes, creating a file does not
+        fd, probe = tempfile.mkstemp(dir=anc, prefix=".binstress-probe-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputPathError(
+            f"--output = {name!r}: cannot write in {str(anc)!r} ({exc.strerror})"
+        ) from None
 
 
 @contextmanager

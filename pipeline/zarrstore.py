@@ -239,6 +239,15 @@ class ZarrSink:
         bad = [n for n in _along_realization(ds) if ds[n].dtype.kind not in "biuf"]
         if bad:
             raise TypeError(f"a store holds numbers only along realization, not {bad}")
+        # what a define that was killed part-way left goes first (no block is written before
+        # the store is defined, so nothing of value is here yet)
+        for child in self.path.iterdir():
+            if child.name == META:
+                continue
+            if child.is_dir():
+                shutil.rmtree(child)
+            else:
+                child.unlink()
         ds = ds.copy(deep=False)
         ds.attrs = {k: v for k, v in ds.attrs.items() if k not in SHARD_ATTRS}
         ds = cf_attributes(ds)
