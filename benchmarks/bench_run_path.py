@@ -17,6 +17,7 @@ import argparse
 import contextlib
 import io
 import json
+import shutil
 import tempfile
 import threading
 import time
@@ -86,18 +87,24 @@ class Parts:
             setattr(owner, name, real)
 
 
-def run_seconds(n: int, chunk: str, folder: Path) -> tuple[float, Parts]:
+def run_seconds(n: int, setting: str, folder: Path) -> tuple[float, Parts]:
+    """``setting``: 'CHUNK' or 'CHUNK/FORMAT' (FORMAT nc, the default, or zarr: a store)."""
+    chunk, _, fmt = setting.partition("/")
+    fmt = fmt or "nc"
     scene = folder / f"s{n}_{chunk}.yaml"
     ensemble = {**SCENE["ensemble"], "realizations": n}
     if chunk != "auto":
         ensemble["chunk"] = int(chunk)
     scene.write_text(yaml.safe_dump({**SCENE, "ensemble": ensemble}))
-    out = folder / f"r{n}_{chunk}.nc"
+    out = folder / f"r{n}_{chunk}.{fmt}"
     with Parts() as parts, contextlib.redirect_stdout(io.StringIO()):
         t = time.perf_counter()
         assert cli(["run", str(scene), "--threads", "2", "-o", str(out)]) == 0
         sec = time.perf_counter() - t
-    out.unlink()
+    if out.is_dir():
+        shutil.rmtree(out)
+    else:
+        out.unlink()
     return sec, parts
 
 
@@ -109,7 +116,8 @@ def main() -> None:
         "--chunks",
         default="auto,256",
         help="ensemble.chunk settings to compare in the same rounds (auto: the default; "
-        "256: the fixed default before it)",
+        "256: the fixed default before it); CHUNK/zarr runs into a Zarr store instead of "
+        "NetCDF (auto/nc,auto/zarr compares the two)",
     )
     ap.add_argument(
         "--field",
@@ -175,8 +183,10 @@ def main() -> None:
     summary = {}
     for c in settings:
         ratios = sorted(r["ratio"] for r in rows[c])
+        chunk = c.partition("/")[0]
         summary[c] = {
-            "chunk": scene.ensemble.chunk if c == "auto" else int(c),
+            "chunk": scene.ensemble.chunk if chunk == "auto" else int(chunk),
+            "format": c.partition("/")[2] or "nc",
             "median_ratio": float(np.median(ratios)),
             "ratio_iqr": [float(q) for q in np.percentile(ratios, [25, 75])],
             "median_kernel_share": float(np.median([r["kernel_share"] for r in rows[c]])),
@@ -210,6 +220,10 @@ def main() -> None:
             indent=2,
         )
     )
+    if len(settings) > 1:
+        a, b = settings[0], settings[1]
+        ratio = summary[b]["median_ratio"] / summary[a]["median_ratio"]
+        print(f"{b} against {a}: {ratio:.3f} (medians of the ratios to the kernel)")
     print(f"wrote {out_file}")
 
 

@@ -558,16 +558,22 @@ def _run_into_store(point, out, workers, scheduler, float32, progress, threads, 
         todo = pending()
         if client is None:
             n = threads or max(1, os.cpu_count() or 1)
+            sink.start_writer(depth=n)
             done = _locked(progress)
             while batch := list(itertools.islice(todo, WINDOW_PER_THREAD * n)):
                 tasks, order = _window_tasks(point, batch, n, done, sink, key, float32, False,
                                              compress)  # fmt: skip
                 with _StartOrder(order):
                     dask.compute(*tasks, scheduler="threads", num_workers=n)
+            sink.stop_writer()
         else:
             _run_distributed(client, point, todo, key, float32, False, progress, compress, sink)
         sink.close(lambda ds: point.model.finish(scene, ds, True))
     finally:
+        try:
+            sink.stop_writer()  # an interrupt: what was handed over is written still
+        except Exception:  # the error that ended the run is the one to report
+            pass
         if client is not None:
             cluster = getattr(client, "cluster", None)
             client.close()

@@ -42,12 +42,13 @@ import xarray as xr
 
 from .blockfile import SHARD_ATTRS
 from .errors import OutputPathError
-from .store import check_storable, data_checksum
+from .store import check_storable
 from .units import cf_attributes
 
 SUFFIX = ".zarr"
 META = "binstress"  # the store's own group
 _LOCKS: dict[str, threading.Lock] = {}
+_HANDLES: dict[tuple, dict[str, Any]] = {}  # (store, process, run key) -> open arrays
 _LOCKS_GUARD = threading.Lock()
 
 
@@ -117,16 +118,32 @@ def _along_realization(ds: xr.Dataset) -> list[str]:
     return [str(n) for n, v in ds.variables.items() if "realization" in v.dims]
 
 
+def _region_index(arr, axis: int, block: range) -> tuple:
+    index = [slice(None)] * arr.ndim
+    index[axis] = slice(block.start, block.stop)
+    return tuple(index)
+
+
 def _region(ds: xr.Dataset) -> xr.Dataset:
     """What a block writes into its region: its variables along realization."""
     drop = [n for n, v in ds.variables.items() if "realization" not in v.dims]
     return ds.drop_vars(drop)
 
 
-def _block_checksum(ds: xr.Dataset, float32: bool) -> str:
-    """CRC-32 of a block's variables along realization as stored (float64 data as float32
-    under ``float32``), the same from the block in memory and read back from the store."""
-    return data_checksum(_region(ds), float32)
+def _block_checksum(ds: xr.Dataset, dtypes: dict[str, np.dtype]) -> int:
+    """CRC-32C of a block's variables along realization as stored (each cast to its
+    ``dtypes`` entry, the store's), names in order, the same from the block in memory and
+    read back; never 0 (0 marks a block not written). CRC-32C, hardware-accelerated (7 GB/s
+    here against zlib's CRC-32 at 1.2 GB/s), since a whole-field block is tens of MB."""
+    import crc32c
+
+    crc = 0
+    for name in sorted(dtypes):
+        v = ds[name]
+        arr = np.ascontiguousarray(np.asarray(getattr(v, "values", v), dtype=dtypes[name]))
+        crc = crc32c.crc32c(f"{name}|{arr.dtype.str}|{arr.shape}|".encode(), crc)
+        crc = crc32c.crc32c(memoryview(arr).cast("B"), crc)
+    return crc or 1
 
 
 class ZarrSink:
@@ -191,24 +208,27 @@ class ZarrSink:
         """'valid' (its checksum is recorded and its data, read back, still have it),
         'missing' or 'damaged' (recorded, but the data read back differ or cannot be
         read: written again)."""
-        crc = int(_group(self.path)["crc32"][self._index(block)])
+        crc = int(self._crc()[self._index(block)])
         if crc == 0:
             return "missing"
-        try:
-            with _quiet(), xr.open_zarr(self.path, consolidated=False) as ds:
-                part = _region(ds).isel(realization=slice(block.start, block.stop)).load()
-            ok = f"{crc:08x}" == _block_checksum(part, False)
-        except Exception:  # a chunk that does not decode
+        h = self._handles()
+        try:  # each chunk's own CRC-32C (its codec) is checked by zarr as it decodes
+            part = {n: h[n][_region_index(h[n], self._axes[n], block)] for n in self._dtypes}
+            ok = crc == _block_checksum(part, self._dtypes)
+        except Exception:  # a chunk that does not decode, or fails its own checksum
             ok = False
         if not ok:
-            _group(self.path, "r+")["crc32"][self._index(block)] = 0
+            self._crc()[self._index(block)] = 0
         return "valid" if ok else "damaged"
 
     # --- writing ------------------------------------------------------------------------
 
     def write(self, block: range, ds: xr.Dataset) -> None:
         """Write the realizations ``block`` of ``ds`` (a block's labelled dataset) into
-        their region, then their record; the first block to arrive defines the store."""
+        their region, then their record; the first block to arrive defines the store.
+        With a writer started (:meth:`start_writer`, threaded runs) the block is handed to
+        it and this returns at once, so that the task's thread goes back to the kernel
+        while the disk takes the block."""
         check_storable(ds, self.float32)
         with _process_lock(self.path):
             if not self._defined():
@@ -216,20 +236,82 @@ class ZarrSink:
                 with _file_lock(lock):
                     if not self._defined():
                         self._define(ds)
-        part = _region(ds)
-        part.attrs = {}
-        with _quiet():
-            part.to_zarr(
-                self.path,
-                region={"realization": slice(block.start, block.stop)},
-                zarr_format=3,
-                consolidated=False,
-            )
-        crc = int(_block_checksum(ds, self.float32), 16)
-        _group(self.path, "r+")["crc32"][self._index(block)] = crc or 1  # 0 means unwritten
+        self._handles()
+        values = {n: np.asarray(ds[n].values, dtype=self._dtypes[n]) for n in self._dtypes}
+        writer = getattr(self, "_writer", None)
+        if writer is not None:
+            writer.put(block, values)
+        else:
+            self._write_values(block, values)
+
+    def _write_values(self, block: range, values: dict[str, np.ndarray]) -> None:
+        h = self._handles()
+        # straight into the arrays (opened once a process): xarray's region write reopened
+        # and checked the whole store for every block (docs/performance.md)
+        for name, v in values.items():
+            h[name][_region_index(h[name], self._axes[name], block)] = v
+        self._crc()[self._index(block)] = _block_checksum(values, self._dtypes)
+
+    def start_writer(self, depth: int) -> None:
+        """Write blocks on a thread of their own, at most ``depth`` waiting (the tasks
+        wait beyond that: memory stays bounded)."""
+        self._writer = _Writer(self._write_values, depth)
+
+    def stop_writer(self) -> None:
+        """Wait for the blocks handed over to be written (on an interrupt too: they are
+        finished work), then raise what the writer met, if anything."""
+        writer = getattr(self, "_writer", None)
+        if writer is not None:
+            self._writer = None
+            writer.close()
+
+    def __getstate__(self):  # a task on a cluster gets the sink, not this process's writer
+        state = dict(self.__dict__)
+        state.pop("_writer", None)
+        return state
 
     def _defined(self) -> bool:
         return bool(_record(self.path).get("defined"))
+
+    def _cache_key(self, what: str) -> tuple:
+        return (what, str(self.path.resolve()), os.getpid(), self.key)
+
+    def _crc(self):
+        """The record array ``binstress/crc32``, opened once a process."""
+        k = self._cache_key("crc")
+        with _LOCKS_GUARD:
+            arr = _HANDLES.get(k)
+        if arr is None:
+            arr = _group(self.path, "r+")["crc32"]
+            with _LOCKS_GUARD:
+                _HANDLES[k] = arr
+        return arr
+
+    def _handles(self) -> dict[str, Any]:
+        """This process's open arrays of the defined store (the variables along
+        realization, but the realization coordinate itself), with their stored dtypes and
+        realization axes (set on ``self``)."""
+        import zarr
+
+        k = self._cache_key("arrays")
+        with _LOCKS_GUARD:
+            cached = _HANDLES.get(k)
+        if cached is None:
+            with _quiet():
+                root = zarr.open_group(self.path, mode="r+", zarr_format=3)
+                arrays, dtypes, axes = {}, {}, {}
+                for name, arr in root.arrays():
+                    dims = tuple(arr.metadata.dimension_names or ())
+                    if "realization" in dims and name != "realization":
+                        arrays[name], dtypes[name] = arr, arr.dtype
+                        axes[name] = dims.index("realization")
+            if not arrays:
+                raise RuntimeError(f"{self.path}: the store is not defined yet")
+            cached = (arrays, dtypes, axes)
+            with _LOCKS_GUARD:
+                _HANDLES[k] = cached
+        arrays, self._dtypes, self._axes = cached
+        return arrays
 
     def _define(self, ds: xr.Dataset) -> None:
         """The store's variables from a block's structure, ``n_real`` realizations long,
@@ -288,11 +370,12 @@ class ZarrSink:
         _group(self.path, "r+").attrs["defined"] = True
 
     def _codecs(self):
-        if not self.complevel:
-            return None
-        from zarr.codecs import ZstdCodec
+        """Bytes-to-bytes codecs of every chunk: zstd at ``complevel`` (0: none), then
+        CRC-32C, so that a flipped byte in a chunk fails as it is read, by any reader."""
+        from zarr.codecs import Crc32cCodec, ZstdCodec
 
-        return (ZstdCodec(level=int(self.complevel)),)
+        crc = Crc32cCodec()
+        return (ZstdCodec(level=int(self.complevel)), crc) if self.complevel else (crc,)
 
     def close(self, finish: Callable[[xr.Dataset], xr.Dataset]) -> Path:
         """Set the attributes ``finish`` (the model's, on the whole result) adds or
@@ -318,6 +401,42 @@ class ZarrSink:
 
     def discard(self) -> None:
         """A failed or interrupted run: the recorded blocks stay for the rerun."""
+
+
+class _Writer:
+    """One thread writing blocks from a bounded queue; its first error is raised by
+    :meth:`close` (and makes every later :meth:`put` raise it at once)."""
+
+    def __init__(self, write: Callable[[range, dict], None], depth: int):
+        import queue
+
+        self._write = write
+        self._queue: queue.Queue = queue.Queue(maxsize=max(1, depth))
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="binstress-store", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._error is None:
+                try:
+                    self._write(*item)
+                except BaseException as exc:  # handed to the run by close()
+                    self._error = exc
+
+    def put(self, block: range, values: dict) -> None:
+        if self._error is not None:
+            raise self._error
+        self._queue.put((block, values))
+
+    def close(self) -> None:
+        self._queue.put(None)
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
 
 
 def _plain(v: Any) -> Any:
