@@ -8,17 +8,25 @@ with g a unit-variance Gaussian field and Phi the standard normal CDF, so that u
 paper's uniform marginal on (-1/2, 1/2) and ``zeta`` its meaning, phi (1 + zeta u).
 
 Exact sampling. The scheme reads a level's nodes (x = k dx) on even half steps and its cell
-centres (x = (k + 1/2) dx) on odd ones, so g is kept on the 2 nx + 1 half-node points
-x_i = i dx/2 of every half level y_n = n dy. The separable exponential field is Markov in each
-direction, so
+centres (x = (k + 1/2) dx) on odd ones. g is kept on the 2 nx + 1 half-node points
+x_i = i dx/2 of the node levels y_2k only, advanced a whole node level at a time:
 
-    G_0 = W_0,    G_n = rho_y G_(n-1) + sqrt(1 - rho_y^2) W_n,    rho_y = exp(-dy/ell_y)
-    W_n(0) = z_0,  W_n(i) = rho_x W_n(i-1) + sqrt(1 - rho_x^2) z_i,  rho_x = exp(-dx/(2 ell_x))
+    G_0 = W_0,    G_2k+2 = rho^2 G_2k + sqrt(1 - rho^4) W_2k+2,    rho = exp(-dy/ell_y)
+    W(0) = z_0,   W(i) = rho_x W(i-1) + sqrt(1 - rho_x^2) z_i,    rho_x = exp(-dx/(2 ell_x))
 
-(z independent standard normals) has exactly the field's joint law at every point it visits,
-whatever dx and dy: no interpolation, O(nodes) memory. ell_y far beyond the depth gives
-rho_y -> 1, one value per realization, with no special case. A wall's friction is the 1-D
-field in y, G_n = rho_y G_(n-1) + sqrt(1 - rho_y^2) z_n, one per wall, the two independent.
+and the cell centres of the half level between are drawn from the exponential bridge,
+
+    H_2k+1 = a (G_2k + G_2k+2) + b V,   a = rho / (1 + rho^2),   b^2 = (1 - rho^2)/(1 + rho^2),
+
+at the centres only, V an AR(1) line at spacing dx (rho_c = exp(-dx/ell_x)) of nx normals
+(z independent standard normals throughout). Exact: the separable exponential field is Markov
+in y, and the conditional law of one level's points given the two levels around it is the
+tensor product of the bridge in y and the field's own correlation in x (docs/fields.md has the
+proof). So every point visited has the field's joint law, whatever dx and dy: no
+interpolation, O(nodes) memory, 3 nx + 1 normals per 2 nx + 1 points read (the sampler before
+drew 2 (2 nx + 1)). ell_y far beyond the depth gives rho -> 1, a -> 1/2, b -> 0, one value per
+realization, with no special case. A wall's friction is the 1-D field in y,
+G_n = rho G_(n-1) + sqrt(1 - rho^2) z_n per half level, one per wall, the two independent.
 
 Random numbers. z_i of level n, realization r, comes from the Philox block with counter
 (i // 4, n, r, stream), Box-Muller on its words (0, 1) and (2, 3): lanes 4b .. 4b+3 are
@@ -206,43 +214,87 @@ def ar1(spacing: float, ell: float) -> tuple[float, float]:
 
 
 def n_points(nx: int) -> int:
-    """Rows of the field state: the 2 nx + 1 half-node points, rounded up to whole blocks."""
+    """Rows of one line of the field state: the 2 nx + 1 half-node points, rounded up to
+    whole blocks (the state holds two lines: the node level read now and the next)."""
     return 4 * ((2 * nx + 1 + 3) // 4)
 
 
-@_loop
-def advance(G, Z, level, r0, stream, k0, k1, rx, sx, ry, sy, like):
-    """G <- ry G + sy W of one half level (ry = 0, sy = 1 with G zero: the first level).
+def bridge_coefficients(dy: float, ell: float) -> tuple[tuple[float, float], tuple[float, float]]:
+    """((rho^2, sqrt(1 - rho^4)), (a, b)) of a field with ell_y = ``ell`` for half steps dy:
+    the step between node levels (2 dy) and the bridge of the half level between them,
+    rho = exp(-dy / ell), a = rho / (1 + rho^2), b = sqrt((1 - rho^2) / (1 + rho^2)) (by
+    expm1, so that ell far beyond dy keeps its digits)."""
+    rho = math.exp(-dy / ell)
+    one_m = -math.expm1(-2.0 * dy / ell)  # 1 - rho^2
+    node = (rho * rho, math.sqrt(-math.expm1(-4.0 * dy / ell)))
+    return node, (rho / (1.0 + rho * rho), math.sqrt(one_m / (1.0 + rho * rho)))
 
-    G : (n_points, R), rows the half-node points; Z : (5, R) scratch, the block's normals
-    and (row 4) the row's AR(1) W; ``like``: anything of the compute type. In float32 the
-    normals are made in float32 (:func:`normal4_32`) into a float32 scratch of their own,
-    so that their loop is all float32 (twice the lanes); the recursion stays in float64.
-    The normals are made in a loop of their own: fused with the recursion the loop ran 3x
-    slower (measured, docs/performance.md).
+
+@_loop
+def advance_rows(G, Z, src, dst, level, r0, stream, k0, k1, ax, ay, like):
+    """G[dst + i] <- ry G[src + i] + sy W_i, i < n = G.shape[0] // 2: one line of the field
+    at the half-node points from another, W the line's AR(1) in x, ax = (rx, sx), from the
+    normals of counter ``level``; ay = (ry, sy), (0, 1) with G[src:] zero for the first line.
+
+    G : (2 n, R), rows [0, n) the line read now, [n, 2 n) the next node level; Z : (5, R)
+    scratch, the block's normals and (row 4) the line's AR(1) W; ``like``: anything of the
+    compute type. In float32 the normals are made in float32 (:func:`normal4_32`) into a
+    float32 scratch of their own, so that their loop is all float32 (twice the lanes); the
+    recursion stays in float64. The normals are made in a loop of their own: fused with the
+    recursion the loop ran 3x slower (measured, docs/performance.md).
     """
+    rx, sx = ax
+    ry, sy = ay
     n_real = G.shape[1]
+    n = G.shape[0] // 2
     N = normal_scratch(Z, like)
-    for b in range(G.shape[0] // 4):
+    for b in range(n // 4):
         i = 4 * b
         normals_of(N, b, level, r0, stream, k0, k1)
         if b == 0:
             for r in range(n_real):
                 Z[4, r] = np.float64(N[0, r])
-                G[0, r] = fma(ry, G[0, r], sy * np.float64(N[0, r]))
+                G[dst, r] = fma(ry, G[src, r], sy * np.float64(N[0, r]))
         else:
             for r in range(n_real):
                 w = fma(rx, Z[4, r], sx * np.float64(N[0, r]))
                 Z[4, r] = w
-                G[i, r] = fma(ry, G[i, r], sy * w)
+                G[dst + i, r] = fma(ry, G[src + i, r], sy * w)
         for r in range(n_real):
             w = fma(rx, Z[4, r], sx * np.float64(N[1, r]))
-            G[i + 1, r] = fma(ry, G[i + 1, r], sy * w)
+            G[dst + i + 1, r] = fma(ry, G[src + i + 1, r], sy * w)
             w = fma(rx, w, sx * np.float64(N[2, r]))
-            G[i + 2, r] = fma(ry, G[i + 2, r], sy * w)
+            G[dst + i + 2, r] = fma(ry, G[src + i + 2, r], sy * w)
             w = fma(rx, w, sx * np.float64(N[3, r]))
-            G[i + 3, r] = fma(ry, G[i + 3, r], sy * w)
+            G[dst + i + 3, r] = fma(ry, G[src + i + 3, r], sy * w)
             Z[4, r] = w
+
+
+@_loop
+def bridge(G, Z, level, r0, stream, k0, k1, m, ab, ac, like):
+    """The cell centres of the half level between two node levels, from the exponential
+    bridge: G[2i + 1] <- a (G[2i + 1] + G[n + 2i + 1]) + b V_i for the m centres, with
+    (rows [0, n) and [n, 2 n)) the node levels above and below, ab = (a, b), and V the
+    centres' AR(1) line in x, ac = (rx, sx) at spacing dx, from the normals of counter
+    ``level`` (docs/fields.md: exact, since the separable exponential field is Markov in y
+    and its conditional law is a tensor product)."""
+    a, bb = ab
+    rx, sx = ac
+    n_real = G.shape[1]
+    n = G.shape[0] // 2
+    N = normal_scratch(Z, like)
+    for blk in range((m + 3) // 4):
+        normals_of(N, blk, level, r0, stream, k0, k1)
+        for lane in range(4):
+            i = 4 * blk + lane
+            if i >= m:
+                break
+            row = 2 * i + 1
+            for r in range(n_real):
+                z = np.float64(N[lane, r])
+                v = z if i == 0 else fma(rx, Z[4, r], sx * z)
+                Z[4, r] = v
+                G[row, r] = fma(a, G[row, r] + G[n + row, r], bb * v)
 
 
 @_loop

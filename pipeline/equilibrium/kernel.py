@@ -81,15 +81,21 @@ class Grid(NamedTuple):
 
 class Correlation(NamedTuple):
     """Which random effects are correlated fields (pipeline.equilibrium.fields), and their
-    AR(1) coefficients (rho, sqrt(1 - rho^2)) across (x: between half-node points) and down
-    (y: between half levels)."""
+    coefficients: for a cell field (phi, rho) the AR(1) pairs (rho, sqrt(1 - rho^2)) across
+    half-node points (x, dx/2), between node levels (y, 2 dy) and across cell centres (c,
+    dx), and the bridge (a, b) of the half level between node levels (b); for the walls'
+    field (delta) the AR(1) pair between half levels (y, dy)."""
 
     phi: bool
     phi_x: tuple[float, float]
     phi_y: tuple[float, float]
+    phi_b: tuple[float, float]
+    phi_c: tuple[float, float]
     rho: bool
     rho_x: tuple[float, float]
     rho_y: tuple[float, float]
+    rho_b: tuple[float, float]
+    rho_c: tuple[float, float]
     delta: bool
     delta_y: tuple[float, float]
 
@@ -139,8 +145,8 @@ class WallState(NamedTuple):
 class FieldState(NamedTuple):
     """The states of the correlated cell fields of a block (pipeline.equilibrium.fields)."""
 
-    gphi: np.ndarray  # (n_pts, R) or (0, R)
-    grho: np.ndarray  # (n_pts, R) or (0, R)
+    gphi: np.ndarray  # (2 n_pts, R) or (0, R): the node level read now, and the next
+    grho: np.ndarray  # (2 n_pts, R) or (0, R)
     wrow: np.ndarray  # (5, R) scratch rows
 
 
@@ -174,14 +180,24 @@ def outputs_block(out, a, e):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _advance_field(G, wrow, level, r0, stream, k0, k1, ax, ay, like):
-    """The field state G to half level ``level`` (level 0: drawn afresh, so a repeat is
-    harmless; any other level is called once, in order); normals in the type of ``like``."""
+def _advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
+    """The field state G (two lines: rows [0, n) read now, [n, 2 n) the next node level) to
+    half level ``level``: level 0 drawn afresh (so a repeat is harmless); an odd level draws
+    the node level below it, then its m cell centres by the bridge; an even one takes the
+    node level drawn before. Any level but 0 is called once, in order. coef = (x, y, b, c):
+    Correlation's pairs of the field; normals in the type of ``like``."""
+    ax, ay, ab, ac = coef
+    n = G.shape[0] // 2
     if level == 0:
         G[:] = 0.0
-        fld.advance(G, wrow, 0, r0, stream, k0, k1, ax[0], ax[1], 0.0, 1.0, like)
+        fld.advance_rows(G, wrow, 0, 0, 0, r0, stream, k0, k1, ax, (0.0, 1.0), like)
+    elif level % 2 == 1:
+        fld.advance_rows(G, wrow, 0, n, level + 1, r0, stream, k0, k1, ax, ay, like)
+        fld.bridge(G, wrow, level, r0, stream, k0, k1, m, ab, ac, like)
     else:
-        fld.advance(G, wrow, level, r0, stream, k0, k1, ax[0], ax[1], ay[0], ay[1], like)
+        for i in range(n):
+            for r in range(G.shape[1]):
+                G[i, r] = G[n + i, r]
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -196,10 +212,10 @@ def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
     parity = level % 2
     if zphi > 0.0:
         if cor.phi:
+            coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
             _advance_field(
-                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x,
-                cor.phi_y, xi,
-            )  # fmt: skip
+                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, coef, m, xi
+            )
             fld.read(xi, gphi, parity, m, 1.0, 0.0)
         else:
             fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
@@ -214,9 +230,8 @@ def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
         if cor.rho:
-            _advance_field(
-                grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y, w
-            )
+            coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
+            _advance_field(grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, coef, m, w)
             fld.read(w, grho, parity, m, zrho, 1.0)
         else:
             fill_uniform(w[:m], level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
@@ -663,7 +678,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     fw_a = np.empty((2, n_real), ft)
     fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
-    n_pts = 4 * ((2 * nx + 1 + 3) // 4)
+    n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))  # two lines: the node level and the next
     gphi = np.zeros((n_pts if cor.phi else 0, n_real))
     grho = np.zeros((n_pts if cor.rho else 0, n_real))
     wrow = np.zeros((5, n_real))

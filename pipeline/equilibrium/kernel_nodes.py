@@ -206,10 +206,10 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, st, fst, phys):
     parity = level % 2
     if zphi > 0.0:
         if cor.phi:
+            coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
             _advance_field(
-                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, cor.phi_x,
-                cor.phi_y, xi_v,
-            )  # fmt: skip
+                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, coef, m, xi_v
+            )
             fld.read(xi_v, gphi, parity, m, 1.0, 0.0)
         else:
             fill_uniform_nodes(xi, m, level, r0, STREAM_INTERNAL_FRICTION, k0, k1, 1.0, 0.0)
@@ -221,9 +221,8 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, st, fst, phys):
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
         if cor.rho:
-            _advance_field(
-                grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, cor.rho_x, cor.rho_y, w_v
-            )
+            coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
+            _advance_field(grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, coef, m, w_v)
             fld.read(w_v, grho, parity, m, zrho, 1.0)
         else:
             fill_uniform_nodes(w, m, level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
@@ -450,7 +449,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     fw_a = np.empty((2, n_real), ft)
     fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
-    n_pts = 4 * ((2 * nx + 1 + 3) // 4)
+    n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))  # two lines: the node level and the next
     gphi = np.zeros((n_pts if cor.phi else 0, n_real))
     grho = np.zeros((n_pts if cor.rho else 0, n_real))
     wrow = np.zeros((5, n_real))

@@ -41,7 +41,7 @@ from .effects import (
     STREAM_WALL_FRICTION,
     STREAM_WALL_FRICTION_FIELD,
 )
-from .fields import ar1, n_points
+from .fields import ar1, bridge_coefficients, n_points
 from .noise import sincos_offset, uniform_field
 from .problem import BinProblem
 
@@ -57,34 +57,58 @@ def normals(key, lev: int, n: int, r0: int, n_real: int, stream: int) -> np.ndar
 
 
 class GaussianField:
-    """The exact AR(1) recursions of :mod:`.fields`, in numpy: the field g on the half-node
-    points (``across`` > 0) or on the two walls (``across`` = 0), one half level at a time."""
+    """The exact sampler of :mod:`.fields`, in numpy: a cell field (``ell_x`` > 0) on the
+    half-node points of the node levels, advanced a node level (2 dy) at a time, with the
+    cell centres of the half level between drawn from the exponential bridge; or the walls'
+    field (``ell_x`` = 0), two values a half level."""
 
     def __init__(self, key, r0, n_real, stream, nx, dx, dy, ell_x, ell_y):
         self.key, self.r0, self.n, self.stream = key, r0, n_real, stream
-        self.rows = n_points(nx) if ell_x > 0 else 4
-        self.ax = ar1(0.5 * dx, ell_x) if ell_x > 0 else None
-        self.ay = ar1(dy, ell_y)
-        self.level, self.g = -1, None
+        self.cells = ell_x > 0
+        self.nx = nx
+        self.rows = n_points(nx) if self.cells else 4
+        if self.cells:
+            self.ax, self.ac = ar1(0.5 * dx, ell_x), ar1(dx, ell_x)
+            self.ay, self.ab = bridge_coefficients(dy, ell_y)
+        else:
+            self.ay = ar1(dy, ell_y)
+        self.level, self.g, self.node, self.next = -1, None, None, None
 
-    def _innovation(self, lev):
-        z = normals(self.key, lev, self.rows, self.r0, self.n, self.stream)
-        if self.ax is None:
-            return z[:2]
-        rho, s = self.ax
+    def _ar1_line(self, lev: int, n: int, coef) -> np.ndarray:
+        z = normals(self.key, lev, 4 * (-(-n // 4)), self.r0, self.n, self.stream)[:n]
+        rho, s = coef
         w = np.empty_like(z)
         w[0] = z[0]
         for i in range(1, len(z)):
             w[i] = rho * w[i - 1] + s * z[i]
         return w
 
+    def _innovation(self, lev):
+        if not self.cells:
+            return normals(self.key, lev, self.rows, self.r0, self.n, self.stream)[:2]
+        return self._ar1_line(lev, self.rows, self.ax)
+
     def at(self, lev: int) -> np.ndarray:
-        """g at half level lev (levels are visited in order; a repeat returns the same)."""
+        """g at half level lev (levels are visited in order; a repeat returns the same): of a
+        cell field, the node level's whole line, or at an odd level the cell centres (odd
+        rows; the even rows are NaN, nothing there is read)."""
         if self.level < 0:
             self.g, self.level = self._innovation(0), 0
+            self.node = self.g
         while self.level < lev:
             self.level += 1
-            self.g = self.ay[0] * self.g + self.ay[1] * self._innovation(self.level)
+            if not self.cells:
+                self.g = self.ay[0] * self.g + self.ay[1] * self._innovation(self.level)
+            elif self.level % 2 == 1:
+                self.next = self.ay[0] * self.node + self.ay[1] * self._innovation(self.level + 1)
+                m = self.nx
+                v = self._ar1_line(self.level, m, self.ac)
+                h = np.full_like(self.node, np.nan)
+                a, b = self.ab
+                h[1 : 2 * m : 2] = a * (self.node[1 : 2 * m : 2] + self.next[1 : 2 * m : 2]) + b * v
+                self.g = h
+            else:
+                self.node = self.g = self.next
         return self.g
 
     def offsets(self, lev: int, m: int | None = None) -> np.ndarray:

@@ -15,7 +15,7 @@ from ..errors import NonFiniteStressError
 from ..streams import split_seed
 from . import kernel, kernel_nodes
 from .effects import CELLS, EFFECTS, OUTPUTS, WALLS
-from .fields import ar1
+from .fields import ar1, bridge_coefficients
 from .march import march_nodes, march_realizations
 from .pointwise import WALL_KINDS
 from .problem import BinProblem
@@ -56,8 +56,13 @@ def correlation(p: BinProblem) -> kernel.Correlation:
         ell_x, ell_y = ell if e.axes == "xy" else (0.0, ell)
         kw[e.symbol] = (ell_x if e.axes == "xy" else ell_y) > 0
         if "x" in e.axes:
+            # a cell field: node levels every 2 dy and the bridge between (fields.py)
             kw[f"{e.symbol}_x"] = pair(0.5 * p.dx, ell_x)
-        kw[f"{e.symbol}_y"] = pair(p.dy, ell_y)
+            kw[f"{e.symbol}_c"] = pair(p.dx, ell_x)
+            node, br = bridge_coefficients(p.dy, ell_y) if ell_y > 0 else ((0.0, 1.0),) * 2
+            kw[f"{e.symbol}_y"], kw[f"{e.symbol}_b"] = node, br
+        else:
+            kw[f"{e.symbol}_y"] = pair(p.dy, ell_y)
     return kernel.Correlation(**kw)
 
 
