@@ -34,7 +34,7 @@ from pipeline.studies.timing import march_threads
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "correlated_fields.json"
 REPEAT = 3
-FLOOR = 1.3  # issue #12: cost per cell update at most 1.3x the node-wise run's
+FLOORS = {"float64": 2.4, "float32": 2.0}  # issue #29: cost per cell update, at most
 
 
 @numba.njit(nogil=True)
@@ -98,45 +98,46 @@ def main() -> None:
         f"{best['correlated float32'] / best['correlated']:.2f}x)"
     )
     r, nx = 512, cases["correlated"].nx
-    G, Z = np.zeros((fld.n_points(nx), r)), np.zeros((5, r))
+    n = fld.n_points(nx)
+    G, Z = np.zeros((2 * n, r)), np.zeros((5, r))
     out = np.empty((nx + 1, r))
     out32 = np.empty((nx + 1, r), np.float32)
-    parts = {
-        "normals_and_ar1_ns_per_half_node_point": per_point(
-            fld.advance, (G, Z, 3, 0, 7, 1, 2, 0.9, 0.4, 0.9, 0.4, out), G.shape[0] * r
-        ),
-        "phi_ns_per_point_read": per_point(fld.read, (out, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r),
-        "normals_and_ar1_ns_per_half_node_point_float32": per_point(
-            fld.advance, (G, Z, 3, 0, 7, 1, 2, 0.9, 0.4, 0.9, 0.4, out32), G.shape[0] * r
-        ),
-        "phi_ns_per_point_read_float32": per_point(
-            fld.read, (out32, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r
-        ),
-        # scale and offset passed: numba's dispatch of omitted defaults costs ~40 us a call
-        "uniform_ns_per_node_nodewise": per_point(
-            fill_uniform, (out, 3, 0, 2, 1, 2, 1.0, 0.0), (nx + 1) * r
-        ),
-        "philox_ns_per_word": per_point(words_only, (G, 3, 0, 7, 1, 2), G.shape[0] * r),
-    }
+    ax, ay, ab, ac = (0.9, 0.4), (0.8, 0.6), (0.49, 0.2), (0.8, 0.6)
+    parts = {}
+    for tag, like in (("", out), ("_float32", out32)):
+        parts["node_level_ns_per_half_node_point" + tag] = per_point(
+            fld.advance_rows, (G, Z, 0, n, 4, 0, 7, 1, 2, ax, ay, like), n * r
+        )
+        parts["bridge_ns_per_cell_centre" + tag] = per_point(
+            fld.bridge, (G, Z, 3, 0, 7, 1, 2, nx, ab, ac, 0, like), nx * r
+        )
+        parts["phi_ns_per_point_read" + tag] = per_point(
+            fld.read, (like, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r
+        )
+    # scale and offset passed: numba's dispatch of omitted defaults costs ~40 us a call
+    parts["uniform_ns_per_node_nodewise"] = per_point(
+        fill_uniform, (out, 3, 0, 2, 1, 2, 1.0, 0.0), (nx + 1) * r
+    )
+    parts["philox_ns_per_word"] = per_point(words_only, (G[:n], 3, 0, 7, 1, 2), n * r)
     for k, v in parts.items():
         print(f"  {k}: {v:.2f} ns (one thread)")
-    # per node and half level, one thread: the node-wise run's cell update; the floor's
-    # budget; what a 2-D field needs beyond its two Philox words (two normals, two AR(1)
-    # steps, one Phi) if the floor is to hold, against what it costs now
-    cell = 2e9 / best["node-wise"]
-    words = 2 * parts["philox_ns_per_word"]
-    left = ((FLOOR - 1) * cell + 2 * parts["uniform_ns_per_node_nodewise"] - 2 * words) / 2
-    now = 2 * parts["normals_and_ar1_ns_per_half_node_point"] + parts["phi_ns_per_point_read"]
+    # per point read (2 nx + 1 of them every two half levels): a node level's line (2 nx + 1
+    # half-node points) and a bridge (nx centres), then Phi; against the node-wise uniform
+    per_read = (
+        parts["node_level_ns_per_half_node_point"] * n / (2 * nx + 1)
+        + parts["bridge_ns_per_cell_centre"] * nx / (2 * nx + 1)
+        + parts["phi_ns_per_point_read"]
+    )
     bound = {
-        "node_wise_cell_update_ns": cell,
-        "philox_words_per_field_node_ns": words,
-        "floor_leaves_per_field_node_ns": left,
-        "normals_ar1_phi_per_field_node_ns_now": now - words,
+        "node_wise_cell_update_ns": 2e9 / best["node-wise"],
+        "field_ns_per_point_read": per_read,
+        "uniform_ns_per_point_nodewise": parts["uniform_ns_per_node_nodewise"],
+        "normals_per_point_read": (n + 4 * (-(-nx // 4))) / (2 * nx + 1),
     }
     print(
-        f"  the floor {FLOOR} leaves {left:.2f} ns a node and field for two normals, two "
-        f"AR(1) steps and one Phi beyond the words ({words:.2f} ns); they cost "
-        f"{now - words:.2f} ns now"
+        f"  a field costs {per_read:.2f} ns a point read (node level, bridge, Phi), a "
+        f"node-wise uniform {parts['uniform_ns_per_node_nodewise']:.2f} ns; "
+        f"{bound['normals_per_point_read']:.3f} normals a point read"
     )
     record = {
         "benchmark": "correlated random fields: cost per cell update against node-wise noise",
@@ -147,6 +148,8 @@ def main() -> None:
         "cell_updates_per_s": best,
         "cost_ratio": ratio,
         "cost_ratio_float32": ratio32,
+        "floors": FLOORS,
+        "sampler": "exponential bridge: node levels every 2 dy, cell centres between",
         "parts_one_thread": parts,
         "bound_one_thread": bound,
     }

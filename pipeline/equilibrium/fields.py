@@ -271,17 +271,18 @@ def advance_rows(G, Z, src, dst, level, r0, stream, k0, k1, ax, ay, like):
 
 
 @_loop
-def bridge(G, Z, level, r0, stream, k0, k1, m, ab, ac, like):
+def bridge(G, Z, level, r0, stream, k0, k1, m, ab, ac, above, like):
     """The cell centres of the half level between two node levels, from the exponential
-    bridge: G[2i + 1] <- a (G[2i + 1] + G[n + 2i + 1]) + b V_i for the m centres, with
-    (rows [0, n) and [n, 2 n)) the node levels above and below, ab = (a, b), and V the
-    centres' AR(1) line in x, ac = (rx, sx) at spacing dx, from the normals of counter
-    ``level`` (docs/fields.md: exact, since the separable exponential field is Markov in y
-    and its conditional law is a tensor product)."""
+    bridge: G[u + 2i + 1] <- a (G[u + 2i + 1] + G[d + 2i + 1]) + b V_i for the m centres,
+    u = ``above`` the first row of the node level above (0 or n), d the other line's (the
+    level below), ab = (a, b), and V the centres' AR(1) line in x, ac = (rx, sx) at spacing
+    dx, from the normals of counter ``level`` (docs/fields.md: exact, since the separable
+    exponential field is Markov in y and its conditional law is a tensor product)."""
     a, bb = ab
     rx, sx = ac
     n_real = G.shape[1]
     n = G.shape[0] // 2
+    below = n - above
     N = normal_scratch(Z, like)
     for blk in range((m + 3) // 4):
         normals_of(N, blk, level, r0, stream, k0, k1)
@@ -289,18 +290,19 @@ def bridge(G, Z, level, r0, stream, k0, k1, m, ab, ac, like):
             i = 4 * blk + lane
             if i >= m:
                 break
-            row = 2 * i + 1
+            row = above + 2 * i + 1
             for r in range(n_real):
                 z = np.float64(N[lane, r])
                 v = z if i == 0 else fma(rx, Z[4, r], sx * z)
                 Z[4, r] = v
-                G[row, r] = fma(a, G[row, r] + G[n + row, r], bb * v)
+                G[row, r] = fma(a, G[row, r] + G[below + 2 * i + 1, r], bb * v)
 
 
 @_loop
 def read(out, G, parity, m, scale, offset):
     """out[k, r] = offset + scale (Phi(G[2k + parity, r]) - 1/2) for the m rows of a level
-    (parity 0: nodes, 1: cell centres); Phi in out's type (:func:`read64`, :func:`read32`)."""
+    (parity 0: nodes, 1: cell centres; plus the first row of the line read, which is even);
+    Phi in out's type (:func:`read64`, :func:`read32`)."""
     read_of(out, G, parity, m, scale, offset)
 
 

@@ -181,23 +181,24 @@ def outputs_block(out, a, e):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
-    """The field state G (two lines: rows [0, n) read now, [n, 2 n) the next node level) to
-    half level ``level``: level 0 drawn afresh (so a repeat is harmless); an odd level draws
-    the node level below it, then its m cell centres by the bridge; an even one takes the
-    node level drawn before. Any level but 0 is called once, in order. coef = (x, y, b, c):
+    """The field state G to half level ``level``; returns the first row of the line to read.
+
+    G holds two lines of half-node points, rows [0, n) and [n, 2 n): node level 2j lives in
+    line j % 2, so no line is ever copied. Level 0 is drawn afresh (so a repeat is harmless);
+    an odd level 2j + 1 draws node level 2j + 2 into the other line, then its m cell centres
+    by the bridge into line j % 2 (whose node values are not read again); an even level's
+    line was drawn before. Any level but 0 is called once, in order. coef = (x, y, b, c):
     Correlation's pairs of the field; normals in the type of ``like``."""
     ax, ay, ab, ac = coef
     n = G.shape[0] // 2
+    line = n * ((level // 2) % 2)
     if level == 0:
         G[:] = 0.0
         fld.advance_rows(G, wrow, 0, 0, 0, r0, stream, k0, k1, ax, (0.0, 1.0), like)
     elif level % 2 == 1:
-        fld.advance_rows(G, wrow, 0, n, level + 1, r0, stream, k0, k1, ax, ay, like)
-        fld.bridge(G, wrow, level, r0, stream, k0, k1, m, ab, ac, like)
-    else:
-        for i in range(n):
-            for r in range(G.shape[1]):
-                G[i, r] = G[n + i, r]
+        fld.advance_rows(G, wrow, line, n - line, level + 1, r0, stream, k0, k1, ax, ay, like)
+        fld.bridge(G, wrow, level, r0, stream, k0, k1, m, ab, ac, line, like)
+    return line
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -213,10 +214,10 @@ def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
     if zphi > 0.0:
         if cor.phi:
             coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
-            _advance_field(
+            line = _advance_field(
                 gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, coef, m, xi
             )
-            fld.read(xi, gphi, parity, m, 1.0, 0.0)
+            fld.read(xi, gphi, line + parity, m, 1.0, 0.0)
         else:
             fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
         sp0, cp0 = np.sin(phi + g2), np.cos(phi + g2)
@@ -231,8 +232,8 @@ def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
     if zrho > 0.0:
         if cor.rho:
             coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
-            _advance_field(grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, coef, m, w)
-            fld.read(w, grho, parity, m, zrho, 1.0)
+            line = _advance_field(grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, coef, m, w)
+            fld.read(w, grho, line + parity, m, zrho, 1.0)
         else:
             fill_uniform(w[:m], level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
     elif level == 0:

@@ -207,10 +207,10 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, st, fst, phys):
     if zphi > 0.0:
         if cor.phi:
             coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
-            _advance_field(
+            line = _advance_field(
                 gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, coef, m, xi_v
             )
-            fld.read(xi_v, gphi, parity, m, 1.0, 0.0)
+            fld.read(xi_v, gphi, line + parity, m, 1.0, 0.0)
         else:
             fill_uniform_nodes(xi, m, level, r0, STREAM_INTERNAL_FRICTION, k0, k1, 1.0, 0.0)
         _friction(s, tc, q, xi, m, s0, c0, phi * zphi, sp0, cp0)
@@ -222,8 +222,8 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, st, fst, phys):
     if zrho > 0.0:
         if cor.rho:
             coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
-            _advance_field(grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, coef, m, w_v)
-            fld.read(w_v, grho, parity, m, zrho, 1.0)
+            line = _advance_field(grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, coef, m, w_v)
+            fld.read(w_v, grho, line + parity, m, zrho, 1.0)
         else:
             fill_uniform_nodes(w, m, level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
     elif level == 0:

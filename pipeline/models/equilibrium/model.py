@@ -216,9 +216,19 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
             "surcharge": p.surcharge,
             "cell_updates_per_realization": (p.nx + 1) * p.n_half,
             "cap_fraction_warn_threshold": CAP_FRACTION_WARN,
+            **(
+                {"field_sampler": FIELD_SAMPLER}
+                if any(scene.effects.lengths(e) for e in CELLS)
+                else {}
+            ),
         },
     )
     return ds
+
+
+# what drew a correlated field's numbers (docs/fields.md): the same law as the sampler
+# before it (every half level carried), other numbers
+FIELD_SAMPLER = "exponential bridge: node levels every 2 dy, cell centres between (#29)"
 
 
 def correlation_coords(scene, p: BinProblem) -> dict:
