@@ -40,9 +40,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .blockfile import SHARD_ATTRS
 from .errors import OutputPathError
-from .store import check_storable
+from .storable import check_storable
 from .units import cf_attributes
 
 SUFFIX = ".zarr"
@@ -330,9 +329,7 @@ class ZarrSink:
                 shutil.rmtree(child)
             else:
                 child.unlink()
-        ds = ds.copy(deep=False)
-        ds.attrs = {k: v for k, v in ds.attrs.items() if k not in SHARD_ATTRS}
-        ds = cf_attributes(ds)
+        ds = cf_attributes(ds)  # a store's block carries no shard attributes
         if self.float32:
             ds = ds.assign_attrs(storage_dtype="float32")
         template = {}

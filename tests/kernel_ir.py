@@ -24,7 +24,7 @@ ROWS = (
 )
 
 
-FIELD_LOOPS = ("normals64", "read64", "advance")
+FIELD_LOOPS = ("normals64", "read64", "advance_rows", "bridge")
 FIELD_LOOPS32 = ("normals32", "read32")
 NODE_LOOPS = (
     "_slopes",

@@ -46,7 +46,9 @@ def test_every_row_loop_vectorizes(ir, row):
     assert ir[row]["vector_double_ops"] > 0
 
 
-@pytest.mark.parametrize("loop", ["normals64", "read64", "advance", "normals32", "read32"])
+@pytest.mark.parametrize(
+    "loop", ["normals64", "read64", "advance_rows", "bridge", "normals32", "read32"]
+)
 def test_the_field_loops_vectorize_their_polynomials_and_call_no_libm(ir, loop):
     """The correlated fields' normals and Phi (pipeline.equilibrium.fields) are polynomials
     with explicit FMAs so that they vectorize over realizations: a libm log, exp or sin in
