@@ -31,9 +31,31 @@ def pytest_configure(config):
     folder = tempfile.mkdtemp(prefix="binstress_ir_")
     os.environ[IR_DIR] = folder  # inherited by the workers, spawned after this
     _IR["dir"] = folder
+    if _cache_is_cold():
+        _warm(Path(folder))
 
 
-def _start() -> None:
+def _cache_is_cold() -> bool:
+    from pipeline.jitcache import cache_dir
+
+    return not any(cache_dir().glob("*.nbi"))
+
+
+def _warm(folder: Path) -> None:
+    """A cold numba cache (a fresh clone): the guard's subprocess compiles the equilibrium
+    kernels into the real cache (it must compile them to read their IR anyway), beside a
+    second process for the other kernels, and the workers start once both are done, so no
+    two processes compile one kernel (a cold suite took 9 min on two workers that way, each
+    compiling the kernels)."""
+    from pipeline.jitcache import cache_dir
+
+    _start(cache=str(cache_dir()))
+    warm = subprocess.Popen([sys.executable, str(HERE / "warm_kernels.py")])
+    warm.wait()
+    _IR["proc"].wait()
+
+
+def _start(cache: str | None = None) -> None:
     if "proc" in _IR or "dir" not in _IR:
         return
     folder = Path(_IR["dir"])
@@ -50,7 +72,7 @@ def _start() -> None:
     )
     _IR["proc"] = subprocess.Popen(
         [sys.executable, "-c", script],
-        env={**os.environ, "NUMBA_CACHE_DIR": str(folder / "numba")},
+        env={**os.environ, "NUMBA_CACHE_DIR": cache or str(folder / "numba")},
     )
 
 
