@@ -542,3 +542,11 @@ def test_plot_of_the_wrong_product_or_of_a_sweep_is_one_line(tmp_path, capsys):
                          tmp_path / "h.png", "--label", "a")  # fmt: skip
     assert status == 2 and one_line(err) and "is a sweep over phi" in err
     assert not list(tmp_path.glob("[fgh].*"))
+
+
+def test_a_sweep_says_what_it_will_cost_before_it_starts(tmp_path, capsys):
+    raw = {**SDE, "sweep": {"eps": [0.1, 0.2, 0.3]}, "ensemble": {"realizations": 20}}
+    status, _, err = cli(capsys, "run", write(tmp_path / "s.yaml", raw), "-o", tmp_path / "r.nc")
+    assert status == 0
+    note = next(line for line in err.splitlines() if "a sweep of 3 points" in line)
+    assert "60 realizations" in note and "cell updates" in note and "of output" in note
