@@ -110,7 +110,8 @@ def _sde_kernel(out, keep, p, dy, nsteps, substeps, milstein, positive, k0, k1, 
             if milstein:
                 xn += half_ff * x * (wf * wf - dy) - half_fd * wf * wd
             s[r] = xn
-            bad |= not np.isfinite(xn) or (positive and xn < zero)
+            # bitwise, not short-circuit: a branch in this loop cost 5-8 % of the kernel
+            bad |= (not np.isfinite(xn)) | (positive & (xn < zero))
         if bad:
             for r in range(n_real):
                 if not np.isfinite(s[r]) or (positive and s[r] < zero):
