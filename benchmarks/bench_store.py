@@ -35,21 +35,15 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from bench_run_path import SCENE as RUN_PATH_SCENE
 
 from pipeline.cli import main as cli
 from pipeline.provenance import machine_line
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "store.json"
-SCENE = {
-    "name": "store_bench",
-    "model": "equilibrium",
-    "material": {"phi": 30, "delta": 15},
-    "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
-    "grid": {"dx": 0.02, "depth": 5.0},
-    "wall": "paper",
-    "ensemble": {"realizations": 200, "seed": 1},
-    "output": {"fields": ["sigma_yy"], "x": [0.0], "y_every": 1},
-}
+# bench_run_path.py's problem, the centreline at every level (run as a script, this folder
+# is on the path)
+SCENE = dict(RUN_PATH_SCENE)
 SETTINGS = ("threads-nc", "threads-zarr", "cluster-zarr")
 
 
