@@ -407,6 +407,16 @@ def connect(workers: int | None = None, scheduler: str | None = None):
     return Client(cluster)
 
 
+def _close(client, workers: int | None) -> None:
+    """Close a run's client, and the local cluster it started (``workers``), if any."""
+    if client is None:
+        return
+    cluster = getattr(client, "cluster", None)
+    client.close()
+    if cluster is not None and workers:
+        cluster.close()
+
+
 def run_ensemble(
     point: RunPoint | Scene,
     out: str | Path,
@@ -489,11 +499,7 @@ def run_ensemble(
             folder.rmdir()
         raise
     finally:
-        if client is not None:
-            cluster = getattr(client, "cluster", None)
-            client.close()
-            if cluster is not None and workers:
-                cluster.close()
+        _close(client, workers)
         for status, (count, names) in recomputed.items():
             if count:
                 what = (
@@ -570,15 +576,11 @@ def _run_into_store(point, out, workers, scheduler, float32, progress, threads, 
             _run_distributed(client, point, todo, key, float32, False, progress, compress, sink)
         sink.close(lambda ds: point.model.finish(scene, ds, True))
     finally:
-        try:
-            sink.stop_writer()  # an interrupt: what was handed over is written still
-        except Exception:  # the error that ended the run is the one to report
-            pass
-        if client is not None:
-            cluster = getattr(client, "cluster", None)
-            client.close()
-            if cluster is not None and workers:
-                cluster.close()
+        # an interrupt: what was handed over is written still; the error that ended the
+        # run, if any, is the one to report
+        with contextlib.suppress(Exception):
+            sink.stop_writer()
+        _close(client, workers)
         for what, names in (("of another run: emptied the store", found),
                             ("failing their checksum: written again", damaged)):  # fmt: skip
             if names:

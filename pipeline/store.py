@@ -155,8 +155,13 @@ def check_output_path(
     name = str(out)
     if not name or name == ".":
         raise OutputPathError("--output = '': give a file name ending in .nc")
+    for inp in inputs:
+        if Path(inp).exists() and Path(inp).resolve() == out.resolve():
+            raise OutputPathError(
+                f"--output = {name!r}: is this command's input; give another output"
+            )
     if allow_store and out.suffix == ".zarr":
-        return _check_store_path(out, inputs, force)
+        return _check_store_path(out, force)
     if out.suffix != ".nc":
         allowed = ".nc (or .zarr, a store)" if allow_store else ".nc"
         raise OutputPathError(f"--output = {name!r}: must end in {allowed}")
@@ -164,11 +169,6 @@ def check_output_path(
         raise OutputPathError(f"--output = {name!r}: is a folder; name a .nc file in it")
     if out.exists() and not out.is_file():
         raise OutputPathError(f"--output = {name!r}: exists and is not a regular file")
-    for inp in inputs:
-        if Path(inp).exists() and Path(inp).resolve() == out.resolve():
-            raise OutputPathError(
-                f"--output = {name!r}: is this command's input; give another output"
-            )
     if out.is_file() and not force and not is_binstress_file(out):
         raise OutputPathError(
             f"--output = {name!r}: exists and is not a binstress result; give another output, "
@@ -185,14 +185,11 @@ def check_output_path(
     return out
 
 
-def _check_store_path(out: Path, inputs: tuple[str | Path, ...], force: bool) -> Path:
+def _check_store_path(out: Path, force: bool) -> Path:
     """:func:`check_output_path` of a Zarr store (a folder): new, or a binstress store."""
     name = str(out)
     if out.exists() and not out.is_dir():
         raise OutputPathError(f"--output = {name!r}: exists and is not a folder (a store is one)")
-    for inp in inputs:
-        if Path(inp).exists() and Path(inp).resolve() == out.resolve():
-            raise OutputPathError(f"--output = {name!r}: is this command's input")
     from .zarrstore import is_binstress_store
 
     if out.is_dir() and not force and not is_binstress_store(out):

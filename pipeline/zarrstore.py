@@ -328,6 +328,8 @@ class ZarrSink:
         template = {}
         encoding: dict[str, dict[str, Any]] = {}
         for name in _along_realization(ds):
+            if name == "realization":  # written whole, below
+                continue
             var = ds[name]
             shape = tuple(self.n_real if d == "realization" else n for d, n in var.sizes.items())
             chunks = tuple(min(self.chunk, self.n_real) if d == "realization" else n
@@ -335,12 +337,11 @@ class ZarrSink:
             dtype = var.dtype
             if self.float32 and dtype == np.float64:
                 dtype = np.dtype(np.float32)
-            if name == "realization":
-                continue
             template[name] = xr.Variable(
                 var.dims, da.zeros(shape, dtype=var.dtype, chunks=chunks), var.attrs
             )
-            encoding[name] = {"chunks": chunks, "dtype": dtype, "compressors": self._codecs()}
+            encoding[name] = {"chunks": chunks, "dtype": dtype,
+                              "compressors": chunk_codecs(self.complevel)}  # fmt: skip
         coords = {c: ds[c].variable for c in ds.coords if "realization" not in ds[c].dims}
         real = ds["realization"]
         coords["realization"] = xr.Variable(
@@ -358,14 +359,6 @@ class ZarrSink:
             shell.to_zarr(self.path, compute=False, mode="a", zarr_format=3,
                           consolidated=False, encoding=encoding)  # fmt: skip
         _group(self.path, "r+").attrs["defined"] = True
-
-    def _codecs(self):
-        """Bytes-to-bytes codecs of every chunk: zstd at ``complevel`` (0: none), then
-        CRC-32C, so that a flipped byte in a chunk fails as it is read, by any reader."""
-        from zarr.codecs import Crc32cCodec, ZstdCodec
-
-        crc = Crc32cCodec()
-        return (ZstdCodec(level=int(self.complevel)), crc) if self.complevel else (crc,)
 
     def close(self, finish: Callable[[xr.Dataset], xr.Dataset]) -> Path:
         """Set the attributes ``finish`` (the model's, on the whole result) adds or
@@ -388,9 +381,6 @@ class ZarrSink:
         _group(self.path, "r+").attrs["complete"] = True
         self.path.with_name(f".{self.path.name}.define.lock").unlink(missing_ok=True)
         return self.path
-
-    def discard(self) -> None:
-        """A failed or interrupted run: the recorded blocks stay for the rerun."""
 
 
 class _Writer:
@@ -427,6 +417,15 @@ class _Writer:
         self._thread.join()
         if self._error is not None:
             raise self._error
+
+
+def chunk_codecs(complevel: int = 0) -> tuple:
+    """Bytes-to-bytes codecs of every chunk: zstd at ``complevel`` (0: none), then CRC-32C,
+    so that a flipped byte in a chunk fails as it is read, by any reader."""
+    from zarr.codecs import Crc32cCodec, ZstdCodec
+
+    crc = Crc32cCodec()
+    return (ZstdCodec(level=int(complevel)), crc) if complevel else (crc,)
 
 
 def _plain(v: Any) -> Any:
@@ -482,7 +481,7 @@ def write_store(
     ds = cf_attributes(ds)
     if float32:
         ds = ds.assign_attrs(storage_dtype="float32")
-    codecs = ZarrSink(path, 1, 1, key, complevel=complevel)._codecs()
+    codecs = chunk_codecs(complevel)
     encoding: dict[str, dict[str, Any]] = {}
     for name, var in ds.data_vars.items():
         chunks = tuple(min(realization_chunk, n) if d == "realization" else n
