@@ -38,7 +38,7 @@ def pytest_configure(config):
 def _cache_is_cold() -> bool:
     from pipeline.jitcache import cache_dir
 
-    return not any(cache_dir().glob("*.nbi"))
+    return not any(cache_dir().rglob("*.nbi"))  # numba keeps a folder per source tree
 
 
 def _warm(folder: Path) -> None:
