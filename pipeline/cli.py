@@ -127,12 +127,20 @@ def _parser() -> argparse.ArgumentParser:
     loads = sub.add_parser(
         "loads",
         help="silo design loads (EN 1991-4) of a scene with silo and bulk, in kPa",
-        description="Prints the load cases' filling pressures and writes them (and, for "
-        "model janssen-sde, the stochastic loads beside them) to NetCDF.",
+        description="Prints every load case and part of EN 1991-4 (filling, discharge, "
+        "patches, the vertical wall force, hopper or flat bottom) with the classification and "
+        "the limitations, and writes them (and, for model janssen-sde, the stochastic loads "
+        "beside them) to NetCDF.",
     )
     loads.add_argument("scene", help="scene YAML file with silo and bulk sections")
     loads.add_argument("-o", "--output", help="NetCDF file (default data/runs/NAME.loads.nc)")
     loads.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    loads.add_argument(
+        "--csv", metavar="DIR", help="also write each table as DIR/NAME.csv, at every depth"
+    )
+    loads.add_argument(
+        "--report", metavar="FILE.html", help="also write the calculation report (HTML)"
+    )
     loads.add_argument(
         "--force", action="store_true", help="replace an output file that binstress did not write"
     )
@@ -327,7 +335,7 @@ def _load_loads_scene(path, overrides):
 
 
 def _cmd_loads(args: argparse.Namespace) -> int:
-    from .loads import design_loads, stochastic_loads
+    from .loads import design, stochastic_loads
 
     scene = _load_loads_scene(args.scene, args.overrides)
     if scene is None:
@@ -338,51 +346,76 @@ def _cmd_loads(args: argparse.Namespace) -> int:
         else safe_output_path(f"{scene.name}.loads.nc", root=DEFAULT_RUNS)
     )
     out = check_output_path(out, inputs=(args.scene,), force=args.force)
-    design = design_loads(scene)  # validates the depth grid before any ensemble
+    extra = _check_loads_extras(args, out)
+    calc = design(scene)  # validates the depth grid before any ensemble
     if scene.stochastic:
         from .loads import check_ensemble_size
 
         check_ensemble_size(scene)
-    ds = design
+    ds = calc.ds
     if scene.silo.shape == "plane":
         from .loads import plane_equilibrium
 
-        ds = ds.merge(plane_equilibrium(scene, design), combine_attrs="no_conflicts")
+        ds = ds.merge(plane_equilibrium(scene, ds), combine_attrs="no_conflicts")
     if scene.stochastic:
         import xarray as xr
 
-        ds = xr.merge([stochastic_loads(scene, design), ds], combine_attrs="override")
+        ds = xr.merge([stochastic_loads(scene, calc.ds), ds], combine_attrs="override")
     with output_lock(out):  # the file first: a reader of the table may stop early (| head)
         clean_stale_temps(out)
         written = write_atomic(ds, out)
+    if args.csv is not None:
+        from .eurocode.report import write_csv
+
+        write_csv(ds, extra["csv"])
+    if args.report is not None:
+        from .eurocode.report import write_report
+
+        write_report(calc, ds, extra["report"])
     print(_loads_table(ds))
     print(str(written))
+    for path in extra.values():
+        print(str(path))
     return 0
 
 
+def _check_loads_extras(args: argparse.Namespace, out: Path) -> dict:
+    """The --csv folder and the --report file, checked before any work: not an input, not
+    the NetCDF output, in a folder that exists (a report: an .html name)."""
+    extra = {}
+    scene = Path(args.scene).resolve()
+    if args.csv is not None:
+        d = Path(args.csv)
+        if str(args.csv).strip() == "":
+            raise SceneError("--csv '': give a folder for the CSV tables")
+        if d.exists() and not d.is_dir():
+            raise SceneError(f"--csv {args.csv}: exists and is not a folder")
+        if not d.parent.resolve().is_dir():
+            raise SceneError(f"--csv {args.csv}: its parent folder does not exist")
+        extra["csv"] = d
+    if args.report is not None:
+        r = Path(args.report)
+        if r.suffix.lower() not in (".html", ".htm"):
+            raise SceneError(f"--report {args.report}: the report is HTML, give a .html file")
+        if r.resolve() in (scene, out.resolve()):
+            raise SceneError(f"--report {args.report}: is the scene or the NetCDF output")
+        if not r.parent.resolve().is_dir():
+            raise SceneError(f"--report {args.report}: its folder does not exist")
+        if r.is_dir():
+            raise SceneError(f"--report {args.report}: is a folder")
+        extra["report"] = r
+    return extra
+
+
 def _loads_table(ds) -> str:
-    import numpy as np
+    from .eurocode.tables import console
 
     z = ds.z.values
-    rows = np.unique(np.r_[np.linspace(0, len(z) - 1, 9).round().astype(int)])
+    lines = [console(ds)]
     a = ds.attrs
-    head = (
-        f"{a['title']}\n  {a['slenderness']} (h_c/d_c = {a['aspect_ratio_h_c_d_c']:.4g}), "
-        f"A/U = {a['hydraulic_radius_m']:.4g} m, C_pf = {a['C_pf']:.4g}"
-        + (f", C_h = {a['C_h']}, C_w = {a['C_w']}, C_pe = {a['C_pe']:.4g}" if "C_h" in a else "")
-    )
-    cases = list(ds.load_case.values)
-    lines = [head, "  z [m]  " + "  ".join(f"{c:>26s}" for c in cases)]
-    lines.append("         " + "  ".join(f"{'p_hf  p_wf  p_vf [kPa]':>26s}" for _ in cases))
-    for i in rows:
-        cells = [
-            f"{float(ds.p_hf[j, i]):8.4g} {float(ds.p_wf[j, i]):8.4g} {float(ds.p_vf[j, i]):8.4g}"
-            for j in range(len(cases))
-        ]
-        lines.append(f"  {z[i]:6.3g}  " + "  ".join(f"{c:>26s}" for c in cells))
     if "p_h_mean" in ds:
         lines.append(
-            f"  stochastic (cov {a['cov']:g}, ell {a['correlation_length_m']:g} m, "
+            f"stochastic (cov {a['cov']:g}, ell {a['correlation_length_m']:g} m, "
             f"{a['realizations']} realizations): at z = {z[-1]:g} m mean "
             f"{float(ds.p_h_mean[-1]):.4g} kPa, 95% {float(ds.p_h_q95[-1]):.4g}, "
             f"q95/mean {float(ds.q95_over_mean[-1]):.4g} vs 1 + C_pf = {a['one_plus_C_pf']:.4g}, "

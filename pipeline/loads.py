@@ -1,18 +1,9 @@
-"""Silo design loads: the Janssen load cases of EN 1991-4 and the stochastic loads beside them.
+"""Silo design loads: EN 1991-4's characteristic loads and the stochastic loads beside them.
 
-Formulas (docs/loads.md gives them with their clauses, as recalled, not checked against the
-code's text here, and the wheat example by hand):
-
-    z_0  = (A/U) / (K mu)                          Janssen depth          EN 1991-4 (5.5)
-    p_hf = gamma K z_0 (1 - exp(-z / z_0))        horizontal pressure     (5.1), (5.3), (5.6)
-    p_wf = mu p_hf                                wall friction traction  (5.2)
-    p_vf = p_hf / K                               vertical stress         (5.4)
-    C_pf = 0.21 C_op (1 + 2 E^2) (1 - exp(-1.5 (h_c/d_c - 1)))   filling patch   (5.9)
-    C_pe = 0.42 C_op (1 + 2 E^2) (1 - exp(-1.5 (h_c/d_c - 1)))   discharge patch (5.17)
-
-with E = 2 e_f / d_c, the factors taken as 0 where h_c/d_c <= 1; discharge factors
-C_h = 1.15, C_w = 1.10 for slender silos (5.12), (5.13). The three load cases of Table 3.1
-take K and mu at their upper (x a) or lower (/ a) characteristic values.
+The code's loads (every load case and part: filling, discharge, patches, vertical wall force,
+hoppers and flat bottoms) are computed by :mod:`pipeline.eurocode`; docs/loads.md gives the
+formulas with their clauses and two silos by hand. This module adds the depth grid, the
+stochastic loads and the plane silo's 2-D equilibrium solution.
 
 Stochastic loads: mu(z) = mu_m (1 + cov g(z)), g the unit-variance Ornstein-Uhlenbeck process
 of correlation length ell [m], i.e. the correlated Janssen equation of :mod:`pipeline.janssen.ou`
@@ -29,27 +20,15 @@ import xarray as xr
 
 from .chunking import auto_chunk
 from .errors import SceneError
+from .eurocode.design import LOAD_CASES, Design, calculate, characteristic  # noqa: F401
 from .models.base import Footprint
 from .silo import LoadsScene
 
-LOAD_CASES = ("max_normal_pressure", "max_wall_friction", "max_vertical_load")
-# (K up?, mu up?) of EN 1991-4 Table 3.1
-_CASE_SIGNS = {
-    "max_normal_pressure": (True, False),
-    "max_wall_friction": (True, True),
-    "max_vertical_load": (False, False),
-}
-C_H, C_W = 1.15, 1.10
 QUANTILES = (0.05, 0.95, 0.99)
+_VERSION_KEYS = ("binstress_version", "source_sha256", "git_commit")
 # what one command may hold in memory: depths, and depths x realizations of the ensemble
 MAX_DEPTHS = 1_000_000
 MAX_VALUES = 100_000_000  # 0.8 GB of float64
-
-
-def characteristic(k_m: float, a_k: float, mu_m: float, a_mu: float, case: str):
-    """(K, mu) of a load case: the upper value m a or the lower m / a (Table 3.1)."""
-    k_up, mu_up = _CASE_SIGNS[case]
-    return (k_m * a_k if k_up else k_m / a_k), (mu_m * a_mu if mu_up else mu_m / a_mu)
 
 
 def janssen_pressures(z, gamma: float, k: float, mu: float, r_h: float):
@@ -93,71 +72,28 @@ def check_ensemble_size(scene: LoadsScene) -> None:
         )
 
 
-def design_loads(scene: LoadsScene) -> xr.Dataset:
-    """The filling pressures of the three load cases on (load_case, z), with the factors."""
-    s, b = scene.silo, scene.bulk
-    z = depths(scene)
-    r_h = s.hydraulic_radius_m
-    ks, mus = zip(
-        *(characteristic(b.K_m, b.a_K, b.mu_m, b.a_mu, c) for c in LOAD_CASES), strict=True
-    )
-    cols = [
-        janssen_pressures(z, b.unit_weight_kN_m3, k, m, r_h) for k, m in zip(ks, mus, strict=True)
-    ]
-    e = 2 * s.eccentricity_m / s.d_c
-    c_pf = patch_factor(b.C_op, s.aspect, e)
-    attrs = {
-        "title": f"binstress loads of scene {scene.name!r} (EN 1991-4 filling, Janssen)",
+def design(scene: LoadsScene) -> Design:
+    """The calculation of EN 1991-4's loads for a scene (pipeline.eurocode.design): the
+    dataset, the ledger of formulas, the classification and the limitations."""
+    from .provenance import code_version
+
+    out = calculate(scene, depths(scene))
+    version = {k: v for k, v in code_version().items() if k in _VERSION_KEYS}
+    out.ds.attrs = {
+        "title": f"binstress loads of scene {scene.name!r} (EN 1991-4:2006)",
         "Conventions": "CF-1.11",
         "scene_name": scene.name,
         "scene_yaml": scene.yaml(),
-        "slenderness": s.slenderness,
-        "aspect_ratio_h_c_d_c": s.aspect,
-        "d_c_m": s.d_c,
-        "h_c_m": s.height_m,
-        "hydraulic_radius_m": r_h,
-        "unit_weight_kN_m3": b.unit_weight_kN_m3,
-        "eccentricity_ratio_E": e,
-        "C_pf": c_pf,
+        **out.ds.attrs,
+        **version,
     }
-    if s.slenderness == "slender":
-        attrs.update({"C_h": C_H, "C_w": C_W, "C_pe": patch_factor(b.C_op, s.aspect, e, True)})
-    else:
-        attrs["note"] = (
-            f"{s.slenderness} silo: the code's modified pressure distribution for this class "
-            "is not implemented; these are the Janssen pressures and patch factor only"
-        )
+    return out
 
-    def var(i, long):
-        return (
-            ("load_case", "z"),
-            np.array([c[i] for c in cols]),
-            {"units": "kPa", "long_name": long},
-        )
 
-    return xr.Dataset(
-        {
-            "p_hf": var(0, "horizontal filling pressure on the wall"),
-            "p_wf": var(1, "wall frictional traction at filling"),
-            "p_vf": var(2, "vertical stress in the solid at filling"),
-        },
-        coords={
-            "load_case": ("load_case", list(LOAD_CASES)),
-            "z": ("z", z, {"units": "m", "long_name": "depth below the equivalent surface"}),
-            "K": ("load_case", np.array(ks), {"units": "1", "long_name": "lateral pressure ratio"}),
-            "mu": (
-                "load_case",
-                np.array(mus),
-                {"units": "1", "long_name": "wall friction coefficient"},
-            ),
-            "z0": (
-                "load_case",
-                r_h / (np.array(ks) * np.array(mus)),
-                {"units": "m", "long_name": "Janssen characteristic depth"},
-            ),
-        },
-        attrs=attrs,
-    )
+def design_loads(scene: LoadsScene) -> xr.Dataset:
+    """Every load case and part of EN 1991-4 for the scene, on (load_case, z) and, with a
+    hopper, (hopper_case, x): :func:`design`'s dataset."""
+    return design(scene).ds
 
 
 def _quantile_se(x: np.ndarray, q: float) -> tuple[np.ndarray, np.ndarray]:
@@ -260,8 +196,8 @@ def stochastic_loads(scene: LoadsScene, design: xr.Dataset | None = None) -> xr.
             "length_scale_L_m": length,
             "alpha_per_L": a,
             "eps": eps,
-            "K": k,
-            "mu": mu,
+            "K_mean": k,
+            "mu_mean": mu,
             "one_plus_C_pf": 1.0 + c_pf,
             "clipped_rate_steps": int(clips.sum()),
             "clipped_rate_fraction": float(clips.sum() / (2 * nsteps * n_real)),

@@ -11,22 +11,38 @@ A scene with ``silo`` and ``bulk`` sections is a design-load scene, run by ``bin
     effects: {wall_friction_noise: {cov: 0.1, correlation_length_m: 0.5}}   # janssen-sde
 
 Units are in the key names. ``material`` may be left out: phi = phi_im, delta = atan(mu_m).
+The silo may also say its action class (1, 2, 3), wall thickness, outlet eccentricity e_o,
+and its bottom: ``bottom: flat`` or a ``hopper: {height_m, outlet_diameter_m}`` (conical in
+a circular silo, a wedge in a plane one; C_b, mu_m and a_mu of the hopper wall optional).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any, Literal
+from typing import Any, Literal, Self
 
 from pydantic import Field, model_validator
 
 from .errors import SceneError
+from .eurocode.classify import RETAINING as SQUAT
+from .eurocode.classify import slenderness as _slenderness
 from .scene import validate_model
 from .schema import Ensemble, Material, Num, Strict
 
-# EN 1991-4, 1.5.45 / 5.1: the classes by aspect ratio h_c / d_c
-SLENDER, INTERMEDIATE, SQUAT = 2.0, 1.0, 0.4
+
+class Hopper(Strict):
+    """A hopper below the vertical wall: conical (circular silo) or a wedge (plane silo)."""
+
+    height_m: Num = Field(gt=0, description="vertical height, transition to outlet [m]")
+    outlet_diameter_m: Num = Field(ge=0, description="outlet diameter (a slot: width) [m]")
+    C_b: Num | None = Field(
+        default=None, ge=1, le=2, description="bottom load magnifier (default from the class)"
+    )
+    mu_m: Num | None = Field(
+        default=None, gt=0, le=1, description="hopper wall friction, mean (default: the wall's)"
+    )
+    a_mu: Num | None = Field(default=None, ge=1, le=2, description="its scatter factor")
 
 
 class Silo(Strict):
@@ -36,9 +52,18 @@ class Silo(Strict):
     length_m: Num | None = Field(default=None, gt=0, description="inner length b [m]")
     height_m: Num = Field(gt=0, description="height h_c of the vertical wall [m]")
     eccentricity_m: Num = Field(default=0.0, ge=0, description="filling eccentricity e_f [m]")
+    outlet_eccentricity_m: Num = Field(default=0.0, ge=0, description="outlet eccentricity e_o [m]")
+    action_class: Literal[1, 2, 3] | None = Field(
+        default=None, description="action assessment class 1, 2 or 3 (EN 1991-4, 2.5)"
+    )
+    wall_thickness_m: Num | None = Field(default=None, gt=0, description="wall thickness t [m]")
+    bottom: Literal["flat", "hopper"] | None = Field(
+        default=None, description="flat, or hopper (default: hopper if one is given)"
+    )
+    hopper: Hopper | None = None
 
     @model_validator(mode="after")
-    def _dimensions(self) -> Silo:
+    def _dimensions(self) -> Self:
         needs = {"circular": ("diameter_m",), "rectangular": ("width_m", "length_m")}
         need = needs.get(self.shape, ("width_m",))
         missing = [k for k in need if getattr(self, k) is None]
@@ -51,7 +76,24 @@ class Silo(Strict):
         ]
         if extra:
             raise ValueError(f"a {self.shape} silo takes {', '.join(need)}, not {extra[0]}")
+        if self.bottom == "hopper" and self.hopper is None:
+            raise ValueError("bottom: hopper needs a hopper: {height_m, outlet_diameter_m}")
+        if self.bottom == "flat" and self.hopper is not None:
+            raise ValueError("bottom: flat, but a hopper is given (leave one out)")
         return self
+
+    @property
+    def bottom_kind(self) -> str:
+        return self.bottom or ("hopper" if self.hopper is not None else "flat")
+
+    @property
+    def area_m2(self) -> float:
+        """Cross-section A [m2] (a plane silo: per metre of length)."""
+        if self.shape == "circular":
+            return math.pi * self.diameter_m**2 / 4.0
+        if self.shape == "rectangular":
+            return self.width_m * self.length_m
+        return self.width_m
 
     @property
     def hydraulic_radius_m(self) -> float:
@@ -80,12 +122,8 @@ class Silo(Strict):
 
     @property
     def slenderness(self) -> str:
-        r = self.aspect
-        if r >= SLENDER:
-            return "slender"
-        if r > INTERMEDIATE:
-            return "intermediate"
-        return "squat"
+        """slender, intermediate or squat (EN 1991-4, 1.5, 5.1)."""
+        return _slenderness(self.aspect)
 
 
 class Bulk(Strict):
@@ -105,9 +143,12 @@ class Bulk(Strict):
     phi_im: Num = Field(gt=0, lt=90, description="mean angle of internal friction [deg]")
     a_phi: Num = Field(ge=1, le=2, description="scatter factor of phi_i (1 to 2)")
     C_op: Num = Field(ge=0, le=2, description="patch load solid reference factor (0 to 2)")
+    phi_r: Num | None = Field(
+        default=None, gt=0, lt=90, description="angle of repose [deg] (squat silos need it)"
+    )
 
     @model_validator(mode="after")
-    def _upper_values(self) -> Bulk:
+    def _upper_values(self) -> Self:
         if self.K_m * self.a_K >= 1:
             raise ValueError(
                 f"K_m a_K = {self.K_m:g} x {self.a_K:g} = {self.K_m * self.a_K:.4g}: the upper "
@@ -165,6 +206,65 @@ class LoadsScene(Strict):
         return yaml.safe_dump(self.model_dump(mode="json", exclude_none=True), sort_keys=False)
 
 
+def _check_bottom(scene: LoadsScene) -> None:
+    """Eccentricities inside the geometry, the hopper inside the silo, the 5.2.4 range."""
+    s = scene.silo
+    h = s.hopper
+    outlet = h.outlet_diameter_m if h is not None else 0.0
+    if h is not None and s.shape == "rectangular":
+        raise SceneError(
+            "silo.hopper: a pyramidal hopper (rectangular silo) is not computed; binstress "
+            "loads takes a conical hopper in a circular silo and a wedge in a plane one"
+        )
+    if h is not None and outlet >= s.d_c:
+        raise SceneError(
+            f"silo.hopper.outlet_diameter_m = {outlet:g}: the outlet must be narrower than "
+            f"the silo, d_c = {s.d_c:g} m"
+        )
+    room = s.d_c / 2 - outlet / 2
+    if s.outlet_eccentricity_m > room:
+        raise SceneError(
+            f"silo.outlet_eccentricity_m = {s.outlet_eccentricity_m:g}: the outlet must lie "
+            f"inside the silo, e_o at most (d_c - outlet)/2 = {room:g} m"
+        )
+    if h is not None and s.outlet_eccentricity_m > 0:
+        raise SceneError(
+            f"silo.outlet_eccentricity_m = {s.outlet_eccentricity_m:g}: a hopper's outlet is "
+            "at its apex (e_o = 0); an eccentric outlet goes with a flat bottom"
+        )
+    large = max(s.eccentricity_m, s.outlet_eccentricity_m) > 0.25 * s.d_c
+    aac = s.action_class or 2
+    if large and s.shape == "circular" and s.slenderness == "slender" and aac > 1:
+        raise SceneError(
+            f"silo: e = max(e_f, e_o) = {max(s.eccentricity_m, s.outlet_eccentricity_m):g} m "
+            f"> 0.25 d_c = {0.25 * s.d_c:g} m in a slender circular silo of action class "
+            f"{aac}: the large-eccentricity discharge of EN 1991-4 5.2.4 is not computed"
+        )
+
+
+def _check_pile(scene: LoadsScene) -> None:
+    from .eurocode.walls import janssen_depth, pile_depth
+
+    s, b = scene.silo, scene.bulk
+    h_o = pile_depth(s.shape, s.d_c, b.phi_r)
+    z_o = min(
+        janssen_depth(s.hydraulic_radius_m, k, m)
+        for k in (b.K_m * b.a_K, b.K_m / b.a_K)
+        for m in (b.mu_m * b.a_mu, b.mu_m / b.a_mu)
+    )
+    if h_o >= z_o:
+        raise SceneError(
+            f"bulk.phi_r = {b.phi_r:g}: the filling pile reaches h_o = {h_o:.4g} m below the "
+            f"equivalent surface, not above the Janssen depth z_o = {z_o:.4g} m that the "
+            "squat-silo pressures (5.3.1.1) need"
+        )
+    if h_o >= s.height_m:
+        raise SceneError(
+            f"bulk.phi_r = {b.phi_r:g}: the filling pile (h_o = {h_o:.4g} m) is deeper than "
+            f"the wall, silo.height_m = {s.height_m:g}"
+        )
+
+
 def is_loads_scene(raw: Any) -> bool:
     return isinstance(raw, Mapping) and ("silo" in raw or "bulk" in raw)
 
@@ -178,6 +278,7 @@ def validate_loads(raw: Mapping[str, Any]) -> LoadsScene:
             f"silo.eccentricity_m = {s.eccentricity_m:g}: the filling eccentricity e_f must "
             f"lie inside the silo, at most d_c/2 = {s.d_c / 2:g} m"
         )
+    _check_bottom(scene)
     if scene.stochastic:
         from .janssen.stability import check_step
 
@@ -198,12 +299,20 @@ def validate_loads(raw: Mapping[str, Any]) -> LoadsScene:
             f"ensemble.realizations = {scene.ensemble.realizations}: the stochastic loads "
             "report a spread and an exceedance; give at least 2 (thousands for a 95% value)"
         )
-    if s.aspect <= SQUAT:
+    if s.aspect <= SQUAT and s.bottom_kind == "flat":
         raise SceneError(
-            f"silo: h_c/d_c = {s.height_m:g}/{s.d_c:g} = {s.aspect:.4g} is a retaining silo "
-            f"(h_c/d_c <= {SQUAT}), outside the slender, intermediate and squat classes of "
-            "EN 1991-4 that binstress loads computes"
+            f"silo: h_c/d_c = {s.height_m:g}/{s.d_c:g} = {s.aspect:.4g} with a flat bottom is "
+            f"a retaining silo (h_c/d_c <= {SQUAT}, EN 1991-4 5.4), which binstress loads "
+            "does not compute (with a hopper it is a squat silo)"
         )
+    if s.slenderness != "slender":
+        if scene.bulk.phi_r is None:
+            raise SceneError(
+                f"bulk.phi_r: {'an' if s.slenderness == 'intermediate' else 'a'} "
+                f"{s.slenderness} silo (h_c/d_c = {s.aspect:.4g} < 2) needs the angle of repose"
+                " for its filling pile (EN 1991-4 5.3.1.1; Table E.1: wheat 34)"
+            )
+        _check_pile(scene)
     if scene.model == "janssen-sde" and scene.effects.wall_friction_noise is None:
         raise SceneError(
             "effects.wall_friction_noise: model 'janssen-sde' needs {cov, correlation_length_m}"

@@ -26,6 +26,7 @@ WHEAT = {
         "phi_im": 30,
         "a_phi": 1.12,
         "C_op": 0.5,
+        "phi_r": 34,
     },
     "grid": {"dz_m": 0.1},
 }
@@ -100,7 +101,7 @@ def test_slenderness_classes_and_a_retaining_silo_is_said():
         return validate_loads(with_(WHEAT, silo__height_m=h)).silo.slenderness
 
     assert (cls(24), cls(12), cls(9), cls(3)) == ("slender", "slender", "intermediate", "squat")
-    with pytest.raises(SceneError, match=r"retaining silo .*outside the slender"):
+    with pytest.raises(SceneError, match=r"with a flat bottom is a retaining silo"):
         validate_loads(with_(WHEAT, silo__height_m=2.0))
     # patch factor vanishes at h_c/d_c <= 1
     assert patch_factor(0.5, 0.9) == 0.0
