@@ -157,3 +157,39 @@ def step(nx: int, from_nodes: bool) -> Step:
         np.abs(mid) - np.abs(e_lo), np.abs(e_hi) - np.abs(mid),
         dst.w,
     )  # fmt: skip
+
+
+def kernel_coefficients(nx: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The round bin's geometry as the kernel reads it, index 0 for a half step from the
+    nodes and 1 for one from the cells:
+
+    corr (2, 8, nx + 1): per destination cell, (alpha_l, beta_l, alpha_r, beta_r, rho_l,
+        rho_r, eta_l, eta_r) of  u_D = alpha_l u_l + beta_l u'_l + alpha_r u_r + beta_r u'_r
+        - lam (rho_r f_r - rho_l f_l) + lam (eta_l s_tt,l + eta_r s_tt,r) (+ dy w_D for b):
+        alpha = I0 / W, beta = I1 / (dx W), rho = |x_edge| dx / W, eta = H dx / W. A wall
+        cell's missing part has alpha = beta = 0. In the plane bin these would be 1/2,
+        +-1/8, 1 and 0.
+    pred (2, 2, nx + 1): per source point, 1/x (0 on the axis) and the factor of c' in c/x's
+        limit on the axis (1/dx there, 0 elsewhere).
+    wts (2, nx + 1): int |x| of the node cells and of the cells (the r-weighted content).
+    """
+    dx = 1.0 / nx
+    corr = np.zeros((2, 8, nx + 1))
+    pred = np.zeros((2, 2, nx + 1))
+    wts = np.zeros((2, nx + 1))
+    for k, from_nodes in enumerate((True, False)):
+        st = step(nx, from_nodes)
+        m = len(st.w)
+        w = st.w
+        corr[k, :, :m] = (
+            st.i0_l / w, st.i1_l / (dx * w), st.i0_r / w, st.i1_r / (dx * w),
+            st.r_left * dx / w, st.r_right * dx / w, st.hoop_left * dx / w,
+            st.hoop_right * dx / w,
+        )  # fmt: skip
+        src = node_cells(nx) if from_nodes else centre_cells(nx)
+        x = src.x
+        on_axis = x == 0.0
+        pred[k, 0, : len(x)] = np.where(on_axis, 0.0, 1.0 / np.where(on_axis, 1.0, x))
+        pred[k, 1, : len(x)] = np.where(on_axis, float(nx), 0.0)
+        wts[k, : len(x)] = src.w
+    return corr, pred, wts

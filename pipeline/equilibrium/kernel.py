@@ -241,12 +241,14 @@ def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor):
+def _wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
     """Wall shear ratios of the wall nodes kl, kr (rows of s, tc) into ws.rl, ws.rr, capped,
     counting caps.
 
     A correlated wall field (cor.delta) is a state, ws.gw, at half level ws.wl[0]: it is
-    moved on to ``level`` here (the store of a level and the step from it both ask for it)."""
+    moved on to ``level`` here (the store of a level and the step from it both ask for it).
+    ``ring`` (a round bin, kernel_round.py): the wall of a level is one ring, so the right
+    wall takes the left wall's draw."""
     rl, rr, xiw, gw, wl = ws
     r0, k0, k1 = st
     delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
@@ -266,6 +268,9 @@ def _wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor):
             fld.read_walls(xiw, gw)
         else:
             fill_uniform(xiw, level, r0, STREAM_WALL_FRICTION, k0, k1)
+        if ring:
+            for r in range(n_real):
+                xiw[1, r] = xiw[0, r]
     short = short_offsets(delta * zdel)
     for r in range(n_real):
         if zdel > 0.0:
@@ -700,7 +705,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     _fill_level(s, w, tc, q, xi, m_nodes, 0, st, prm, cor, fst)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx)
+        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx, False)
         j_keep = 1
     if diag:
         _load(load, 0, b, m_nodes, per, nx)
@@ -745,7 +750,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
                 _flux_row(fa, ch, bh, s, q, k, br)
 
         if not per:
-            _wall_ratios(ws, n, s, tc, 0, m_src - 1, st, prm, wall, caps_w, cor)
+            _wall_ratios(ws, n, s, tc, 0, m_src - 1, st, prm, wall, caps_w, cor, False)
             coef = not shared
             _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -one, br, coef)
             _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, one, br, coef)
@@ -799,7 +804,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         if diag:
             _load(load, n + 1, b, m_dst, per, nx)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
-            _store(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx)
+            _store(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx, False)
             j_keep += 1
     return -1, -1, -1
 
@@ -817,10 +822,11 @@ def _load(load, lev, b, m, per, nx):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _store(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
+def _store(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx, ring):
     """Store level ``lev`` (the j-th kept) of the state (c, b) with its s, tc, q, w: the
     kept nodes' stresses (the wall nodes' as their wall states) and the random fields, into
-    out (Outputs); ws: the block's WallState; ctx = (Physics, Correlation, Grid, Streams)."""
+    out (Outputs); ws: the block's WallState; ctx = (Physics, Correlation, Grid, Streams);
+    ring: a round bin's (_wall_ratios)."""
     prm, cor, grid, st = ctx
     out_xy, out_yy, out_xx, out_f, out_fw = out.xy, out.yy, out.xx, out.f, out.fw
     x_idx = setup.x_idx
@@ -831,7 +837,7 @@ def _store(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     n_real = c.shape[1]
     if not per:
         dummy = np.zeros(n_real)
-        _wall_ratios(ws, lev, s, tc, 0, m_nodes - 1, st, prm, wall, dummy, cor)
+        _wall_ratios(ws, lev, s, tc, 0, m_nodes - 1, st, prm, wall, dummy, cor, ring)
         if out_fw.shape[0] > 0:
             for r in range(n_real):
                 for side in range(2):

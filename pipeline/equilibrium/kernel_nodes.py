@@ -474,7 +474,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     _fill_level(s, w, tc, q, xi, xiT, wT, m_nodes, 0, st, fst, phys)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx)
+        _store(0, 0, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx, False)
         j_keep = 1
     if diag:
         _load(load, 0, bT, m_nodes, per, nx)
@@ -562,6 +562,6 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         if diag:
             _load(load, n + 1, bT, m_dst, per, nx)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
-            _store(j_keep, n + 1, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx)
+            _store(j_keep, n + 1, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx, False)
             j_keep += 1
     return -1, -1, -1

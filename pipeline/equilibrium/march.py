@@ -19,9 +19,9 @@ import numba
 from numba.core import types
 from numba.extending import overload
 
-from . import kernel, kernel_nodes
+from . import kernel, kernel_nodes, kernel_round
 
-REALIZATIONS, NODES = 0, 1
+REALIZATIONS, NODES, ROUND = 0, 1, 2
 
 
 def _block(layout, prm, cor, grid, streams, r_off, setup, out):  # pragma: no cover
@@ -35,6 +35,10 @@ def _ov_block(layout, prm, cor, grid, streams, r_off, setup, out):
         return None
     if layout.literal_value == NODES:
         return lambda layout, prm, cor, grid, streams, r_off, setup, out: kernel_nodes._march_block(
+            prm, cor, grid, streams, r_off, setup, out
+        )
+    if layout.literal_value == ROUND:
+        return lambda layout, prm, cor, grid, streams, r_off, setup, out: kernel_round._march_block(
             prm, cor, grid, streams, r_off, setup, out
         )
     return lambda layout, prm, cor, grid, streams, r_off, setup, out: kernel._march_block(
@@ -53,6 +57,8 @@ def _ov_block_rows(layout, nx):
         return None
     if layout.literal_value == NODES:
         return lambda layout, nx: kernel_nodes.NODE_BLOCK
+    if layout.literal_value == ROUND:
+        return lambda layout, nx: kernel.block_size(nx + 1)
     return lambda layout, nx: kernel.block_size(nx + 1)
 
 
@@ -89,3 +95,10 @@ def march_realizations(prm, cor, grid, streams, setup, out):
 def march_nodes(prm, cor, grid, streams, setup, out):
     """:func:`march_blocks` in the nodes layout (:mod:`.kernel_nodes`)."""
     return march_blocks(NODES, prm, cor, grid, streams, setup, out)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def march_round(prm, cor, grid, streams, setup, out):
+    """:func:`march_blocks` of the round bin (:mod:`.kernel_round`, realizations innermost;
+    it has no nodes-innermost form: a few realizations run there too, the same numbers)."""
+    return march_blocks(ROUND, prm, cor, grid, streams, setup, out)

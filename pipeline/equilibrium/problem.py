@@ -65,6 +65,9 @@ class BinProblem:
         Uniform sigma_yy at y = 0 [rho g D].
     precision : {'float64', 'float32'}
         Compute precision of the kernel (``grid.precision``; not the stored dtype).
+    geometry : {'plane', 'axisymmetric'}
+        A plane slot, or a round bin of diameter 1 marched on its whole diameter with
+        r = |x| (:mod:`.geometry`).
     """
 
     phi: float
@@ -86,6 +89,11 @@ class BinProblem:
     ell_delta: float = 0.0
     ell_rho: tuple[float, float] = (0.0, 0.0)
     precision: str = "float64"
+    geometry: str = "plane"
+
+    @property
+    def round(self) -> bool:
+        return self.geometry == "axisymmetric"
 
     @property
     def dx(self) -> float:
@@ -177,6 +185,7 @@ def build_problem(
     ell_delta: float | None = None,
     ell_rho: tuple[float, float] | None = None,
     precision: str = "float64",
+    geometry: str = "plane",
 ) -> BinProblem:
     """Derive the discrete problem; refuse what cannot be marched stably.
 
@@ -184,6 +193,15 @@ def build_problem(
     places the return map: states are kept to |lambda| <= cap_speed * lambda_bound; the
     default, and the largest stable value, is 1 / (2 cfl) (|lambda| dy/dx <= 1/2).
     """
+    if geometry not in ("plane", "axisymmetric"):
+        raise InadmissibleSceneError(
+            f"geometry = {geometry!r}: must be 'plane' or 'axisymmetric'"
+        )
+    if geometry == "axisymmetric" and wall == "periodic":
+        raise InadmissibleSceneError(
+            "geometry = 'axisymmetric' with wall = 'periodic': a round bin has a wall "
+            "(coulomb or paper)"
+        )
     phi, delta = np.radians(phi_deg), np.radians(delta_deg)
     branch = 1.0 if state == "passive" else -1.0
     lam, _ = speed_bound(
@@ -234,4 +252,5 @@ def build_problem(
         ell_delta=float(ell_delta) if ell_delta and zeta_delta > 0 and wall != "periodic" else 0.0,
         ell_rho=tuple(float(v) for v in ell_rho) if ell_rho and zeta_rho > 0 else (0.0, 0.0),
         precision=precision,
+        geometry=geometry,
     )

@@ -60,6 +60,14 @@ def _geometric_source(a, c, b, s, sc, x, dx, br):
     return g_c, g_b
 
 
+def _parts(v, sv, st, dx):
+    """sum over the parts of each destination cell of u_S I0 + (u'_S / dx) I1."""
+    ul, ur = np.maximum(st.il, 0), np.maximum(st.ir, 0)
+    left = (v[ul] * st.i0_l[:, None] + sv[ul] * (st.i1_l / dx)[:, None]) * (st.il >= 0)[:, None]
+    right = (v[ur] * st.i0_r[:, None] + sv[ur] * (st.i1_r / dx)[:, None]) * (st.ir >= 0)[:, None]
+    return left + right
+
+
 def march_round(
     p: BinProblem,
     n_real: int,
@@ -164,24 +172,14 @@ def march_round(
         tt_l = geo.hoop_stress(a_l, e_l[1], law_l, br)
         tt_r = geo.hoop_stress(a_r, e_r[1], law_r, br)
 
-        ul = np.maximum(st.il, 0)
-        ur = np.maximum(st.ir, 0)
-
-        def parts(v, sv):
-            return (v[ul] * st.i0_l[:, None] + sv[ul] * (st.i1_l / dx)[:, None]) * (
-                st.il >= 0
-            )[:, None] + (v[ur] * st.i0_r[:, None] + sv[ur] * (st.i1_r / dx)[:, None]) * (
-                st.ir >= 0
-            )[:, None]
-
         rl, rr = st.r_left[:, None], st.r_right[:, None]
         wd = st.w[:, None]
         c_new = (
-            parts(c, sc)
+            _parts(c, sc, st, dx)
             - dy * (rr * a_r - rl * a_l)
             + dy * (tt_l * st.hoop_left[:, None] + tt_r * st.hoop_right[:, None])
         ) / wd
-        b_new = (parts(b, sb) - dy * (rr * e_r[0] - rl * e_l[0])) / wd + dy * w_new
+        b_new = (_parts(b, sb, st, dx) - dy * (rr * e_r[0] - rl * e_l[0])) / wd + dy * w_new
         c_new, hit = mc.cap_shear(c_new, b_new, t_cap_new)
         caps += hit.sum(axis=0)
         if not (np.all(np.isfinite(c_new)) and np.all(np.isfinite(b_new))):

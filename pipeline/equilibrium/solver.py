@@ -13,10 +13,11 @@ import numpy as np
 
 from ..errors import NonFiniteStressError
 from ..streams import split_seed
-from . import kernel, kernel_nodes
+from . import geometry as geo
+from . import kernel, kernel_nodes, kernel_round
 from .effects import CELLS, EFFECTS, OUTPUTS, WALLS
 from .fields import ar1, bridge_coefficients
-from .march import march_nodes, march_realizations
+from .march import march_nodes, march_realizations, march_round
 from .pointwise import WALL_KINDS
 from .problem import BinProblem
 
@@ -91,6 +92,13 @@ def march(
     m_nodes = p.nx if p.periodic else p.nx + 1
     ft = np.dtype(p.precision)  # the kernel computes in the state's type
     real = ft.type
+    asked = tuple(fields)
+    if "sigma_tt" in asked:
+        # s_tt = (a + b)(1 + br sin phi)/2 at the kept nodes, from what the kernel stores
+        extra = ("sigma_xx", "sigma_yy") + (("phi_field",) if p.zeta_phi > 0 else ())
+        fields = tuple(f for f in asked if f != "sigma_tt") + tuple(
+            f for f in extra if f not in asked
+        )
     if initial is None:
         initial = (np.zeros(m_nodes), np.full(m_nodes, float(p.surcharge)))
     n_real = len(realizations)
@@ -139,11 +147,18 @@ def march(
         np.ascontiguousarray(levels, dtype=np.int64),
         np.ascontiguousarray(nodes, dtype=np.int64),
     )
+    if p.round:
+        corr, pred, wts = geo.kernel_coefficients(p.nx)
+        setup = kernel_round.SetupRound(
+            *setup, np.ascontiguousarray(corr, ft), np.ascontiguousarray(pred, ft), wts
+        )
     outputs = kernel.Outputs(
         out["sigma_xy"], out["sigma_yy"], out["sigma_xx"], out_f, out_fw, caps, caps_w, cfl,
         load, shear,
     )  # fmt: skip
     run = march_nodes if layout == "nodes" else march_realizations
+    if p.round:
+        run = march_round  # one kernel at every ensemble size (kernel_round.py)
     r_bad, n_bad, j_bad = run(
         prm,
         correlation(p),
@@ -163,7 +178,12 @@ def march(
             out[e.output] = np.degrees(out_f[row]) if e.angle else out_f[row]
     if want_w:
         out[wall_effect.output] = np.degrees(out_fw) if wall_effect.angle else out_fw
-    res = {f: out[f] for f in fields}
+    if "sigma_tt" in asked:
+        s = np.sin(np.radians(out["phi_field"])) if p.zeta_phi > 0 else np.sin(real(p.phi))
+        out["sigma_tt"] = (
+            real(0.5) * (out["sigma_xx"] + out["sigma_yy"]) * (real(1.0) + real(p.branch) * s)
+        ).astype(ft)
+    res = {f: out[f] for f in asked}
     res.update(caps=caps, wall_caps=caps_w, cfl_max=cfl)
     if diagnostics:
         res.update(load=load, wall_shear=shear)
