@@ -114,8 +114,11 @@ def combine_points(scene: Scene, points: list[RunPoint], results: list[xr.Datase
         join="outer",
         combine_attrs="drop_conflicts",
     )
+    first = {
+        k: v for k, v in parts[0].attrs.items() if not ("geometry" in axes and k == "bin_geometry")
+    }
     combined.attrs = {
-        **parts[0].attrs,
+        **first,
         "title": f"binstress sweep of scene {scene.name!r} over {', '.join(axes)}",
         "scene_name": scene.name,
         "scene_yaml": scene_yaml(scene),

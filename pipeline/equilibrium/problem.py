@@ -194,9 +194,7 @@ def build_problem(
     default, and the largest stable value, is 1 / (2 cfl) (|lambda| dy/dx <= 1/2).
     """
     if geometry not in ("plane", "axisymmetric"):
-        raise InadmissibleSceneError(
-            f"geometry = {geometry!r}: must be 'plane' or 'axisymmetric'"
-        )
+        raise InadmissibleSceneError(f"geometry = {geometry!r}: must be 'plane' or 'axisymmetric'")
     if geometry == "axisymmetric" and wall == "periodic":
         raise InadmissibleSceneError(
             "geometry = 'axisymmetric' with wall = 'periodic': a round bin has a wall "

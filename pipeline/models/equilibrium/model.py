@@ -38,6 +38,17 @@ _LONG = {
     "sigma_yy": "vertical normal stress sigma_yy",
     **{e.output: e.long_name for e in EFFECTS},
 }
+# a round bin's names for the same variables (x is the signed radius, r = |x|)
+_LONG_ROUND = {
+    "sigma_xx": "radial normal stress sigma_rr (sigma_xx of the round bin)",
+    "sigma_xy": "shear stress sigma_rz (sigma_xy of the round bin; odd in x)",
+    "sigma_yy": "vertical normal stress sigma_zz (sigma_yy of the round bin)",
+    "sigma_tt": "hoop stress sigma_theta_theta (Haar-von Karman)",
+}
+RINGS = (
+    "axisymmetric: every random effect is a field of rings, the same at every theta (a "
+    "limitation of the model, not of the sampling); x is the signed radius, r = |x|"
+)
 _UNITS = {e.output: e.units for e in EFFECTS}
 # the output fields of wall effects are per wall, not per node
 _ON_WALLS = {e.output for e in WALLS}
@@ -141,11 +152,12 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
     """Label the kernel's arrays: dims (realization, y, x), parameters as scalar coords."""
     x = node_positions(p)[nodes]
     y = levels * p.dy
+    longs = {**_LONG, **_LONG_ROUND} if p.round else _LONG
     data = {
         f: (
             ("realization", "y", "wall" if f in _ON_WALLS else "x"),
             realization_first(res[f]),
-            {"units": _UNITS.get(f, STRESS_UNITS), "long_name": _LONG[f]},
+            {"units": _UNITS.get(f, STRESS_UNITS), "long_name": longs[f]},
         )
         for f in scene.output.fields
     }
@@ -171,7 +183,16 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
     coords = {
         "realization": realization_coord(start, n_real),
         "y": y_coord(y),
-        "x": ("x", x, {"units": "D", "long_name": "position across the bin (walls at +-1/2)"}),
+        "x": (
+            "x",
+            x,
+            {
+                "units": "D",
+                "long_name": "signed radius x, r = |x| (axis at 0, wall at +-1/2)"
+                if p.round
+                else "position across the bin (walls at +-1/2)",
+            },
+        ),
         "phi": (
             (),
             scene.material.phi,
@@ -204,6 +225,8 @@ def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -
             "limiter": scene.grid.limiter,
             "theta": p.theta,
             "wall": p.wall,
+            # (plane results as before: the geometry is said only of round ones)
+            **({"bin_geometry": p.geometry, "random_fields": RINGS} if p.round else {}),
             "coupling": scene.coupling,
             "state": scene.material.state,
             "dx": p.dx,

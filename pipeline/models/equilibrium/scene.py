@@ -24,7 +24,7 @@ from ...schema import (
     check_output_depths,
     mapping_of_lengths,
 )
-from ..spec import correlation_length_axis, effect_axis, material_axes
+from ..spec import SweepAxis, correlation_length_axis, effect_axis, material_axes
 
 
 class Zeta(Strict):
@@ -126,7 +126,9 @@ class SdeOutput(Strict):
 
 
 STRESSES = ("sigma_xx", "sigma_xy", "sigma_yy")
-FIELDS = (*STRESSES, *OUTPUTS)  # what a realization can keep: the stresses, the effects
+HOOP = "sigma_tt"  # the hoop stress, of a round bin only
+FIELDS = (*STRESSES, HOOP, *OUTPUTS)  # what a realization can keep: stresses, effects
+GEOMETRIES = ("plane", "axisymmetric")
 
 
 class EquilibriumOutput(Strict):
@@ -146,6 +148,9 @@ class EquilibriumSweep(MaterialSweep):
     ell: tuple[Length, ...] | None = Field(
         default=None, description="correlation_length of every listed effect"
     )
+    geometry: tuple[Literal[GEOMETRIES], ...] | None = Field(
+        default=None, description="plane and round bins side by side"
+    )
 
 
 class EquilibriumScene(SceneBase):
@@ -157,6 +162,12 @@ class EquilibriumScene(SceneBase):
     grid: EquilibriumGrid = EquilibriumGrid()
     wall: Literal["coulomb", "paper", "periodic"] = "coulomb"
     coupling: Literal["coefficient", "conservative"] = "coefficient"
+    geometry: Literal[GEOMETRIES] = Field(
+        default="plane",
+        description="plane (a slot) or axisymmetric (a round bin of diameter 1: x is the "
+        "signed radius, sigma_xx, sigma_xy, sigma_yy are s_rr, s_rz, s_zz, sigma_tt the hoop "
+        "stress)",
+    )
     surcharge: Num = Field(
         default=0.0,
         ge=0,
@@ -187,6 +198,7 @@ class EquilibriumScene(SceneBase):
             "surcharge": self.surcharge,
             "cap_speed": g.cap_speed,
             "precision": g.precision,
+            "geometry": self.geometry,
             **e.problem_kwargs(),
         }
 
@@ -222,6 +234,11 @@ def check(scene: EquilibriumScene) -> None:
                     "at the walls, and wall = 'periodic' has none (drop it, or give wall: "
                     "coulomb or paper)"
                 )
+    if HOOP in scene.output.fields and scene.geometry != "axisymmetric":
+        raise SceneError(
+            f"output.fields: {HOOP!r} is the hoop stress of a round bin; give geometry: "
+            "axisymmetric, or drop it"
+        )
     if out_x := scene.output.x:
         if not isinstance(out_x, str) and any(not -0.5 <= v <= 0.5 for v in out_x):
             raise SceneError(f"output.x = {list(out_x)!r}: positions must lie in [-0.5, 0.5]")
@@ -235,6 +252,17 @@ def check(scene: EquilibriumScene) -> None:
     check_output_depths(scene, scene.grid.depth)
 
 
-SWEEP = {**material_axes(), "zeta": effect_axis("zeta"), "ell": correlation_length_axis()}
+def _set_geometry(raw: dict, value: str) -> None:
+    raw["geometry"] = value
+
+
+SWEEP = {
+    **material_axes(),
+    "zeta": effect_axis("zeta"),
+    "ell": correlation_length_axis(),
+    "geometry": SweepAxis(
+        _set_geometry, lambda s: s.geometry, {"long_name": "bin geometry (plane slot, round)"}
+    ),
+}
 # coordinates that follow from the swept parameters
 DERIVED = ("alpha", "zeta_", "ell_")
