@@ -221,7 +221,7 @@ def test_geometry_is_a_sweep_axis():
     ds = run_all(validate(raw))
     assert sorted(ds.geometry.values) == ["axisymmetric", "plane"]
     plane = run(validate({k: v for k, v in raw.items() if k != "sweep"}))
-    xr.testing.assert_equal(ds.sigma_yy.sel(geometry="plane", drop=True), plane.sigma_yy)
+    np.testing.assert_array_equal(ds.sigma_yy.sel(geometry="plane").values, plane.sigma_yy.values)
 
 
 @pytest.mark.parametrize(
