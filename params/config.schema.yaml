@@ -24,6 +24,7 @@ properties:
       noise_grid: {type: object, additionalProperties: false}
       field_grid: {type: object, additionalProperties: false}
       field_beyond: {type: object, additionalProperties: false}
+      round_bins: {type: object, additionalProperties: false}
       loads:
         type: object
         additionalProperties: false

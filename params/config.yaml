@@ -40,6 +40,8 @@ figures:
     labels: ["continuum, random friction", "continuum, random density", "continuum, density field ell 0.1", "q-model, walls"]
   # beyond the paper: correlated friction (binstress study field-beyond, committed result)
   field_beyond: {}
+  # round (axisymmetric) bins beside the plane slot (binstress study round-bins, committed)
+  round_bins: {}
   # what accuracy costs (docs/accuracy.md), drawn from the committed study results under
   # data/benchmarks/; `snakemake --cores 2 studies` reruns the studies (binstress study NAME)
   accuracy: {}       # work-precision: error vs seconds, deterministic solver

@@ -46,6 +46,7 @@ FIGURES = {
     "noise-grid": ("noise_grid", 1),
     "field-grid": ("field_grid_studies", "many"),
     "field-beyond": ("field_beyond", 1),
+    "round-bins": ("round_bins", 1),
     "loads": ("loads", 1),
     "sde-accuracy": ("sde_accuracy", 1),
     "profiles": ("depth_profiles", None),

@@ -701,3 +701,59 @@ def short_bin(datasets: list[xr.Dataset], labels, title, out) -> list[Path]:
     ax.set_title(title or "Short bin: bottom loads")
     fig.tight_layout()
     return _save(fig, out)
+
+
+def round_bins(ds: xr.Dataset, out) -> list[Path]:
+    """Round bins beside the plane slot (study round-bins): the deterministic centreline
+    and wall stresses against depth, the cross-section mean against Janssen, Figure 5's
+    amplitude against zeta and ell, and the wheat silo's wall pressure beside EN 1991-4."""
+    fig, axes = plt.subplots(2, 3, figsize=(17, 9.5))
+    styles = {"plane": "-", "axisymmetric": "--"}
+    for i, wall in enumerate(ds.wall.values):
+        for g in ds.geometry.values:
+            d = ds.sel(wall=wall, geometry=g)
+            y = d.depth_y
+            lab = f"{wall}, {'round' if g == 'axisymmetric' else 'plane'}"
+            axes[0, 0].plot(y, d.centre_zz, f"C{i}", ls=styles[g], lw=1, label=lab)
+            axes[0, 1].plot(y, d.wall_rr, f"C{i}", ls=styles[g], lw=1, label=f"{lab}: s_rr")
+            axes[0, 1].plot(y, d.wall_rz, f"C{i + 2}", ls=styles[g], lw=1, label=f"{lab}: s_rz")
+            axes[0, 2].plot(y, d.mean_zz, f"C{i}", ls=styles[g], lw=1, label=lab)
+            axes[0, 2].plot(y, d.janssen_zz, "k", ls=":", lw=0.8)
+    axes[0, 0].set_title("centreline sigma_zz (phi 30, delta 15)")
+    axes[0, 1].set_title("wall sigma_rr and sigma_rz")
+    axes[0, 2].set_title(
+        "cross-section mean sigma_zz; dotted: Janssen, K = "
+        + ", ".join(f"{float(v):.2f}" for v in ds.K_implied.values.ravel()),
+        fontsize=9,
+    )
+    for ax in axes[0]:
+        ax.set_xlabel("depth y  [D]")
+        ax.set_ylabel("stress  [rho g D]")
+        ax.legend(fontsize=7)
+    for i, wall in enumerate(ds.wall.values):
+        for g in ds.geometry.values:
+            d = ds.sel(wall=wall, geometry=g)
+            lab = f"{wall}, {'round' if g == 'axisymmetric' else 'plane'}"
+            axes[1, 0].errorbar(d.zeta, d.amp_zeta, yerr=2 * d.amp_zeta_se, fmt="o",
+                                color=f"C{i}", ls=styles[g], capsize=3, label=lab)  # fmt: skip
+            axes[1, 1].errorbar(d.ell, d.amp_ell, yerr=2 * d.amp_ell_se, fmt="o",
+                                color=f"C{i}", ls=styles[g], capsize=3, label=lab)  # fmt: skip
+    axes[1, 0].set_xlabel("zeta (node-wise internal and wall friction)")
+    axes[1, 1].set_xlabel("correlation length ell  [D] (zeta 0.1)")
+    axes[1, 1].set_xscale("log")
+    for ax in axes[1, :2]:
+        ax.set_ylabel("Fig. 5 amplitude (std), bars 2 SE")
+        ax.legend(fontsize=7)
+    ax = axes[1, 2]
+    z = ds.z
+    for j, case in enumerate(ds.load_case.values):
+        ax.plot(ds.wheat_p_hf.sel(load_case=case), z, f"C{j}", lw=1,
+                label=f"EN 1991-4 p_hf, {case} (K {float(ds.K_code[j]):.3f})")  # fmt: skip
+    ax.plot(ds.wheat_wall, z, "k", lw=2, label="round solution, wall s_rr (active, Coulomb)")
+    ax.invert_yaxis()
+    ax.set_xlabel("wall normal pressure  [kPa]")
+    ax.set_ylabel("z  [m]")
+    ax.set_title("wheat silo d 6 m, h 24 m", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out)

@@ -90,6 +90,7 @@ STUDIES = {
     "noise_grid": ("noise-grid", "noise_grid.nc", ()),
     "field_grid": ("field-grid", "field_grid.nc", ("noise_grid.nc",)),
     "field_beyond": ("field-beyond", "field_beyond.nc", ()),
+    "round_bins": ("round-bins", "round_bins.nc", ()),
     "sde_accuracy": ("sde-accuracy", "sde_accuracy.nc", ()),
 }
 # committed results of the same studies extended to finer grids (run by hand, point by point:

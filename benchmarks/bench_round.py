@@ -1,0 +1,84 @@
+"""Cost of a round (axisymmetric) cell update against a plane one, in the same run.
+
+    python benchmarks/bench_round.py [--quick]
+
+phi 30 / delta 15, Coulomb wall, random internal and wall friction (zeta 0.1), dx 0.02,
+10,000 realizations on two threads, coefficient and conservative couplings: cell updates per
+second of the plane kernel and of the round one (kernel_round.py), alternated, best of 3
+each; the ratio is the cost of a round cell update (issue #27 asks for at most 1.25). The
+same grid in both (the round bin is marched on its whole diameter). Writes
+data/benchmarks/round.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.equilibrium.problem import build_problem
+from pipeline.equilibrium.solver import march
+from pipeline.provenance import machine_line
+from pipeline.studies.timing import march_threads
+
+OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "round.json"
+REPEAT = 3
+FLOOR = 1.25  # issue #27: a round cell update costs at most this many plane ones
+
+
+def problem(geometry: str, coupling: str, depth: float):
+    return build_problem(
+        30, 15, wall="coulomb", dx=0.02, depth=depth, zeta_phi=0.1, zeta_delta=0.1,
+        coupling=coupling, geometry=geometry,
+    )  # fmt: skip
+
+
+def rate(p, n_real: int) -> float:
+    levels, nodes = np.array([p.n_half]), np.array([p.nx // 2])
+    march(p, range(4), 1, levels, nodes, ("sigma_yy",))  # compiled (or loaded) first
+    seconds = march_threads(p, n_real, 1, levels, nodes, ("sigma_yy",), 2)[1]
+    return n_real * (p.nx + 1) * p.n_half / seconds
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    n_real, depth = (2000, 0.05) if args.quick else (10000, 0.1)
+    cases = {
+        f"{g} {c}": problem(g, c, depth)
+        for c in ("coefficient", "conservative")
+        for g in ("plane", "axisymmetric")
+    }
+    best = dict.fromkeys(cases, 0.0)
+    for _ in range(REPEAT):
+        for name, p in cases.items():
+            best[name] = max(best[name], rate(p, n_real))
+    ratios = {
+        c: best[f"plane {c}"] / best[f"axisymmetric {c}"] for c in ("coefficient", "conservative")
+    }
+    for c, r in ratios.items():
+        print(
+            f"R={n_real}, {c}: plane {best[f'plane {c}']:.3g} cell updates/s, round "
+            f"{best[f'axisymmetric {c}']:.3g}/s: a round cell update costs x{r:.3f} "
+            f"(floor {FLOOR})"
+        )
+    record = {
+        "date": datetime.now(UTC).strftime("%Y-%m-%d"),
+        "machine": machine_line(),
+        "realizations": n_real,
+        "cell_updates_per_s": best,
+        "round_over_plane_cost": ratios,
+        "floor": FLOOR,
+        "command": "python benchmarks/bench_round.py" + (" --quick" if args.quick else ""),
+    }
+    if not args.quick:
+        OUT.write_text(json.dumps(record, indent=1) + "\n")
+        print(OUT)
+
+
+if __name__ == "__main__":
+    main()
