@@ -60,13 +60,15 @@ _exact = numba.njit(cache=True, nogil=True, error_model="numpy", inline="never")
 @_exact
 def _pred_coef_round_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, s, q, k, step, gk):
     """kernel._pred_coef_row with the geometric source g = ((a - s_tt)/x, c/x) of row k;
-    step = (lam, dy, br), gk = (1/x, the factor of c' on the axis)."""
+    step = (lam, dy, br), gk = (1/x, the factor of c' on the axis). a is homogeneous of
+    degree one in (c, b), so a = a_c c + a_b b (Euler): the Jacobian the predictor has
+    already gives it without a square root."""
     lam, dy, br = step
     inv_x, axis = gk
     half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
     for r in range(ch.shape[1]):
         ck, bk, sk = c[k, r], b[k, r], s[k, r]
-        a = pw.sigma_xx_q(ck, bk, sk, q[k, r], br)
+        a = ac[r] * ck + ab[r] * bk
         g_c = (a - half * (a + bk) * (one + br * sk)) * inv_x
         g_b = ck * inv_x + axis * sc[k, r]
         y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
@@ -275,8 +277,10 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
+    # the random lines are drawn and evaluated on the left half (and the axis) only, then
+    # mirrored: the numbers of the rows drawn are those of a whole line (counter streams)
     _fill_level(s2, w2, tc2, q2, xi, mmax, 0, st, prm, cor, fst)
-    _fill_level(s, w, tc, q, xi, m_nodes, 0, st, prm, cor, fst)
+    _fill_level(s, w, tc, q, xi, (m_nodes + 1) // 2, 0, st, prm, cor, fst)
     if random_cells:
         for v in (s, w, tc, q):
             _mirror_rows(v, m_nodes)
@@ -333,7 +337,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         if diag:
             wall_shear[n, :, :] = fw_c
 
-        _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst)
+        _fill_level(s2, w2, tc2, q2, xi, (m_dst + 1) // 2, n + 1, st, prm, cor, fst)
         if random_cells:
             for v in (s2, w2, tc2, q2):
                 _mirror_rows(v, m_dst)
