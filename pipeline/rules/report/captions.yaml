@@ -80,3 +80,7 @@ short_bin:
   claim: "Mueth et al. (1998): in short bins (aspect 1-1.5, friction 10-15 degrees) forces above the mean decay exponentially; the paper: hydrostatic-like, the walls do not support the pack, random packing one possible explanation."
   measured: "Aspect 1.25, phi 15, delta 10, 2,000 realizations: the continuum's bottom loads spread 0.36% (random friction or node-wise density zeta 0.25) and 1.8% (density field ell 0.1): Gaussian. The q-model with walls (transfer 0.18): std 0.61, tail rate 2.36 +- 0.03 against the empirical law's 1.5."
   verdict: "Only the q-model is exponential; neither matches the empirical law's rate; the continuum, even with random packing, gives percent-level spreads, not the experiment's order-one ones."
+round_bins:
+  claim: "(Beyond the paper) the equilibrium problem in a round (axisymmetric) bin beside the plane slot; fluctuations and the Eurocode's wall pressure in a round silo."
+  measured: "phi 30 / delta 15: the round bin saturates at half the slot's stresses in half the depth (wall shear 1/4, z63 0.49 against 0.98 D, paper wall), Janssen K 1.81 against 1.84; Fig. 5 amplitude on the centreline 2.9-3.8x the slot's (node-wise) and 1.7-3.3x (fields), at mid-radius 0.4-0.8x; wheat silo: the round solution's K 0.33-0.34, below the code's p_hf by up to 9.7 kPa (z 12 m)."
+  verdict: "Round bins fluctuate more on the axis and less in the annulus (docs/figures.md, Round bins); the oscillation period is 17-19% shorter than the characteristics' prediction (not analysed further). Drawn from the committed study result."
