@@ -695,7 +695,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     ws = WallState(rl, rr, xiw, gw, wl)
     fst = FieldState(gphi, grho, wrow)
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
-    ctx = (prm, cor, grid, st)
+    ctx = (prm, cor, grid, st, False)
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
@@ -705,7 +705,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     _fill_level(s, w, tc, q, xi, m_nodes, 0, st, prm, cor, fst)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx, False)
+        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx)
         j_keep = 1
     if diag:
         _load(load, 0, b, m_nodes, per, nx)
@@ -804,7 +804,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         if diag:
             _load(load, n + 1, b, m_dst, per, nx)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
-            _store(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx, False)
+            _store(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx)
             j_keep += 1
     return -1, -1, -1
 
@@ -822,12 +822,12 @@ def _load(load, lev, b, m, per, nx):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _store(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx, ring):
+def _store(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     """Store level ``lev`` (the j-th kept) of the state (c, b) with its s, tc, q, w: the
     kept nodes' stresses (the wall nodes' as their wall states) and the random fields, into
-    out (Outputs); ws: the block's WallState; ctx = (Physics, Correlation, Grid, Streams);
-    ring: a round bin's (_wall_ratios)."""
-    prm, cor, grid, st = ctx
+    out (Outputs); ws: the block's WallState; ctx = (Physics, Correlation, Grid, Streams,
+    ring), ring: a round bin's walls (_wall_ratios)."""
+    prm, cor, grid, st, ring = ctx
     out_xy, out_yy, out_xx, out_f, out_fw = out.xy, out.yy, out.xx, out.f, out.fw
     x_idx = setup.x_idx
     rl, rr, xiw = ws.rl, ws.rr, ws.xiw

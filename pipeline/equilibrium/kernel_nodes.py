@@ -464,7 +464,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
     wkT = EdgeWork(scT, sbT, chT, bhT, faT, fw_a, fw_c)
     phys = (prm, cor, trig)
-    ctx = (prm, cor, grid, st)
+    ctx = (prm, cor, grid, st, False)
 
     for r in range(n_real):
         for k in range(m_nodes):
@@ -474,7 +474,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     _fill_level(s, w, tc, q, xi, xiT, wT, m_nodes, 0, st, fst, phys)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx, False)
+        _store(0, 0, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx)
         j_keep = 1
     if diag:
         _load(load, 0, bT, m_nodes, per, nx)
@@ -562,6 +562,6 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         if diag:
             _load(load, n + 1, bT, m_dst, per, nx)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
-            _store(j_keep, n + 1, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx, False)
+            _store(j_keep, n + 1, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx)
             j_keep += 1
     return -1, -1, -1

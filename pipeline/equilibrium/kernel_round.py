@@ -58,11 +58,12 @@ _exact = numba.njit(cache=True, nogil=True, error_model="numpy", inline="never")
 
 
 @_exact
-def _pred_coef_round_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, s, q, k, step, gk):
+def _pred_coef_round_row(ch, bh, src, sc, sb, ac, ab, k, step, gk):
     """kernel._pred_coef_row with the geometric source g = ((a - s_tt)/x, c/x) of row k;
-    step = (lam, dy, br), gk = (1/x, the factor of c' on the axis). a is homogeneous of
-    degree one in (c, b), so a = a_c c + a_b b (Euler): the Jacobian the predictor has
-    already gives it without a square root."""
+    src = (c, b, s, q, w, tc) of the source level, step = (lam, dy, br), gk = (1/x, the
+    factor of c' on the axis). a is homogeneous of degree one in (c, b), so a = a_c c +
+    a_b b (Euler): the Jacobian the predictor has already gives it without a square root."""
+    c, b, s, _, w, tc = src
     lam, dy, br = step
     inv_x, axis = gk
     half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
@@ -78,9 +79,10 @@ def _pred_coef_round_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, s, q, k, step, gk)
 
 
 @_exact
-def _pred_cons_round_row(ch, bh, c, b, sc, sfa, fa, w, tc, s, k, step, gk):
+def _pred_cons_round_row(ch, bh, src, sc, sfa, fa, k, step, gk):
     """The conservative coupling's predictor (kernel._bh_row, _ch_row) with g of row k, its
-    a = fa[k] the source state's flux."""
+    a = fa[k] the source state's flux; src as _pred_coef_round_row's."""
+    c, b, s, _, w, tc = src
     lam, dy, br = step
     inv_x, axis = gk
     half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
@@ -94,12 +96,15 @@ def _pred_cons_round_row(ch, bh, c, b, sc, sfa, fa, w, tc, s, k, step, gk):
 
 
 @_exact
-def _corr_round_row(c2, b2, c, b, wk, s, s2, q2, tc2, w2, cell, cf, step):
+def _corr_round_row(c2, b2, src, dst, wk, cell, cf, step):
     """The corrector of interior cell j from source rows il, ir (cell = (j, il, ir)) with the
     coefficients cf = (alpha_l, beta_l, alpha_r, beta_r, rho_l, rho_r, eta_l, eta_r); step =
     (shared, br, lam, dy): shared, the fluxes are wk.fa (the source laws), else each is taken
     with row j's law and capped cone. Returns the count of cells the return map must move
-    or that are not finite (kernel._corr_b_row's)."""
+    or that are not finite (kernel._corr_b_row's). src = (c, b, s, q, w, tc) of the source
+    level, dst = (s2, q2, tc2, w2) of the destination."""
+    c, b, s, _, _, _ = src
+    s2, q2, tc2, w2 = dst
     sc, sb, ch, bh, fa = wk.sc, wk.sb, wk.ch, wk.bh, wk.fa
     j, il, ir = cell
     al, bl, ar, bt, rl, rr, el, er = cf
@@ -143,11 +148,13 @@ def _corr_round_row(c2, b2, c, b, wk, s, s2, q2, tc2, w2, cell, cf, step):
 
 
 @_exact
-def _edge_round_row(c2, b2, c, b, wk, s, q, s2, q2, tc2, w2, at, cf, step):
+def _edge_round_row(c2, b2, src, dst, wk, at, cf, step):
     """The corrector of the cell j beside a wall: parts from rows kl, kr (a missing part has
     alpha = beta = 0), the wall state iw (from the wall point kw; wk.fw_a holds its sigma_yy,
     wk.fw_c its sigma_xy) at the outer edge and the predicted row ke at the inner one.
-    at = (iw, j, kl, kr, ke, kw, wall_left); cf, step as _corr_round_row's."""
+    at = (iw, j, kl, kr, ke, kw, wall_left); src, dst, cf, step as _corr_round_row's."""
+    c, b, s, q, _, _ = src
+    s2, q2, tc2, w2 = dst
     sc, sb, ch, bh, fa, fw_a, fw_c = wk
     iw, j, kl, kr, ke, kw, wall_left = at
     al, bl, ar, bt, rl, rr, el, er = cf
@@ -272,7 +279,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     ws = WallState(rl, rr, xiw, gw, wl)
     fst = FieldState(gphi, grho, wrow)
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
-    ctx = (prm, cor, grid, st)
+    ctx = (prm, cor, grid, st, True)  # ring: one wall friction a level
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
@@ -286,7 +293,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
             _mirror_rows(v, m_nodes)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx, True)
+        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx)
         j_keep = 1
     if diag:
         _load_round(load, 0, b, wts, 0, m_nodes)
@@ -296,6 +303,9 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         par = 0 if on_nodes else 1
         m_src = m_nodes if on_nodes else nx
         m_dst = nx if on_nodes else nx + 1
+        # the two levels' rows, bundled once a half step (they swap between steps)
+        src = (c, b, s, q, w, tc)
+        dst = (s2, q2, tc2, w2)
         for k in range(m_src):
             km = k - 1 if k > 0 else k
             kp = k + 1 if k < m_src - 1 else k
@@ -309,9 +319,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
                 _cfl_row(cfl_max, ta, tb, lam)
             if not conservative:
                 gk = (pred[par, 0, k], pred[par, 1, k])
-                _pred_coef_round_row(
-                    ch, bh, c, b, sc, sb, ta, tb, w, tc, s, q, k, (lam, dy, br), gk
-                )
+                _pred_coef_round_row(ch, bh, src, sc, sb, ta, tb, k, (lam, dy, br), gk)
         if conservative:
             for k in range(m_src):
                 _flux_row(fa, c, b, s, q, k, br)
@@ -324,7 +332,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
                     sfa[k, :] = 0.0
             for k in range(m_src):
                 gk = (pred[par, 0, k], pred[par, 1, k])
-                _pred_cons_round_row(ch, bh, c, b, sc, sfa, fa, w, tc, s, k, (lam, dy, br), gk)
+                _pred_cons_round_row(ch, bh, src, sc, sfa, fa, k, (lam, dy, br), gk)
         shared = conservative or prm.zeta_phi == 0.0
         if shared:
             for k in range(m_src):
@@ -346,12 +354,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         for j in range(1, m_dst - 1):
             il = j if on_nodes else j - 1
             cell = (j, il, il + 1)
-            if (
-                _corr_round_row(
-                    c2, b2, c, b, wk, s, s2, q2, tc2, w2, cell, _coefs(corr, par, j), step
-                )
-                > 0
-            ):
+            if _corr_round_row(c2, b2, src, dst, wk, cell, _coefs(corr, par, j), step) > 0:
                 _cap_apply(c2, b2, tc2, j, caps, nf)
         jr = m_dst - 1
         if on_nodes:
@@ -360,9 +363,9 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         else:
             left = (0, 0, 0, 0, 0, 0, True)
             right = (1, jr, nx - 1, nx - 1, nx - 1, nx - 1, False)
-        _edge_round_row(c2, b2, c, b, wk, s, q, s2, q2, tc2, w2, left, _coefs(corr, par, 0), step)
+        _edge_round_row(c2, b2, src, dst, wk, left, _coefs(corr, par, 0), step)
         _cap_row(c2, b2, tc2, 0, caps, nf)
-        _edge_round_row(c2, b2, c, b, wk, s, q, s2, q2, tc2, w2, right, _coefs(corr, par, jr), step)
+        _edge_round_row(c2, b2, src, dst, wk, right, _coefs(corr, par, jr), step)
         _cap_row(c2, b2, tc2, jr, caps, nf)
         if _any_nonzero(nf):
             for j in range(m_dst):
@@ -379,6 +382,6 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         if diag:
             _load_round(load, n + 1, b, wts, 0 if on_nodes else 1, m_dst)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
-            _store(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx, True)
+            _store(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx)
             j_keep += 1
     return -1, -1, -1

@@ -138,6 +138,16 @@ def limited_slope(v: np.ndarray, theta: float, periodic: bool) -> np.ndarray:
     return out
 
 
+def check_finite(c, b, r0: int, level: int, dy: float) -> None:
+    """Raise at the first non-finite stress of a new level, saying where."""
+    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(b))):
+        bad = np.argwhere(~(np.isfinite(c) & np.isfinite(b)))[0]
+        raise FloatingPointError(
+            f"non-finite stress in realization {r0 + bad[1]} at depth y = {level * dy:.6g}"
+            f" (half step {level}), node {bad[0]}"
+        )
+
+
 def wall_state(c, b, s, r_w, side, branch):
     """The wall state (:func:`pipeline.equilibrium.pointwise.wall_state`) of (c, b)."""
     return pw.wall_state(c, b, s, 1.0 / (1.0 - s * s), r_w, side, branch)
@@ -417,12 +427,7 @@ def march(
             b_new = sig * (1.0 - br * s_new * np.cos(two_psi))
         c_new, hit = mc.cap_shear(c_new, b_new, t_cap_new)
         caps += hit.sum(axis=0)
-        if not (np.all(np.isfinite(c_new)) and np.all(np.isfinite(b_new))):
-            bad = np.argwhere(~(np.isfinite(c_new) & np.isfinite(b_new)))[0]
-            raise FloatingPointError(
-                f"non-finite stress in realization {r0 + bad[1]} at depth y = {(n + 1) * dy:.6g}"
-                f" (half step {n + 1}), node {bad[0]}"
-            )
+        check_finite(c_new, b_new, r0, n + 1, dy)
         c, b, s, w, t_cap = c_new, b_new, s_new, w_new, t_cap_new
         on_nodes = not on_nodes
         if diagnostics:

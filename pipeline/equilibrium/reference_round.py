@@ -27,7 +27,7 @@ from ..streams import split_seed
 from . import constitutive as mc
 from . import geometry as geo
 from .problem import BinProblem
-from .reference import MarchResult, _Fields, flux, limited_slope, wall_state
+from .reference import MarchResult, _Fields, check_finite, flux, limited_slope, wall_state
 
 
 def mirrored(v: np.ndarray) -> np.ndarray:
@@ -182,12 +182,7 @@ def march_round(
         b_new = (_parts(b, sb, st, dx) - dy * (rr * e_r[0] - rl * e_l[0])) / wd + dy * w_new
         c_new, hit = mc.cap_shear(c_new, b_new, t_cap_new)
         caps += hit.sum(axis=0)
-        if not (np.all(np.isfinite(c_new)) and np.all(np.isfinite(b_new))):
-            bad = np.argwhere(~(np.isfinite(c_new) & np.isfinite(b_new)))[0]
-            raise FloatingPointError(
-                f"non-finite stress in realization {r0 + bad[1]} at depth y = {(n + 1) * dy:.6g}"
-                f" (half step {n + 1}), node {bad[0]}"
-            )
+        check_finite(c_new, b_new, r0, n + 1, dy)
         c, b, s, w, t_cap = c_new, b_new, s_new, w_new, t_cap_new
         on_nodes = not on_nodes
         if diagnostics:

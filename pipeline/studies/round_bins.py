@@ -233,16 +233,15 @@ def main(argv: list[str] | None = None) -> None:
                 out[i, j, : len(v)] = v
         return out
 
-    def scalar(fn):
-        return (
-            ("wall", "geometry"),
-            np.array([[fn(det[w, g]) for g in GEOMETRIES] for w in WALLS]),
-        )
+    def scalar(fn, long, units="rho g D"):
+        v = np.array([[fn(det[w, g]) for g in GEOMETRIES] for w in WALLS])
+        return (("wall", "geometry"), v, {"long_name": long, "units": units})
 
     amp = {"long_name": "std of the normalized centerline sigma_zz, 20 < y < 50"}
     ds = xr.Dataset(
         {
-            "depth_y": (("wall", "geometry", "level"), padded("y"), {"units": "D"}),
+            "depth_y": (("wall", "geometry", "level"), padded("y"),
+                        {"units": "D", "long_name": "depth of the kept level"}),
             "centre_zz": (("wall", "geometry", "level"), padded("centre"),
                           {"long_name": "centreline sigma_zz", "units": "rho g D"}),
             "wall_rr": (("wall", "geometry", "level"), padded("wall_rr"),
@@ -253,15 +252,19 @@ def main(argv: list[str] | None = None) -> None:
                         {"long_name": "cross-section mean sigma_zz", "units": "rho g D"}),
             "janssen_zz": (("wall", "geometry", "level"), padded("janssen"),
                            {"long_name": "Janssen mean with the solution's K", "units": "rho g D"}),
-            "sat_centre_zz": scalar(lambda r: r["saturated"][0]),
-            "sat_wall_rr": scalar(lambda r: r["saturated"][1]),
-            "sat_wall_rz": scalar(lambda r: r["saturated"][2]),
-            "sat_mean_zz": scalar(lambda r: r["saturated"][3]),
-            "z63": scalar(lambda r: r["z63"]),
-            "period": scalar(lambda r: r["period"]),
-            "predicted_period": scalar(lambda r: r["predicted_period"]),
-            "K_implied": scalar(lambda r: r["K"]),
-            "janssen_max_rel": scalar(lambda r: r["janssen_max_rel"]),
+            "sat_centre_zz": scalar(lambda r: r["saturated"][0], "centreline sigma_zz, deepest"),
+            "sat_wall_rr": scalar(lambda r: r["saturated"][1], "wall sigma_rr, deepest level"),
+            "sat_wall_rz": scalar(lambda r: r["saturated"][2], "wall sigma_rz, deepest level"),
+            "sat_mean_zz": scalar(lambda r: r["saturated"][3], "mean sigma_zz, deepest level"),
+            "z63": scalar(lambda r: r["z63"], "depth of 1 - 1/e of the saturated mean", "D"),
+            "period": scalar(lambda r: r["period"], "centreline oscillation period", "D"),
+            "predicted_period": scalar(
+                lambda r: r["predicted_period"], "int dx / lambda_+ over the saturated state", "D"
+            ),
+            "K_implied": scalar(lambda r: r["K"], "Janssen K the solution implies", "1"),
+            "janssen_max_rel": scalar(
+                lambda r: r["janssen_max_rel"], "largest |mean - Janssen| over saturation", "1"
+            ),
             "amp_zeta": (("wall", "geometry", "zeta"), a_zeta[..., 0, 0], amp),
             "amp_zeta_se": (("wall", "geometry", "zeta"), a_zeta[..., 0, 1],
                             {"long_name": "Monte Carlo standard error of amp_zeta"}),
@@ -289,19 +292,20 @@ def main(argv: list[str] | None = None) -> None:
                         "long_name": "wall normal stress over the mean vertical stress"}),
             "wheat_p_hf": (("load_case", "z"), ec["p_hf"], {"units": "kPa",
                            "long_name": "EN 1991-4 filling pressure p_hf"}),
-            "wheat_worst_depth": (("load_case",), ec["worst_depth"], {"units": "m"}),
+            "wheat_worst_depth": (("load_case",), ec["worst_depth"],
+                                  {"units": "m", "long_name": "depth where they differ most"}),
             "wheat_worst_diff": (("load_case",), ec["worst_diff"], {"units": "kPa",
                                  "long_name": "solution - p_hf where they differ most"}),
         },
         coords={
-            "wall": list(WALLS),
-            "geometry": list(GEOMETRIES),
-            "zeta": ("zeta", list(ZETAS)),
-            "ell": ("ell", list(ELLS), {"units": "D"}),
+            "wall": ("wall", list(WALLS), {"long_name": "wall reading"}),
+            "geometry": ("geometry", list(GEOMETRIES), {"long_name": "bin geometry"}),
+            "zeta": ("zeta", list(ZETAS), {"units": "1", "long_name": "relative spread"}),
+            "ell": ("ell", list(ELLS), {"units": "D", "long_name": "correlation length"}),
             "z": ("z", ec["z"], {"units": "m", "positive": "down", "axis": "Z",
                                  "long_name": "depth below the equivalent surface"}),
-            "load_case": ec["load_case"],
-            "K_code": ("load_case", ec["K_code"]),
+            "load_case": ("load_case", ec["load_case"], {"long_name": "EN 1991-4 load case"}),
+            "K_code": ("load_case", ec["K_code"], {"units": "1", "long_name": "the code's K"}),
         },
         attrs={
             "title": "binstress study round-bins: round bins beside the plane slot",
