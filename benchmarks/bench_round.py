@@ -4,8 +4,9 @@
 
 phi 30 / delta 15, Coulomb wall, random internal and wall friction (zeta 0.1), dx 0.02,
 10,000 realizations on two threads, coefficient and conservative couplings: cell updates per
-second of the plane kernel and of the round one (kernel_round.py), alternated, best of 3
-each; the ratio is the cost of a round cell update (issue #27 asks for at most 1.25). The
+second of the plane kernel and of the round one (kernel_round.py), back to back in each of
+5 rounds; the ratio of a round (plane over round rate) is the cost of a round cell update,
+reported as the median over rounds with its range (issue #27 asks for at most 1.25). The
 same grid in both (the round bin is marched on its whole diameter). Writes
 data/benchmarks/round.json.
 """
@@ -25,7 +26,7 @@ from pipeline.provenance import machine_line
 from pipeline.studies.timing import march_threads
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "round.json"
-REPEAT = 3
+REPEAT = 5
 FLOOR = 1.25  # issue #27: a round cell update costs at most this many plane ones
 
 
@@ -53,18 +54,21 @@ def main() -> None:
         for c in ("coefficient", "conservative")
         for g in ("plane", "axisymmetric")
     }
-    best = dict.fromkeys(cases, 0.0)
+    rates = {name: [] for name in cases}
     for _ in range(REPEAT):
         for name, p in cases.items():
-            best[name] = max(best[name], rate(p, n_real))
-    ratios = {
-        c: best[f"plane {c}"] / best[f"axisymmetric {c}"] for c in ("coefficient", "conservative")
-    }
-    for c, r in ratios.items():
+            rates[name].append(rate(p, n_real))
+    best = {name: max(v) for name, v in rates.items()}
+    ratios, spread = {}, {}
+    for c in ("coefficient", "conservative"):
+        per_round = np.array(rates[f"plane {c}"]) / np.array(rates[f"axisymmetric {c}"])
+        ratios[c] = float(np.median(per_round))
+        spread[c] = [float(per_round.min()), float(per_round.max())]
         print(
             f"R={n_real}, {c}: plane {best[f'plane {c}']:.3g} cell updates/s, round "
-            f"{best[f'axisymmetric {c}']:.3g}/s: a round cell update costs x{r:.3f} "
-            f"(floor {FLOOR})"
+            f"{best[f'axisymmetric {c}']:.3g}/s (best of {REPEAT}): a round cell update costs "
+            f"x{ratios[c]:.3f} (median of {REPEAT} rounds, {spread[c][0]:.3f}-"
+            f"{spread[c][1]:.3f}; floor {FLOOR})"
         )
     record = {
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
@@ -72,6 +76,7 @@ def main() -> None:
         "realizations": n_real,
         "cell_updates_per_s": best,
         "round_over_plane_cost": ratios,
+        "round_over_plane_cost_range": spread,
         "floor": FLOOR,
         "command": "python benchmarks/bench_round.py" + (" --quick" if args.quick else ""),
     }

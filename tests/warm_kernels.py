@@ -6,7 +6,8 @@ minutes each.
     python tests/warm_kernels.py
 
 Nothing here is asserted; it runs small problems of the Janssen ensembles and the q-model in
-both precisions (and the equilibrium kernels too with ``--all``).
+both precisions, and the round bin's kernel (and the plane equilibrium kernels too with
+``--all``).
 """
 
 from __future__ import annotations
@@ -26,6 +27,17 @@ def equilibrium(precision: str) -> None:
         levels, nodes = np.array([0, p.n_half - p.n_half % 2]), np.array([0, p.nx // 2])
         for n in (1, 64):  # the nodes layout and the realizations layout
             march(p, range(n), 1, levels, nodes, ("sigma_yy",), diagnostics=n == 64)
+
+
+def round_bin(precision: str) -> None:
+    """The round bin's kernel (kernel_round.py): one compile a precision."""
+    from pipeline.equilibrium.problem import build_problem
+    from pipeline.equilibrium.solver import march
+
+    p = build_problem(30, 15, dx=0.1, depth=0.3, zeta_phi=0.1, precision=precision,
+                      geometry="axisymmetric")  # fmt: skip
+    march(p, range(2), 1, np.array([0, p.n_half - p.n_half % 2]), np.array([0, p.nx // 2]),
+          ("sigma_yy",), diagnostics=True)  # fmt: skip
 
 
 def janssen(precision: str) -> None:
@@ -50,6 +62,7 @@ if __name__ == "__main__":
         if "--all" in sys.argv:
             equilibrium(precision)
         janssen(precision)
+        round_bin(precision)
     try:
         qmodel()
     except Exception as exc:  # a warm-up only: the tests say what is wrong

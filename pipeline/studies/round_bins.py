@@ -310,6 +310,7 @@ def main(argv: list[str] | None = None) -> None:
         attrs={
             "title": "binstress study round-bins: round bins beside the plane slot",
             "Conventions": "CF-1.11",
+            "source": f"binstress {code_version()['binstress_version']}",
             "phi_deg": 30.0,
             "delta_deg": 15.0,
             "nx_deterministic": nx_det,
