@@ -183,14 +183,29 @@ def profiles(ds: xr.Dataset) -> xr.Dataset:
             .assign_attrs(units="rho g D", long_name="sigma_yy at the wall x = 1/2"),
         }
     )
+    round_bin = ds.attrs.get("bin_geometry") == "axisymmetric"
     if yy.sizes["x"] > 2:
-        out["width_mean"] = yy.integrate("x").assign_attrs(
-            units="rho g D", long_name="width average of sigma_yy (sigma_bar)"
-        )
+        if round_bin:
+            # the cross-section mean of a cylinder: 8 int_0^(1/2) r s_zz dr = 4 int |x| s_zz dx
+            out["width_mean"] = (4.0 * (abs(yy.x) * yy).integrate("x")).assign_attrs(
+                units="rho g D", long_name="cross-section mean of sigma_zz (r-weighted)"
+            )
+        else:
+            out["width_mean"] = yy.integrate("x").assign_attrs(
+                units="rho g D", long_name="width average of sigma_yy (sigma_bar)"
+            )
+    # a cylinder's hydraulic radius D/4 is that of a slot of width D/2
+    mean = janssen.mean_stress(
+        ds.y.values, float(ds.phi), float(ds.delta), width=0.5 if round_bin else 1.0
+    )
     out["janssen"] = (
         "y",
-        janssen.mean_stress(ds.y.values, float(ds.phi), float(ds.delta)),
-        {"units": "rho g D", "long_name": "Janssen mean stress (eq. jansensoln)"},
+        mean,
+        {
+            "units": "rho g D",
+            "long_name": "Janssen mean stress (eq. jansensoln"
+            + (", a cylinder: A/U = D/4)" if round_bin else ")"),
+        },
     )
     out.attrs = {**ds.attrs, "product": "profiles"}
     return out

@@ -235,3 +235,23 @@ def test_geometry_is_a_sweep_axis():
 def test_round_scene_refusals(change, message):
     with pytest.raises(SceneError, match=message):
         validate({**ROUND_SCENE, **change})
+
+
+@pytest.mark.filterwarnings("ignore::pipeline.errors.CapWarning")
+def test_the_profiles_product_takes_the_round_cross_section_and_janssen():
+    """binstress reduce profiles of a round result: the r-weighted cross-section mean
+    (4 int |x| s_zz dx; exact for the hydrostatic delta = 0 state, |x| piecewise linear with a
+    node on the axis) and Janssen with the cylinder's A/U = D/4 (saturating at half the
+    slot's 1/alpha)."""
+    from pipeline.products import profiles
+
+    raw = {**ROUND_SCENE, "material": {"phi": 30, "delta": 0.0}, "effects": {},
+           "output": {"fields": ["sigma_yy"]}}  # fmt: skip
+    prof = profiles(run(validate(raw)))
+    np.testing.assert_allclose(prof.width_mean.isel(realization=0), prof.y, atol=1e-12)
+    deep = {**ROUND_SCENE, "grid": {"dx": 0.05, "depth": 40.0}, "effects": {},
+            "output": {"fields": ["sigma_yy"], "y_every": 1000}}  # fmt: skip
+    r = profiles(run(validate(deep)))
+    p = profiles(run(validate({**deep, "geometry": "plane"})))
+    assert float(r.janssen[-1]) == pytest.approx(0.5 * float(p.janssen[-1]), rel=1e-9)
+    assert "A/U = D/4" in r.janssen.attrs["long_name"]

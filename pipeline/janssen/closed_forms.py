@@ -97,7 +97,12 @@ def exp_divided_difference(*points: ArrayLike) -> NDArray[np.float64]:
 
 
 def mean_stress(
-    y: ArrayLike, phi: float, delta: float, state: State = "passive", rho_g: float = 1.0
+    y: ArrayLike,
+    phi: float,
+    delta: float,
+    state: State = "passive",
+    rho_g: float = 1.0,
+    width: float = 1.0,
 ) -> NDArray[np.float64]:
     """Janssen mean vertical stress (eq. jansensoln).
 
@@ -113,8 +118,11 @@ def mean_stress(
     state : {"passive", "active"}
     rho_g : float
         Weight per unit volume (1 in non-dimensional units).
+    width : float
+        Width of the slot [D], as :func:`alpha` takes it; a cylinder of diameter 1 has the
+        hydraulic radius of a slot of width 1/2 (A/U = D/4), so ``width=0.5`` gives its mean.
     """
-    a = alpha(phi, delta, state)
+    a = alpha(phi, delta, state, width)
     return _mean(np.asarray(y, dtype=float), a, rho_g)
 
 
