@@ -6,8 +6,10 @@ minutes each.
     python tests/warm_kernels.py
 
 Nothing here is asserted; it runs small problems of the Janssen ensembles and the q-model in
-both precisions, and the round bin's kernel (and the plane equilibrium kernels too with
-``--all``).
+both precisions (and the equilibrium kernels too with ``--all``). Not the round bin's
+kernel: compiling it compiles kernel.py's shared rows into the cache, which the IR guard
+must compile itself to read their IR (it fails on cached code); the one worker that runs
+tests/test_round.py compiles it while the other runs the rest.
 """
 
 from __future__ import annotations
@@ -61,8 +63,8 @@ if __name__ == "__main__":
     for precision in ("float64", "float32"):
         if "--all" in sys.argv:
             equilibrium(precision)
+            round_bin(precision)
         janssen(precision)
-        round_bin(precision)
     try:
         qmodel()
     except Exception as exc:  # a warm-up only: the tests say what is wrong
