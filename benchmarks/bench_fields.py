@@ -27,10 +27,9 @@ import numpy as np
 from pipeline.equilibrium import fields as fld
 from pipeline.equilibrium.noise import fill_uniform
 from pipeline.equilibrium.problem import build_problem
-from pipeline.equilibrium.solver import march
 from pipeline.provenance import machine_line
 from pipeline.streams import centered_uniform, philox4x32
-from pipeline.studies.timing import march_threads
+from pipeline.studies.timing import cell_update_rate as rate
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "correlated_fields.json"
 REPEAT = 3
@@ -56,13 +55,6 @@ def problem(ell: float | None, depth: float, precision: str = "float64"):
         30, 15, wall="paper", dx=0.02, depth=depth, zeta_phi=0.1, zeta_delta=0.1, zeta_rho=0.1,
         precision=precision, **kw,
     )  # fmt: skip
-
-
-def rate(p, n_real: int) -> float:
-    levels, nodes = np.array([p.n_half]), np.array([p.nx // 2])
-    march(p, range(4), 1, levels, nodes, ("sigma_yy",))
-    seconds = march_threads(p, n_real, 1, levels, nodes, ("sigma_yy",), 2)[1]
-    return n_real * (p.nx + 1) * p.n_half / seconds
 
 
 def per_point(fn, args, points: int, n: int = 50) -> float:

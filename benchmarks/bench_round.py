@@ -21,9 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.equilibrium.problem import build_problem
-from pipeline.equilibrium.solver import march
 from pipeline.provenance import machine_line
-from pipeline.studies.timing import march_threads
+from pipeline.studies.timing import cell_update_rate as rate
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "round.json"
 REPEAT = 5
@@ -35,13 +34,6 @@ def problem(geometry: str, coupling: str, depth: float):
         30, 15, wall="coulomb", dx=0.02, depth=depth, zeta_phi=0.1, zeta_delta=0.1,
         coupling=coupling, geometry=geometry,
     )  # fmt: skip
-
-
-def rate(p, n_real: int) -> float:
-    levels, nodes = np.array([p.n_half]), np.array([p.nx // 2])
-    march(p, range(4), 1, levels, nodes, ("sigma_yy",))  # compiled (or loaded) first
-    seconds = march_threads(p, n_real, 1, levels, nodes, ("sigma_yy",), 2)[1]
-    return n_real * (p.nx + 1) * p.n_half / seconds
 
 
 def main() -> None:

@@ -30,3 +30,14 @@ def march_threads(
     t = time.perf_counter()
     parts = dask.compute(*tasks, scheduler="threads", num_workers=workers)
     return list(parts), time.perf_counter() - t
+
+
+def cell_update_rate(p, n_real: int, workers: int = 2) -> float:
+    """Cell updates per second of one march of n_real realizations on ``workers`` threads,
+    keeping only the centreline of the last level (the kernel's own speed); the layout the
+    timed march uses compiled or loaded from the cache first (a warm-up of 4 realizations
+    alone would take the nodes layout and leave the other to the first timing)."""
+    levels, nodes = np.array([p.n_half]), np.array([p.nx // 2])
+    march(p, range(4), 1, levels, nodes, ("sigma_yy",), layout="realizations")
+    seconds = march_threads(p, n_real, 1, levels, nodes, ("sigma_yy",), workers)[1]
+    return n_real * (p.nx + 1) * p.n_half / seconds
