@@ -579,6 +579,7 @@ def test_the_report_renders_in_a_headless_browser(report, tmp_path):
         ({"silo__bottom": "cone"}, "silo.bottom = 'cone'"),
         ({"silo__bottom": "flat"}, "bottom: flat, but a hopper is given"),
         ({"silo__hopper__C_b": 0.5}, "silo.hopper.C_b = 0.5"),
+        ({"silo__hopper__height_m": 2e5}, "silo.hopper.height_m = 200000: 2000001 points"),
         ({"silo__hopper": None, "silo__bottom": "hopper"}, "bottom: hopper needs a hopper"),
         (
             {"silo__hopper": None, "silo__outlet_eccentricity_m": 2.9, "silo__action_class": 2},
@@ -636,3 +637,11 @@ def test_steep_test_and_hopper_geometry_formulas():
     at = bottoms.vertical_stress(x, 9.0, 5.0, 1.0, 10.0)
     assert at == pytest.approx(-9.0 * x * np.log(x / 5.0) + 10.0 * x / 5.0)
     assert near == pytest.approx(at, rel=1e-5)
+
+
+def test_a_silo_beyond_the_code_s_scope_is_computed_and_says_so(tmp_path, capsys):
+    """EN 1991-4 1.1.2 (3) (as recalled): h_b/d_c <= 10, h_b <= 100 m, d_c <= 60 m; beyond,
+    the loads are the code's formulas extrapolated, and the limitations say which bound."""
+    ds = loads(with_(SLENDER, silo__height_m=90.0))
+    assert "h_b/d_c = 15.75 is beyond" in ds.attrs["limitations"]
+    assert "beyond" not in loads(SLENDER).attrs["limitations"]

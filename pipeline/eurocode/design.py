@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
+from ..errors import SceneError
 from . import bottoms, classify, patch, walls
 from .ledger import Ledger
 
@@ -26,6 +27,9 @@ CASE_SIGNS = {
     "max_vertical_load": (False, False),
 }
 HOPPER_CASES = ("max_hopper_filling", "max_hopper_discharge")
+MAX_POINTS = 1_000_000  # as pipeline.loads.MAX_DEPTHS: what one command may hold
+# EN 1991-4 1.1.2 (3), as recalled: the code's scope
+SCOPE = {"h_b/d_c": 10.0, "h_b": 100.0, "d_c": 60.0}
 WALL = "vertical wall"
 
 
@@ -68,6 +72,17 @@ def calculate(scene, z: np.ndarray) -> Design:
         classify.slenderness_call(h_c, d_c, bottom),
         classify.wall_call(s.shape, d_c, s.wall_thickness_m),
     ]
+    h_b = h_c + (s.hopper.height_m if s.hopper is not None else 0.0)
+    for what, value, bound in (
+        ("h_b/d_c", h_b / d_c, SCOPE["h_b/d_c"]),
+        ("h_b", h_b, SCOPE["h_b"]),
+        ("d_c", d_c, SCOPE["d_c"]),
+    ):
+        if value > bound:
+            limits.append(
+                f"{what} = {value:.4g} is beyond EN 1991-4's scope ({what} <= {bound:g}, "
+                "1.1.2 (3) as recalled): the code's loads are extrapolated here"
+            )
     if s.action_class is None:
         limits.append(f"action class 2 assumed (silo.action_class not given; Table 2.1: {least})")
     elif aac < least:
@@ -401,7 +416,13 @@ def _hopper(scene, led, limits, calls, aac, bm, gamma, z):
     p_vft = led.add(
         part, "p_vft", "C_b p_vf(h_c), max vertical load", c_b * bm["p_vf_hc"], "kPa", "6.1.2 (6.4)"
     )
+    # h_h - x_o is the hopper's height: its grid is bounded as the wall's depths are
     n_x = max(2, math.ceil((h_h - x_o) / scene.grid.dz_m) + 1)
+    if n_x > MAX_POINTS:
+        raise SceneError(
+            f"silo.hopper.height_m = {h.height_m:g}: {n_x} points of grid.dz_m = "
+            f"{scene.grid.dz_m:g} m; at most {MAX_POINTS} (a larger dz_m)"
+        )
     x = np.linspace(x_o, h_h, n_x)
     mu_eff = led.add(
         part + ", filling",
