@@ -20,29 +20,16 @@ import xarray as xr
 
 from .chunking import auto_chunk
 from .errors import SceneError
-from .eurocode.design import LOAD_CASES, Design, calculate, characteristic  # noqa: F401
+from .eurocode.design import MAX_POINTS, Design, calculate
 from .models.base import Footprint
 from .silo import LoadsScene
 
 QUANTILES = (0.05, 0.95, 0.99)
 _VERSION_KEYS = ("binstress_version", "source_sha256", "git_commit")
-# what one command may hold in memory: depths, and depths x realizations of the ensemble
-MAX_DEPTHS = 1_000_000
+# what one command may hold in memory: depths (the hopper's heights share the bound), and
+# depths x realizations of the ensemble
+MAX_DEPTHS = MAX_POINTS
 MAX_VALUES = 100_000_000  # 0.8 GB of float64
-
-
-def janssen_pressures(z, gamma: float, k: float, mu: float, r_h: float):
-    """(p_hf, p_wf, p_vf) [kPa] at depths z [m] (gamma [kN m-3], r_h = A/U [m])."""
-    z = np.asarray(z, dtype=float)
-    z0 = r_h / (k * mu)
-    p_hf = gamma * k * z0 * -np.expm1(-z / z0)
-    return p_hf, mu * p_hf, p_hf / k
-
-
-def patch_factor(c_op: float, aspect: float, e: float = 0.0, discharge: bool = False) -> float:
-    """C_pf (or C_pe with ``discharge``) of EN 1991-4 (5.9) / (5.17); 0 for h_c/d_c <= 1."""
-    base = 0.42 if discharge else 0.21
-    return max(0.0, base * c_op * (1 + 2 * e * e) * -np.expm1(-1.5 * (aspect - 1.0)))
 
 
 def depths(scene: LoadsScene) -> np.ndarray:

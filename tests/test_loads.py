@@ -9,8 +9,10 @@ import pytest
 import xarray as xr
 
 from pipeline.errors import SceneError
+from pipeline.eurocode.patch import filling_factor
+from pipeline.eurocode.walls import slender_filling
 from pipeline.janssen.closed_forms import correlated_moments
-from pipeline.loads import design_loads, janssen_pressures, patch_factor, stochastic_loads
+from pipeline.loads import design_loads, stochastic_loads
 from pipeline.silo import validate_loads
 
 WHEAT = {
@@ -79,7 +81,8 @@ def test_wheat_patch_and_discharge_factors():
 def test_saturated_pressure_is_gamma_a_over_u_over_mu_whatever_k():
     z = np.array([1e3])
     for k in (0.3, 0.54, 1.0, 3.0):
-        p_hf, p_wf, _ = janssen_pressures(z, 9.0, k, 0.38, 1.5)
+        w = slender_filling(z, 9.0, k, 0.38, 1.5)
+        p_hf, p_wf = w["p_hf"], w["p_wf"]
         assert p_hf[0] == pytest.approx(9.0 * 1.5 / 0.38, rel=1e-12)
         assert p_wf[0] == pytest.approx(9.0 * 1.5, rel=1e-12)  # the weight per wall area
 
@@ -104,7 +107,7 @@ def test_slenderness_classes_and_a_retaining_silo_is_said():
     with pytest.raises(SceneError, match=r"with a flat bottom is a retaining silo"):
         validate_loads(with_(WHEAT, silo__height_m=2.0))
     # patch factor vanishes at h_c/d_c <= 1
-    assert patch_factor(0.5, 0.9) == 0.0
+    assert filling_factor(0.5, 0.9, 0.0) == 0.0
 
 
 @pytest.mark.parametrize(

@@ -126,13 +126,15 @@ def test_the_saturated_march_meets_the_ode_and_converges(wall):
         x = geo.node_cells(nx).x
         _, _, b, a, _ = saturated_round(p, np.abs(x))
         wall_err = abs(sat["sigma_xy"][-1] - 0.25)
+        # first order in dx with a generous constant (measured: 2e-6 at nx 26, paper wall)
         assert wall_err < 1e-4 * (26 / nx)
         if wall == "coulomb":
             assert sat["sigma_xx"][-1] == pytest.approx(0.25 / np.tan(np.radians(15)), rel=1e-5)
         assert a[-1] == pytest.approx(sat["sigma_xx"][-1], rel=5e-5)
         errs.append(abs(sat["sigma_yy"][nx // 2] - b[nx // 2]))
         hs.append(1 / nx)
-        # the whole profile, the wall's boundary layer included, within 0.5 dx of the stress
+        # the whole profile, the wall's boundary layer included: a first-order bound C dx with
+        # a generous constant C = 5 max b (measured: 0.25 max b at nx 50, Coulomb wall)
         assert np.abs(sat["sigma_yy"] - b).max() < 0.5 / nx * b.max() * 10
     orders = np.diff(np.log(errs)) / np.diff(np.log(hs))
     assert np.all(np.diff(errs) < 0), errs

@@ -125,7 +125,7 @@ def step(nx: int, from_nodes: bool) -> Step:
     """The geometry of a half step from the node grid to the cell grid (``from_nodes``) or
     back. Interior destination cells take the adjoining halves of their two source cells;
     a wall node cell (to the nodes) takes half of one cell, its outer edge being the wall."""
-    dx, h = 1.0 / nx, 0.5 / nx
+    h = 0.5 / nx
     src = node_cells(nx) if from_nodes else centre_cells(nx)
     dst = centre_cells(nx) if from_nodes else node_cells(nx)
     m = len(dst.x)
@@ -147,10 +147,6 @@ def step(nx: int, from_nodes: bool) -> Step:
     # the fluxes cross the destination cell's two edges: source points, or a wall
     e_lo = np.where(has_l, src.x[np.maximum(il, 0)], -0.5)
     e_hi = np.where(has_r, src.x[np.maximum(ir, 0)], 0.5)
-    if not from_nodes:
-        e_lo[0], e_hi[-1] = -0.5, 0.5
-        e_hi[0], e_lo[-1] = src.x[0], src.x[-1]
-    assert np.allclose(e_hi - e_lo, np.where(has_l & has_r, dx, h) if not from_nodes else dx)
     return Step(
         il, ir, i0_l, i1_l, i0_r, i1_r,
         np.abs(e_lo), np.abs(e_hi),

@@ -26,6 +26,7 @@ import numpy as np
 from ..streams import split_seed
 from . import constitutive as mc
 from . import geometry as geo
+from . import pointwise as pw
 from .problem import BinProblem
 from .reference import MarchResult, _Fields, check_finite, flux, limited_slope, wall_state
 
@@ -118,11 +119,9 @@ def march_round(
         src = nodes if on_nodes else cells
         m_dst = nx if on_nodes else nx + 1
         q = 1.0 / (1.0 - s * s)
-        a_c, a_b = mc.pw.jacobian_d(c, b, s, q, br)
+        a_c, a_b = pw.jacobian_d(c, b, s, q, br)
         if n > 0:
-            from .pointwise import max_speed_d
-
-            cfl_max = np.maximum(cfl_max, lam * np.max(max_speed_d(a_c, a_b), axis=0))
+            cfl_max = np.maximum(cfl_max, lam * np.max(pw.max_speed_d(a_c, a_b), axis=0))
         sc = limited_slope(c, p.theta, False)
         sb = limited_slope(b, p.theta, False)
         a = flux(c, b, s, br)

@@ -27,7 +27,7 @@ CASE_SIGNS = {
     "max_vertical_load": (False, False),
 }
 HOPPER_CASES = ("max_hopper_filling", "max_hopper_discharge")
-MAX_POINTS = 1_000_000  # as pipeline.loads.MAX_DEPTHS: what one command may hold
+MAX_POINTS = 1_000_000  # points of a depth or height grid one command may hold
 # EN 1991-4 1.1.2 (3), as recalled: the code's scope
 SCOPE = {"h_b/d_c": 10.0, "h_b": 100.0, "d_c": 60.0}
 WALL = "vertical wall"
@@ -170,7 +170,7 @@ def calculate(scene, z: np.ndarray) -> Design:
     case_vars = {k: [] for k in ("K", "mu", "z_o", "p_ho", "z_p", "F_pf", "F_pe")}
     if cls != "slender":
         case_vars["n"] = []
-    bm = {}
+    p_vf_hc = None  # p_vf at the transition, max vertical load: what the bottom carries
     for case in LOAD_CASES:
         k, mu = characteristic(b.K_m, b.a_K, b.mu_m, b.a_mu, case)
         ku, muu = CASE_SIGNS[case]
@@ -282,14 +282,13 @@ def calculate(scene, z: np.ndarray) -> Design:
         ):
             case_vars[q].append(v)
         if case == "max_vertical_load":
-            bm = {"p_vf_hc": float(w["p_vf"][-1]), "k": k, "mu": mu}
+            p_vf_hc = float(w["p_vf"][-1])
 
     # --- the bottom ---------------------------------------------------------------------------
     hopper_ds = None
     bottom_vars = {}
-    c_b = None
     if bottom == "hopper":
-        hopper_ds, c_b = _hopper(scene, led, limits, calls, aac, bm, gamma, z)
+        hopper_ds, c_b = _hopper(scene, led, calls, aac, p_vf_hc, gamma)
     else:
         c_b = led.add(
             "flat bottom",
@@ -299,7 +298,7 @@ def calculate(scene, z: np.ndarray) -> Design:
             "1",
             "6.1.2 (3)",
         )
-        p_vft = c_b * bm["p_vf_hc"]
+        p_vft = c_b * p_vf_hc
         if cls == "slender":
             led.add(
                 "flat bottom", "p_vft", "C_b p_vf(h_c), max vertical load", p_vft, "kPa", "6.2.2"
@@ -310,7 +309,7 @@ def calculate(scene, z: np.ndarray) -> Design:
                 "flat bottom",
                 "h_tp",
                 "(d_c/2) tan phi_r: the pile's height",
-                walls.pile_height(s.shape, d_c, b.phi_r),
+                walls.pile_height(d_c, b.phi_r),
                 "m",
                 "6.2.3",
             )
@@ -379,7 +378,7 @@ def calculate(scene, z: np.ndarray) -> Design:
     return Design(ds, led, calls, limits)
 
 
-def _hopper(scene, led, limits, calls, aac, bm, gamma, z):
+def _hopper(scene, led, calls, aac, p_vf_hc, gamma):
     s, b = scene.silo, scene.bulk
     h = s.hopper
     part = "hopper"
@@ -414,7 +413,7 @@ def _hopper(scene, led, limits, calls, aac, bm, gamma, z):
         "6.1.2 (3)",
     )
     p_vft = led.add(
-        part, "p_vft", "C_b p_vf(h_c), max vertical load", c_b * bm["p_vf_hc"], "kPa", "6.1.2 (6.4)"
+        part, "p_vft", "C_b p_vf(h_c), max vertical load", c_b * p_vf_hc, "kPa", "6.1.2 (6.4)"
     )
     # h_h - x_o is the hopper's height: its grid is bounded as the wall's depths are
     n_x = max(2, math.ceil((h_h - x_o) / scene.grid.dz_m) + 1)
@@ -494,12 +493,14 @@ def _hopper(scene, led, limits, calls, aac, bm, gamma, z):
             part + ", discharge", "p_ne, p_te", "= p_nf, p_tf (shallow hopper)", "", "", "6.3.3"
         )
         f_e, n_e, pv_e, p_ne, p_te, mu_e = f_f, n_f, pv_f, p_nf, p_tf, mu_eff
-    for q, v in (("p_v", pv_f), ("p_nf", p_nf), ("p_tf", p_tf)):
-        led.add(part + ", filling", q + "(h_h)", "at the transition", float(v[-1]), "kPa", "6.3")
-        led.add(part + ", filling", q + "(x_o)", "at the outlet", float(v[0]), "kPa", "6.3")
-    for q, v in (("p_v", pv_e), ("p_ne", p_ne), ("p_te", p_te)):
-        led.add(part + ", discharge", q + "(h_h)", "at the transition", float(v[-1]), "kPa", "6.3")
-        led.add(part + ", discharge", q + "(x_o)", "at the outlet", float(v[0]), "kPa", "6.3")
+    for situation, parts in (
+        ("filling", (("p_v", pv_f), ("p_nf", p_nf), ("p_tf", p_tf))),
+        ("discharge", (("p_v", pv_e), ("p_ne", p_ne), ("p_te", p_te))),
+    ):
+        for q, v in parts:
+            for where, i in (("(h_h)", -1), ("(x_o)", 0)):
+                what = "at the transition" if i else "at the outlet"
+                led.add(f"{part}, {situation}", q + where, what, float(v[i]), "kPa", "6.3")
     nan = np.full_like(x, np.nan)
 
     def hv(fill, dis, long, units="kPa"):

@@ -50,7 +50,7 @@ def pile_depth(shape: str, d_c: float, phi_r_deg: float) -> float:
     return d_c * t / (6.0 if shape == "circular" else 4.0)
 
 
-def pile_height(shape: str, d_c: float, phi_r_deg: float) -> float:
+def pile_height(d_c: float, phi_r_deg: float) -> float:
     """h_tp [m]: height of the filling pile, wall contact to apex, (d_c / 2) tan phi_r."""
     return 0.5 * d_c * math.tan(math.radians(phi_r_deg))
 
