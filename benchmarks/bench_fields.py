@@ -4,8 +4,9 @@
 
 Fully random (internal friction, wall friction, density; zeta 0.1), paper wall, phi 30 /
 delta 15, dx 0.02, 10,000 realizations on two threads: cell updates per second with
-node-wise noise and with ell = 0.1 on all three effects, alternated, best of 3 each; the
-ratio is the cost per cell update (issue #12 asks for at most 1.3). Then where the field's
+node-wise noise and with ell = 0.1 on all three effects, in rounds back to back (order
+alternated); the cost per cell update is the median of the rounds' ratios (issue #29's
+floors: 2.4 in float64, 2.0 in float32). Then where the field's
 time goes, per point of one level and realization: the normals of the AR(1) recursion
 (two half-node points per node), Phi at the points read, against the uniforms of the
 node-wise noise, and the Philox words alone. From these, the bound: how much time the floor
@@ -32,7 +33,6 @@ from pipeline.streams import centered_uniform, philox4x32
 from pipeline.studies.timing import cell_update_rate as rate
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "correlated_fields.json"
-REPEAT = 3
 FLOORS = {"float64": 2.4, "float32": 2.0}  # issue #29: cost per cell update, at most
 
 
@@ -68,6 +68,7 @@ def per_point(fn, args, points: int, n: int = 50) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--rounds", type=int, default=5)
     args = ap.parse_args()
     n_real, depth = (2000, 0.05) if args.quick else (10000, 0.1)
     cases = {
@@ -77,16 +78,31 @@ def main() -> None:
         "correlated float32": problem(0.1, depth, "float32"),
     }
     best = dict.fromkeys(cases, 0.0)
-    for _ in range(REPEAT):
-        for name, p in cases.items():
-            best[name] = max(best[name], rate(p, n_real))
-    ratio = best["node-wise"] / best["correlated"]
-    ratio32 = best["node-wise float32"] / best["correlated float32"]
+    rounds: list[dict[str, float]] = []
+    for p in cases.values():  # compiled or loaded, and the first march's memory touched
+        rate(p, n_real)
+    for i in range(args.rounds):
+        # back to back, the order alternated: a round's ratios compare rates measured
+        # seconds apart, free of the host's drift between rounds (up to 20% here)
+        names = list(cases) if i % 2 == 0 else list(cases)[::-1]
+        rates = {name: rate(cases[name], n_real) for name in names}
+        rounds.append(rates)
+        for name, v in rates.items():
+            best[name] = max(best[name], v)
+        print(
+            f"round {i}: x{rates['node-wise'] / rates['correlated']:.3f} float64, "
+            f"x{rates['node-wise float32'] / rates['correlated float32']:.3f} float32",
+            flush=True,
+        )
+    per_round = [r["node-wise"] / r["correlated"] for r in rounds]
+    per_round32 = [r["node-wise float32"] / r["correlated float32"] for r in rounds]
+    ratio, ratio32 = float(np.median(per_round)), float(np.median(per_round32))
     print(
         f"R={n_real}: node-wise {best['node-wise']:.3g}/s, ell 0.1 {best['correlated']:.3g}/s, "
-        f"cost per cell update x{ratio:.2f}; grid.precision float32: node-wise "
+        f"cost per cell update x{ratio:.2f} (median of the rounds' ratios; range "
+        f"{min(per_round):.2f}-{max(per_round):.2f}); grid.precision float32: node-wise "
         f"{best['node-wise float32']:.3g}/s, ell 0.1 {best['correlated float32']:.3g}/s, "
-        f"x{ratio32:.2f} (fields float32/float64 "
+        f"x{ratio32:.2f} ({min(per_round32):.2f}-{max(per_round32):.2f}; fields float32/float64 "
         f"{best['correlated float32'] / best['correlated']:.2f}x)"
     )
     r, nx = 512, cases["correlated"].nx
@@ -136,10 +152,14 @@ def main() -> None:
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
         "machine": machine_line(),
         "problem": "phi 30, delta 15, paper wall, dx 0.02, zeta 0.1 on all three effects, "
-        f"{n_real} realizations, 2 threads, best of {REPEAT} alternated",
+        f"{n_real} realizations, 2 threads, {args.rounds} rounds back to back, order "
+        "alternated; cost ratios: medians of the rounds' ratios",
         "cell_updates_per_s": best,
         "cost_ratio": ratio,
         "cost_ratio_float32": ratio32,
+        "cost_ratio_rounds": per_round,
+        "cost_ratio_float32_rounds": per_round32,
+        "rates_rounds": rounds,
         "floors": FLOORS,
         "sampler": "exponential bridge: node levels every 2 dy, cell centres between",
         "parts_one_thread": parts,

@@ -29,6 +29,7 @@ import yaml
 
 import pipeline.ensemble as ens
 import pipeline.models.equilibrium.model as eq_model
+from pipeline import buffers
 from pipeline.blockfile import BlockFile
 from pipeline.cli import main as cli
 from pipeline.models.equilibrium.model import problem_from_scene
@@ -37,6 +38,7 @@ from pipeline.scene import validate
 from pipeline.studies.timing import march_threads
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "run_path.json"
+COLD = False
 SCENE = {
     "name": "run_path",
     "model": "equilibrium",
@@ -97,6 +99,8 @@ def run_seconds(n: int, setting: str, folder: Path) -> tuple[float, Parts]:
         ensemble["chunk"] = int(chunk)
     scene.write_text(yaml.safe_dump({**SCENE, "ensemble": ensemble}))
     out = folder / f"r{n}_{chunk}.{fmt}"
+    if COLD:  # every run from an empty pool: its first blocks allocate (buffers.py)
+        buffers.clear()
     with Parts() as parts, contextlib.redirect_stdout(io.StringIO()):
         t = time.perf_counter()
         assert cli(["run", str(scene), "--threads", "2", "-o", str(out)]) == 0
@@ -125,13 +129,24 @@ def main() -> None:
         help="keep the whole field at every second level (x: all, y_every: 2; 237 kB a "
         "realization, 20 times the centreline's), R = 100 and 1,100: a run bound by writing",
     )
+    ap.add_argument(
+        "--cold",
+        action="store_true",
+        help="empty the pool of working arrays before every run (a run's own start-up, "
+        "as a process that runs once sees it); by default the pool stays warm between the "
+        "runs of this process: the steady state of a long run",
+    )
     args = ap.parse_args()
+    global COLD
+    COLD = args.cold
     settings = args.chunks.split(",")
     small, large = (100, 600) if args.quick else (200, 2200)
     out_file, every = OUT, 1
     if args.field:
         SCENE["output"] = {"fields": ["sigma_yy"], "x": "all", "y_every": 2}
         small, large, out_file, every = 100, 1100, OUT.with_name("run_path_field.json"), 2
+        if args.cold:
+            out_file = out_file.with_name("run_path_field_cold.json")
     scene = validate({**SCENE, "ensemble": {**SCENE["ensemble"], "realizations": large}})
     p = problem_from_scene(scene)
     cells = (p.nx + 1) * p.n_half
@@ -139,7 +154,14 @@ def main() -> None:
     nodes = np.arange(p.nx + 1) if args.field else np.array([p.nx // 2])
 
     def kernel_seconds() -> float:
-        return march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)[1]
+        if COLD:  # the kernel itself always from a warm pool: the run's start-up is measured
+            warm, _ = march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)
+            buffers.give(*(part["sigma_yy"] for part in warm))
+        parts, seconds = march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)
+        # its outputs back to the pool, as the run path hands back its own: the next march
+        # writes into memory it holds, not into new pages (pipeline/buffers.py)
+        buffers.give(*(part["sigma_yy"] for part in parts))
+        return seconds
 
     rows: dict[str, list[dict]] = {c: [] for c in settings}
     with tempfile.TemporaryDirectory() as tmp:

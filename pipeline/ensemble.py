@@ -41,7 +41,7 @@ from .errors import SchedulerError, ShardWarning
 from .point import RunPoint, as_point, resolve_points
 from .precision import compute_precision
 from .products import chunk_moments, combine_moments, finish_moments
-from .runs import blocks, concat_blocks, run_block
+from .runs import blocks, concat_blocks, concat_pieces, run_block
 from .scene import Scene, scene_yaml
 from .sources import source_hash
 from .store import data_checksum, write_atomic
@@ -183,7 +183,7 @@ def _compute_shard(
     record). ``parts``: the block already computed as consecutive sub-blocks
     (:func:`split_block`), which are the same numbers as the whole block (realization r does
     not depend on the block it runs in), so the shard is the same file."""
-    ds = run_block(point, block) if parts is None else concat_blocks(list(parts))
+    ds = run_block(point, block) if parts is None else concat_pieces(list(parts))
     if _reduced(point.scene):
         ds = chunk_moments(ds)
     if path is None:

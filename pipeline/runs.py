@@ -14,6 +14,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 import xarray as xr
 
+from . import buffers
 from .errors import SceneError
 from .models.registry import spec_of
 from .point import RunPoint, as_point, resolve_points
@@ -51,6 +52,25 @@ def concat_blocks(parts: list[xr.Dataset]) -> xr.Dataset:
         compat="override",
         combine_attrs="override",
     )
+
+
+def concat_pieces(parts: list[xr.Dataset]) -> xr.Dataset:
+    """The pieces of one block, computed apart (:func:`pipeline.ensemble.split_block`), as
+    that block: :func:`concat_blocks`, but each variable whose first dimension is
+    realization is copied into a pooled array (:mod:`pipeline.buffers`) and the pieces'
+    arrays are handed back, since nothing else holds a task's pieces."""
+    if len(parts) == 1:
+        return parts[0]
+    first = parts[0]
+    big = [n for n, v in first.data_vars.items() if v.dims[:1] == ("realization",)]
+    ds = concat_blocks([p.drop_vars(big) for p in parts])
+    for n in big:
+        arrays = [np.asarray(p[n].values) for p in parts]
+        out = buffers.take((sum(len(a) for a in arrays), *arrays[0].shape[1:]), arrays[0].dtype)
+        np.concatenate(arrays, axis=0, out=out)
+        ds[n] = xr.Variable(first[n].dims, out, first[n].attrs)
+        buffers.give(*arrays)
+    return ds[list(first.data_vars)]
 
 
 def run(point: RunPoint | Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:

@@ -30,6 +30,7 @@ import contextlib
 import fcntl
 import os
 import shutil
+import struct
 import threading
 import warnings
 from collections.abc import Callable, Iterator
@@ -39,6 +40,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from . import buffers, direct_io
 from .errors import OutputPathError
 from .storable import check_storable
 from .units import cf_attributes
@@ -122,20 +124,57 @@ def _region(ds: xr.Dataset) -> xr.Dataset:
     return ds.drop_vars(drop)
 
 
-def _block_checksum(ds: xr.Dataset, dtypes: dict[str, np.dtype]) -> int:
-    """CRC-32C of a block's variables along realization as stored (each cast to its
-    ``dtypes`` entry, the store's), names in order, the same from the block in memory and
-    read back; never 0 (0 marks a block not written). CRC-32C, hardware-accelerated (7 GB/s
-    here against zlib's CRC-32 at 1.2 GB/s), since a whole-field block is tens of MB."""
+def _crc32c(a: np.ndarray) -> int:
+    """CRC-32C of an array's bytes in C order (hardware-accelerated: 7 GB/s here against
+    zlib's CRC-32 at 1.2 GB/s; a whole-field block is tens of MB)."""
     import crc32c
 
-    crc = 0
-    for name in sorted(dtypes):
-        v = ds[name]
-        arr = np.ascontiguousarray(np.asarray(getattr(v, "values", v), dtype=dtypes[name]))
-        crc = crc32c.crc32c(f"{name}|{arr.dtype.str}|{arr.shape}|".encode(), crc)
-        crc = crc32c.crc32c(memoryview(arr).cast("B"), crc)
-    return crc or 1
+    return crc32c.crc32c(memoryview(np.ascontiguousarray(a)).cast("B"))
+
+
+def _block_checksum(crcs: dict[str, int], values: dict[str, Any]) -> int:
+    """A block's record: CRC-32C over each variable's name, stored dtype, shape and the
+    CRC-32C of its data as stored (``crcs``), names in order; the same from the block in
+    memory and read back; never 0 (0 marks a block not written)."""
+    import crc32c
+
+    text = "".join(
+        f"{n}|{np.dtype(values[n].dtype).str}|{tuple(values[n].shape)}|{crcs[n]:08x}|"
+        for n in sorted(crcs)
+    )
+    return crc32c.crc32c(text.encode()) or 1
+
+
+def _stored(a: Any, dtype: np.dtype) -> np.ndarray:
+    """``a`` as stored: as it is in its own dtype, else cast into a pooled array."""
+    a = np.asarray(getattr(a, "values", a))
+    if a.dtype == dtype:
+        return a
+    out = buffers.take(a.shape, dtype)
+    np.copyto(out, a, casting="unsafe")  # check_storable refused what float32 cannot hold
+    return out
+
+
+def _direct_chunks(arr, axis: int) -> str | None:
+    """The folder of ``arr``'s chunk files if a block can be written as its chunk file
+    directly, else None: realization first, whole along the other axes, and encoded as
+    the bytes codec (little-endian) then CRC-32C and nothing else, so that a chunk file is
+    the block's bytes in C order and their CRC-32C, little-endian (the Zarr v3 codecs'
+    specifications). Compressed stores go through zarr."""
+    from zarr.codecs import BytesCodec, Crc32cCodec
+
+    codecs = tuple(arr.metadata.codecs)
+    plain = (
+        axis == 0
+        and len(codecs) == 2
+        and isinstance(codecs[0], BytesCodec)
+        and (codecs[0].endian is None or codecs[0].endian.value == "little")
+        and isinstance(codecs[1], Crc32cCodec)
+        and tuple(arr.metadata.chunk_grid.chunk_shape[1:]) == tuple(arr.shape[1:])
+        and arr.dtype.byteorder in "=<|"
+        and np.little_endian
+    )
+    return arr.path if plain else None
 
 
 class ZarrSink:
@@ -174,6 +213,9 @@ class ZarrSink:
         import zarr
 
         found: list[str] = []
+        with _LOCKS_GUARD:  # open arrays of an earlier run at this path: not this one's
+            for k in [k for k in _HANDLES if k[1] == str(self.path.resolve())]:
+                del _HANDLES[k]
         state = store_state(self.path)
         plan = {"shard_key": self.key, "realizations": self.n_real, "chunk": self.chunk,
                 "float32": self.float32}  # fmt: skip
@@ -206,7 +248,7 @@ class ZarrSink:
         h = self._handles()
         try:  # each chunk's own CRC-32C (its codec) is checked by zarr as it decodes
             part = {n: h[n][_region_index(h[n], self._axes[n], block)] for n in self._dtypes}
-            ok = crc == _block_checksum(part, self._dtypes)
+            ok = crc == _block_checksum({n: _crc32c(v) for n, v in part.items()}, part)
         except Exception:  # a chunk that does not decode, or fails its own checksum
             ok = False
         if not ok:
@@ -220,34 +262,64 @@ class ZarrSink:
         their region, then their record; the first block to arrive defines the store.
         With a writer started (:meth:`start_writer`, threaded runs) the block is handed to
         it and this returns at once, so that the task's thread goes back to the kernel
-        while the disk takes the block."""
+        while the disk takes the block; the writer defines the store too, so that no
+        task waits for that (70 ms here, with the other thread's first block waiting on
+        it: 6 % of a whole-field run of 1,000 realizations, measured). The sink then owns
+        the block's arrays: ``ds`` must not be used after."""
         check_storable(ds, self.float32)
+        writer = getattr(self, "_writer", None)
+        if writer is not None:
+            writer.put(block, ds)
+        else:
+            self._write_block(block, ds)
+
+    def _write_block(self, block: range, ds: xr.Dataset) -> None:
         with _process_lock(self.path):
             if not self._defined():
                 lock = self.path.with_name(f".{self.path.name}.define.lock")
                 with _file_lock(lock):
                     if not self._defined():
                         self._define(ds)
+                        _HANDLES[self._cache_key("defined")] = True
         self._handles()
-        values = {n: np.asarray(ds[n].values, dtype=self._dtypes[n]) for n in self._dtypes}
-        writer = getattr(self, "_writer", None)
-        if writer is not None:
-            writer.put(block, values)
-        else:
-            self._write_values(block, values)
+        values = {n: _stored(ds[n].variable, self._dtypes[n]) for n in self._dtypes}
+        del ds
+        self._write_values(block, values)
 
     def _write_values(self, block: range, values: dict[str, np.ndarray]) -> None:
         h = self._handles()
-        # straight into the arrays (opened once a process): xarray's region write reopened
-        # and checked the whole store for every block (docs/performance.md)
+        crcs = {}
         for name, v in values.items():
-            h[name][_region_index(h[name], self._axes[name], block)] = v
-        self._crc()[self._index(block)] = _block_checksum(values, self._dtypes)
+            arr, axis = h[name], self._axes[name]
+            crcs[name] = _crc32c(v)
+            folder = self._direct[name]
+            chunk = arr.metadata.chunk_grid.chunk_shape[0]
+            if folder is not None and block.start % chunk == 0 and len(block) <= chunk:
+                # the block is one chunk: its file written from the block's own memory,
+                # with the checksum just computed (zarr's encoder fills a new chunk, copies
+                # the block in and copies it again to append the checksum: with the page
+                # cache, most of the store's overhead, measured); the run's last chunk is
+                # padded with the fill value, as zarr stores an edge chunk
+                data, crc = v, crcs[name]
+                if len(block) < chunk:
+                    data = buffers.take((chunk, *v.shape[1:]), v.dtype)
+                    data[: len(block)] = v
+                    data[len(block) :] = arr.metadata.fill_value
+                    crc = _crc32c(data)
+                coords = (block.start // chunk,) + (0,) * (v.ndim - 1)
+                key = arr.metadata.encode_chunk_key(coords)
+                direct_io.write_file(self.path / folder / key, data, struct.pack("<I", crc))
+                if data is not v:
+                    buffers.give(data)
+            else:  # straight into the array, opened once a process
+                arr[_region_index(arr, axis, block)] = v
+        self._crc()[self._index(block)] = _block_checksum(crcs, values)
+        buffers.give(*values.values())  # written: the block's arrays are free
 
     def start_writer(self, depth: int) -> None:
         """Write blocks on a thread of their own, at most ``depth`` waiting (the tasks
         wait beyond that: memory stays bounded)."""
-        self._writer = _Writer(self._write_values, depth)
+        self._writer = _Writer(self._write_block, depth)
 
     def stop_writer(self) -> None:
         """Wait for the blocks handed over to be written (on an interrupt too: they are
@@ -263,7 +335,13 @@ class ZarrSink:
         return state
 
     def _defined(self) -> bool:
-        return bool(_record(self.path).get("defined"))
+        """The store is defined: known to this process, or said by its record."""
+        if _HANDLES.get(self._cache_key("defined")):
+            return True
+        defined = bool(_record(self.path).get("defined"))
+        if defined:
+            _HANDLES[self._cache_key("defined")] = True
+        return defined
 
     def _cache_key(self, what: str) -> tuple:
         return (what, str(self.path.resolve()), os.getpid(), self.key)
@@ -299,10 +377,11 @@ class ZarrSink:
                         axes[name] = dims.index("realization")
             if not arrays:
                 raise RuntimeError(f"{self.path}: the store is not defined yet")
-            cached = (arrays, dtypes, axes)
+            direct = {n: _direct_chunks(a, axes[n]) for n, a in arrays.items()}
+            cached = (arrays, dtypes, axes, direct)
             with _LOCKS_GUARD:
                 _HANDLES[k] = cached
-        arrays, self._dtypes, self._axes = cached
+        arrays, self._dtypes, self._axes, self._direct = cached
         return arrays
 
     def _define(self, ds: xr.Dataset) -> None:
@@ -387,7 +466,7 @@ class _Writer:
     """One thread writing blocks from a bounded queue; its first error is raised by
     :meth:`close` (and makes every later :meth:`put` raise it at once)."""
 
-    def __init__(self, write: Callable[[range, dict], None], depth: int):
+    def __init__(self, write: Callable[[range, Any], None], depth: int):
         import queue
 
         self._write = write
@@ -407,10 +486,10 @@ class _Writer:
                 except BaseException as exc:  # handed to the run by close()
                     self._error = exc
 
-    def put(self, block: range, values: dict) -> None:
+    def put(self, block: range, item: Any) -> None:
         if self._error is not None:
             raise self._error
-        self._queue.put((block, values))
+        self._queue.put((block, item))
 
     def close(self) -> None:
         self._queue.put(None)

@@ -32,10 +32,13 @@ def u_correlation(rho_g):
 # --- the polynomial building blocks against libm and scipy ----------------------------------
 
 
-def test_phi_matches_scipy_to_5e_12_over_the_whole_line():
-    g = np.linspace(-9.0, 9.0, 180_001)
+def test_phi_matches_scipy_to_1e_11_over_the_whole_line():
+    """The degree-18 fit of log erfcx on z in [0, 5] is within 8.4e-12 of Phi - 1/2 (its
+    maximum on 400,001 points), the clamp beyond z = 5 within erfc(5)/2 = 7.7e-13; the issue
+    allows 1e-10 in u. Points on a finer grid than the fit's check, and beyond the clamp."""
+    g = np.linspace(-9.0, 9.0, 720_001)
     err = np.abs(fld.centered_cdf_array(g) - (sp.ndtr(g) - 0.5))
-    assert err.max() < 5e-12
+    assert err.max() < 1e-11
     assert fld.centered_cdf_array(np.array([0.0]))[0] == 0.0
 
 
@@ -123,7 +126,7 @@ def test_float32_normals_are_the_float64_normals_rounded():
 @pytest.mark.parametrize("coupling", ["coefficient", "conservative"])
 def test_kernel_agrees_with_the_numpy_reference_for_correlated_fields(wall, coupling):
     """The oracle draws the same normals with libm and takes Phi from scipy; the kernel's Phi
-    differs by at most 5e-12 (above), which moves the stresses by the same order: 1e-10."""
+    differs by at most 1e-11 (above), which moves the stresses by the same order: 1e-10."""
     p = build_problem(
         30,
         15 if wall != "periodic" else 0,

@@ -70,49 +70,62 @@ _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 _loop = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
-# erfc is taken with z = |g|/sqrt 2 clamped here: erfc(6) = 2e-17 is below the resolution
-# of 1/2, so Phi(g) - 1/2 is exact to rounding beyond it.
-Z_CLAMP = 6.0
-# log(erfcx(z) (1 + z/2)) as a polynomial of s = (8t - 5)/3, t = 1/(1 + z/2) in [1/4, 1]
-# (z in [0, 6]): the degree-14 Chebyshev interpolant of scipy.special.erfcx on 4001
-# Chebyshev points, in monomial form, its constant shifted so that P(1) = 0 (Phi(0) = 1/2);
-# relative error of erfc below 1e-11 (tests).
+# erfc is taken with z = |g|/sqrt 2 clamped here: erfc(5)/2 = 7.7e-13 is below the accuracy
+# asked of Phi (1e-10 in u, issue #29: it moves phi by 1e-11 phi), so Phi(g) - 1/2 is within
+# that of +-1/2 beyond it.
+Z_CLAMP = 5.0
+# log(erfcx(z)) as a polynomial of s = 0.4 z - 1 in [-1, 1] (z in [0, 5]): the degree-18
+# Chebyshev interpolant of scipy.special.erfcx on 4001 Chebyshev points, in monomial form,
+# its constant set so that P(-1) = 0 (to rounding, 1e-17: exp of it is 1, Phi(0) = 1/2
+# exactly, tested). Phi - 1/2 within
+# 8.4e-12 of scipy's ndtr over the whole line (measured on 400,001 points, tested to 1e-11).
+# No division: the fit in t = 1/(1 + z/2) it replaces (degree 14, 4e-12) took one a point.
 _ERFC_POLY = (
-    -0.5014367259168636,  # shifted by -P(1): erfc(0) = 1 exactly (the fit gave 1 - 4e-12)
-    0.5153126870893354,
-    0.005570761935672582,
-    -0.021523645026494356,
-    0.0004935325688800864,
-    0.0020287920005862977,
-    -0.0003302270582757643,
-    -0.00019508066179393357,
-    8.14994189183995e-05,
-    9.360724455162181e-06,
-    -1.3668794684632024e-05,
-    1.659887389576261e-06,
-    1.4995320163439283e-06,
-    -3.6796600757250925e-07,
-    -7.773313394683183e-08,
+    -1.556815272718486,
+    -0.8817018777041827,
+    0.3506641654568717,
+    -0.16965737199585876,
+    0.0845889411469789,
+    -0.041106956535673034,
+    0.01880636391062557,
+    -0.007783410296769349,
+    0.002699057746244884,
+    -0.0006044705053690116,
+    -0.00011906109895202036,
+    0.0002855162480709477,
+    -0.00021340152828492362,
+    8.590656286973265e-05,
+    -5.226359149828973e-05,
+    5.8880007870768665e-05,
+    -1.3353510045539645e-05,
+    -2.098853978496218e-05,
+    1.005142771937498e-05,
 )
 
 
 @_jit
-def centered_cdf(g):
-    """Phi(g) - 1/2 = sign(g) (1 - erfc(|g|/sqrt 2)) / 2, with erfc(z) = t exp(-z^2 + P(s)),
-    t = 1/(1 + z/2), P the fit of log(erfcx(z)/t) (absolute error below 5e-12)."""
-    z = min(abs(g) * SQRT_HALF, Z_CLAMP)
-    t = 1.0 / (1.0 + 0.5 * z)
-    s = (8.0 * t - 5.0) * (1.0 / 3.0)
-    # Estrin's scheme: a shallower dependency chain than Horner (15% faster here)
+def log_erfcx(z):
+    """log erfcx(z) for z in [0, 5] (:data:`_ERFC_POLY`), by Estrin's scheme (a shallower
+    dependency chain than Horner: 15% faster here)."""
+    s = fma(z, 0.4, -1.0)
     c = _ERFC_POLY
     s2 = s * s
     s4 = s2 * s2
+    s8 = s4 * s4
     b0 = fma(fma(c[3], s, c[2]), s2, fma(c[1], s, c[0]))
     b1 = fma(fma(c[7], s, c[6]), s2, fma(c[5], s, c[4]))
     b2 = fma(fma(c[11], s, c[10]), s2, fma(c[9], s, c[8]))
-    b3 = fma(c[14], s2, fma(c[13], s, c[12]))
-    p = fma(fma(b3, s4, b2), s4 * s4, fma(b1, s4, b0))
-    half = 0.5 - 0.5 * t * exp_neg(p - z * z)
+    b3 = fma(fma(c[15], s, c[14]), s2, fma(c[13], s, c[12]))
+    b4 = fma(c[18], s2, fma(c[17], s, c[16]))
+    return fma(b4, s8 * s8, fma(fma(b3, s4, b2), s8, fma(b1, s4, b0)))
+
+
+@_jit
+def centered_cdf(g):
+    """Phi(g) - 1/2 = sign(g) (1 - erfc(|g|/sqrt 2)) / 2, with erfc(z) = exp(P(z) - z^2),
+    P the fit of log erfcx (absolute error below 1e-11)."""
+    z = min(abs(g) * SQRT_HALF, Z_CLAMP)
+    half = 0.5 - 0.5 * exp_neg(log_erfcx(z) - z * z)
     # the sign as a factor, not a conditional expression: the same bits, and no branch
     # variable for numba's IR inlining to trip over (the field loops inline this twice)
     return (np.float64(g >= 0.0) * 2.0 - 1.0) * half
@@ -330,9 +343,22 @@ def read32(out, G, parity, m, scale, offset):
 
 @_loop
 def normals64(N, b, level, r0, stream, k0, k1):
-    """N[0:4] <- the four normals of Philox block b of every realization."""
-    for r in range(N.shape[1]):
-        N[0, r], N[1, r], N[2, r], N[3, r] = normal4(b, level, r0 + r, stream, k0, k1)
+    """N[0:4] <- the four normals of Philox block b of every realization: :func:`normal4`'s
+    numbers, its uniforms made in a loop of their own first (into the same rows), then
+    Box-Muller: the two loops ran 25 % faster than the one (docs/fields.md, "Cost")."""
+    n_real = N.shape[1]
+    for r in range(n_real):
+        x0, x1, x2, x3 = philox4x32(b, level, r0 + r, stream, k0, k1)
+        N[0, r] = centered_uniform(x0) + 0.5
+        N[1, r] = centered_uniform(x1)
+        N[2, r] = centered_uniform(x2) + 0.5
+        N[3, r] = centered_uniform(x3)
+    for r in range(n_real):
+        rad0 = np.sqrt(-2.0 * log_unit(N[0, r]))
+        rad1 = np.sqrt(-2.0 * log_unit(N[2, r]))
+        s0, c0 = sincos_2pi(N[1, r])
+        s1, c1 = sincos_2pi(N[3, r])
+        N[0, r], N[1, r], N[2, r], N[3, r] = rad0 * c0, rad0 * s0, rad1 * c1, rad1 * s1
 
 
 @_loop

@@ -9,6 +9,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from .. import buffers
+
 STRESS_UNITS = "rho g D"
 
 
@@ -84,7 +86,7 @@ def realization_first(a: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(np.moveaxis(a, -1, 0))
     r = a.shape[-1]
     rows = a.reshape(-1, r)
-    out = np.empty((r, rows.shape[0]), dtype=a.dtype)
+    out = buffers.take((r, rows.shape[0]), a.dtype)  # a block's, reused (buffers.py)
     step = max(64, 16384 // r)  # a strip of about 128 kB of 8-byte values, or more
     for j in range(0, rows.shape[0], step):
         out[:, j : j + step] = rows[j : j + step].T

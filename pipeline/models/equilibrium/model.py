@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from ... import buffers
 from ...equilibrium.effects import CELLS, EFFECTS, WALLS
 from ...equilibrium.problem import BinProblem, build_problem
 from ...equilibrium.solver import kept_levels, kept_nodes, march, node_positions
@@ -145,7 +146,10 @@ def run_block(scene, prep: Prepared, realizations: range) -> xr.Dataset:
         prep.nodes,
         tuple(scene.output.fields),
     )
-    return to_dataset(scene, prep.problem, res, prep.levels, prep.nodes, realizations.start)
+    ds = to_dataset(scene, prep.problem, res, prep.levels, prep.nodes, realizations.start)
+    # the labelled fields are copies (realization first); the kernel's arrays are free
+    buffers.give(*(res[f] for f in scene.output.fields))
+    return ds
 
 
 def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -> xr.Dataset:
