@@ -40,23 +40,34 @@ def fma(typingctx, a, b, c):
     return ty(ty, ty, ty), codegen
 
 
-@intrinsic
-def _pow2_f32(typingctx, n):
-    """2^n as float32 for an integer n in [-126, 127], by building its exponent bits."""
-    if not isinstance(n, types.Integer):
-        return None
+def _pow2_intrinsic(width: int):
+    """An intrinsic 2^n as a float of ``width`` bits (32: n in [-126, 127]; 64: n in
+    [-1022, 1023]) for an integer n, by building its exponent bits."""
+    bias, shift = (127, 23) if width == 32 else (1023, 52)
+    fty = types.float32 if width == 32 else types.float64
 
-    def codegen(context, builder, signature, args):
-        i32 = ir.IntType(32)
-        v = args[0]
-        if v.type.width > 32:
-            v = builder.trunc(v, i32)
-        elif v.type.width < 32:
-            v = builder.sext(v, i32)
-        bits = builder.shl(builder.add(v, ir.Constant(i32, 127)), ir.Constant(i32, 23))
-        return builder.bitcast(bits, ir.FloatType())
+    @intrinsic
+    def pow2(typingctx, n):
+        if not isinstance(n, types.Integer):
+            return None
 
-    return types.float32(n), codegen
+        def codegen(context, builder, signature, args):
+            it = ir.IntType(width)
+            v = args[0]
+            if v.type.width > width:
+                v = builder.trunc(v, it)
+            elif v.type.width < width:
+                v = builder.sext(v, it)
+            bits = builder.shl(builder.add(v, ir.Constant(it, bias)), ir.Constant(it, shift))
+            return builder.bitcast(bits, ir.FloatType() if width == 32 else ir.DoubleType())
+
+        return fty(n), codegen
+
+    return pow2
+
+
+_pow2_f32 = _pow2_intrinsic(32)
+_pow2_f64 = _pow2_intrinsic(64)
 
 
 LN2 = 0.6931471805599453
@@ -67,30 +78,22 @@ _SIN = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(8))  # sin x
 _COS = tuple((-1.0) ** j / math.factorial(2 * j) for j in range(9))
 
 
+# a float and the integer of its width, each the other's bits
+_TWIN = {types.float64: types.int64, types.int64: types.float64,
+         types.float32: types.int32, types.int32: types.float32}  # fmt: skip
+
+
 @intrinsic
-def _float_bits(typingctx, x):
-    """The bits of a float64 (float32) as an int64 (int32)."""
-    if x not in (types.float64, types.float32):
+def _bitcast(typingctx, x):
+    """The bits of a float64 (float32) as an int64 (int32), or the float of such bits."""
+    if x not in _TWIN:
         return None
-    ty = types.int64 if x == types.float64 else types.int32
+    ty = _TWIN[x]
 
     def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.IntType(ty.bitwidth))
+        return builder.bitcast(args[0], context.get_value_type(ty))
 
     return ty(x), codegen
-
-
-@intrinsic
-def _bits_float(typingctx, i):
-    """The float64 (float32) whose bits are the int64 (int32) ``i``."""
-    if i not in (types.int64, types.int32):
-        return None
-    ty = types.float64 if i == types.int64 else types.float32
-
-    def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.DoubleType() if ty == types.float64 else ir.FloatType())
-
-    return ty(i), codegen
 
 
 SQRT2 = 1.4142135623730951  # 2 SQRT_HALF exactly
@@ -104,8 +107,8 @@ def scale_unit(u):
     The same (v, k) as scaling by powers of two until v lands in the interval (what this
     did before, seven compare-and-multiply steps: a quarter of a normal's cost, measured),
     since a float's mantissa and exponent are unique."""
-    b = _float_bits(u)
-    m = _bits_float((b & 0xFFFFFFFFFFFFF) | 0x3FF0000000000000)  # [1, 2)
+    b = _bitcast(u)
+    m = _bitcast((b & 0xFFFFFFFFFFFFF) | 0x3FF0000000000000)  # [1, 2)
     big = m >= SQRT2
     v = m * (0.5 if big else 1.0)
     return v, -(np.float64((b >> 52) - 1023) + (1.0 if big else 0.0))
@@ -114,9 +117,9 @@ def scale_unit(u):
 @_jit
 def scale_unit32(u):
     """:func:`scale_unit` of a normal float32 u in (0, 1], in float32."""
-    b = _float_bits(u)
+    b = _bitcast(u)
     # numba widens int32 arithmetic to int64: the bits cast back to int32 explicitly
-    m = _bits_float(np.int32((b & 0x7FFFFF) | 0x3F800000))
+    m = _bitcast(np.int32((b & 0x7FFFFF) | 0x3F800000))
     big = m >= F32(SQRT2)
     v = m * (F32(0.5) if big else F32(1.0))
     return v, -(F32((b >> 23) - 127) + (F32(1.0) if big else F32(0.0)))
@@ -170,23 +173,6 @@ def sincos_2pi(v):
     cs = fma(cs, x2, c[0])
     sn, cs = 2.0 * sn * cs, (cs - sn) * (cs + sn)
     return 2.0 * sn * cs, (cs - sn) * (cs + sn)
-
-
-@intrinsic
-def _pow2_f64(typingctx, n):
-    """2^n as float64 for an integer n in [-1022, 1023], by building its exponent bits."""
-    if not isinstance(n, types.Integer):
-        return None
-
-    def codegen(context, builder, signature, args):
-        i64 = ir.IntType(64)
-        v = args[0]
-        if v.type.width < 64:
-            v = builder.sext(v, i64)
-        bits = builder.shl(builder.add(v, ir.Constant(i64, 1023)), ir.Constant(i64, 52))
-        return builder.bitcast(bits, ir.DoubleType())
-
-    return types.float64(n), codegen
 
 
 # Cody-Waite split of ln 2: LN2_HI has 33 significant bits, so n LN2_HI is exact for

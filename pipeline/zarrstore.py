@@ -32,6 +32,7 @@ import os
 import shutil
 import struct
 import threading
+import uuid
 import warnings
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -48,7 +49,7 @@ from .units import cf_attributes
 SUFFIX = ".zarr"
 META = "binstress"  # the store's own group
 _LOCKS: dict[str, threading.Lock] = {}
-_HANDLES: dict[tuple, dict[str, Any]] = {}  # (store, process, run key) -> open arrays
+_HANDLES: dict[tuple, Any] = {}  # (what, store, process, run id) -> open arrays, flags
 _LOCKS_GUARD = threading.Lock()
 
 
@@ -200,6 +201,9 @@ class ZarrSink:
         self.key = key
         self.float32 = float32
         self.complevel = complevel
+        # this run, in every process its sink reaches: what a process keeps open or knows
+        # of a store (arrays, defined) is this run's, never an earlier run's at the path
+        self.run_id = uuid.uuid4().hex
 
     def __dask_tokenize__(self):
         return ("ZarrSink", str(self.path), self.key, self.n_real, self.chunk)
@@ -213,9 +217,6 @@ class ZarrSink:
         import zarr
 
         found: list[str] = []
-        with _LOCKS_GUARD:  # open arrays of an earlier run at this path: not this one's
-            for k in [k for k in _HANDLES if k[1] == str(self.path.resolve())]:
-                del _HANDLES[k]
         state = store_state(self.path)
         plan = {"shard_key": self.key, "realizations": self.n_real, "chunk": self.chunk,
                 "float32": self.float32}  # fmt: skip
@@ -280,7 +281,7 @@ class ZarrSink:
                 with _file_lock(lock):
                     if not self._defined():
                         self._define(ds)
-                        _HANDLES[self._cache_key("defined")] = True
+                        self._remember("defined", True)
         self._handles()
         values = {n: _stored(ds[n].variable, self._dtypes[n]) for n in self._dtypes}
         del ds
@@ -340,11 +341,20 @@ class ZarrSink:
             return True
         defined = bool(_record(self.path).get("defined"))
         if defined:
-            _HANDLES[self._cache_key("defined")] = True
+            self._remember("defined", True)
         return defined
 
     def _cache_key(self, what: str) -> tuple:
-        return (what, str(self.path.resolve()), os.getpid(), self.key)
+        return (what, str(self.path.resolve()), os.getpid(), self.run_id)
+
+    def _remember(self, what: str, value: Any) -> None:
+        """Keep ``value`` for this process and run; what earlier runs at the path left goes
+        (a worker of a cluster lives through many runs)."""
+        k = self._cache_key(what)
+        with _LOCKS_GUARD:
+            for old in [o for o in _HANDLES if o[1] == k[1] and o[3] != self.run_id]:
+                del _HANDLES[old]
+            _HANDLES[k] = value
 
     def _crc(self):
         """The record array ``binstress/crc32``, opened once a process."""
@@ -353,8 +363,7 @@ class ZarrSink:
             arr = _HANDLES.get(k)
         if arr is None:
             arr = _group(self.path, "r+")["crc32"]
-            with _LOCKS_GUARD:
-                _HANDLES[k] = arr
+            self._remember("crc", arr)
         return arr
 
     def _handles(self) -> dict[str, Any]:
@@ -379,8 +388,7 @@ class ZarrSink:
                 raise RuntimeError(f"{self.path}: the store is not defined yet")
             direct = {n: _direct_chunks(a, axes[n]) for n, a in arrays.items()}
             cached = (arrays, dtypes, axes, direct)
-            with _LOCKS_GUARD:
-                _HANDLES[k] = cached
+            self._remember("arrays", cached)
         arrays, self._dtypes, self._axes, self._direct = cached
         return arrays
 

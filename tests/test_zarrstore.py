@@ -353,7 +353,12 @@ def test_a_cluster_of_separate_worker_processes_writes_the_threads_bytes(tmp_pat
 
         with Client(address, timeout="30s") as c:
             c.wait_for_workers(2, timeout=60)
-        assert cli(capsys, "run", scene, "--scheduler", address, "-o", tmp_path / "c.zarr")[0] == 0
+        # the same run twice into one path on the same workers, the store removed between:
+        # what a worker kept open of the first run must not stand in for the second's
+        for _ in range(2):
+            shutil.rmtree(tmp_path / "c.zarr", ignore_errors=True)
+            run = cli(capsys, "run", scene, "--scheduler", address, "-o", tmp_path / "c.zarr")
+            assert run[0] == 0, run[2]
     finally:
         for p in reversed(procs):
             p.terminate()
