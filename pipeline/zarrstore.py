@@ -456,6 +456,9 @@ class ZarrSink:
         missing = int(np.count_nonzero(_group(self.path)["crc32"][:] == 0))
         if missing:
             raise RuntimeError(f"{self.path}: {missing} block(s) not written")
+        # the temporaries of chunk files a kill interrupted (their blocks were rewritten)
+        for tmp in self.path.rglob("*.partial"):
+            tmp.unlink(missing_ok=True)
         with _quiet(), xr.open_zarr(self.path, consolidated=False) as ds:
             before = dict(ds.attrs)
             after = dict(finish(ds).attrs)

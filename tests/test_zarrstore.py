@@ -321,6 +321,7 @@ def test_kills_at_random_points_resume_to_a_clean_runs_data(tmp_path, reference)
     assert last.returncode == 0, last.stderr
     with xr.open_zarr(store) as a, xr.open_dataset(reference[False]) as b:
         same_data(a, b)
+    assert not list(store.rglob("*.partial"))  # no interrupted chunk file left behind
 
 
 def _free_port() -> int:
