@@ -295,7 +295,8 @@ class ZarrSink:
             crcs[name] = _crc32c(v)
             folder = self._direct[name]
             chunk = arr.metadata.chunk_grid.chunk_shape[0]
-            if folder is not None and block.start % chunk == 0 and len(block) <= chunk:
+            whole = len(block) == chunk or (len(block) < chunk and block.stop == arr.shape[0])
+            if folder is not None and block.start % chunk == 0 and whole:
                 # the block is one chunk: its file written from the block's own memory,
                 # with the checksum just computed (zarr's encoder fills a new chunk, copies
                 # the block in and copies it again to append the checksum: with the page
