@@ -38,7 +38,6 @@ from pipeline.scene import validate
 from pipeline.studies.timing import march_threads
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "run_path.json"
-COLD = False
 SCENE = {
     "name": "run_path",
     "model": "equilibrium",
@@ -89,7 +88,7 @@ class Parts:
             setattr(owner, name, real)
 
 
-def run_seconds(n: int, setting: str, folder: Path) -> tuple[float, Parts]:
+def run_seconds(n: int, setting: str, folder: Path, cold: bool = False) -> tuple[float, Parts]:
     """``setting``: 'CHUNK' or 'CHUNK/FORMAT' (FORMAT nc, the default, or zarr: a store)."""
     chunk, _, fmt = setting.partition("/")
     fmt = fmt or "nc"
@@ -99,7 +98,7 @@ def run_seconds(n: int, setting: str, folder: Path) -> tuple[float, Parts]:
         ensemble["chunk"] = int(chunk)
     scene.write_text(yaml.safe_dump({**SCENE, "ensemble": ensemble}))
     out = folder / f"r{n}_{chunk}.{fmt}"
-    if COLD:  # every run from an empty pool: its first blocks allocate (buffers.py)
+    if cold:  # every run from an empty pool: its first blocks allocate (buffers.py)
         buffers.clear()
     with Parts() as parts, contextlib.redirect_stdout(io.StringIO()):
         t = time.perf_counter()
@@ -137,8 +136,6 @@ def main() -> None:
         "runs of this process: the steady state of a long run",
     )
     args = ap.parse_args()
-    global COLD
-    COLD = args.cold
     settings = args.chunks.split(",")
     small, large = (100, 600) if args.quick else (200, 2200)
     out_file, every = OUT, 1
@@ -154,7 +151,7 @@ def main() -> None:
     nodes = np.arange(p.nx + 1) if args.field else np.array([p.nx // 2])
 
     def kernel_seconds() -> float:
-        if COLD:  # the kernel itself always from a warm pool: the run's start-up is measured
+        if args.cold:  # the kernel itself always from a warm pool: the run's start-up is measured
             warm, _ = march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)
             buffers.give(*(part["sigma_yy"] for part in warm))
         parts, seconds = march_threads(p, large - small, 1, levels, nodes, ("sigma_yy",), 2)
@@ -167,14 +164,14 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         for c in settings:
-            run_seconds(small, c, folder)  # compile, caches
+            run_seconds(small, c, folder, args.cold)  # compile, caches
         t_before = kernel_seconds()
         for i in range(args.rounds):
             # alternate the order; each run is set against the bare kernel measured just
             # before and just after it, so a change of the host's speed between them halves
             for c in settings if i % 2 == 0 else settings[::-1]:
-                t_small, parts_small = run_seconds(small, c, folder)
-                t_large, parts = run_seconds(large, c, folder)
+                t_small, parts_small = run_seconds(small, c, folder, args.cold)
+                t_large, parts = run_seconds(large, c, folder, args.cold)
                 t_after = kernel_seconds()
                 t_kernel = (t_before + t_after) / 2
                 t_before = t_after

@@ -105,8 +105,8 @@ def scale_unit(u):
     exact, from the exponent and mantissa bits (the first step of :func:`log_unit`).
 
     The same (v, k) as scaling by powers of two until v lands in the interval (what this
-    did before, seven compare-and-multiply steps: a quarter of a normal's cost, measured),
-    since a float's mantissa and exponent are unique."""
+    did before, seven compare-and-multiply steps: a fifth of a normal's cost, 3.45 against
+    2.8 ns measured), since a float's mantissa and exponent are unique."""
     b = _bitcast(u)
     m = _bitcast((b & 0xFFFFFFFFFFFFF) | 0x3FF0000000000000)  # [1, 2)
     big = m >= SQRT2

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 import xarray as xr
 import yaml
+from scene_edits import with_
 from scipy.integrate import solve_ivp
 
 from pipeline.cli import main
@@ -64,20 +65,6 @@ SQUAT = {
     "grid": {"dz_m": 0.1},
 }
 CASES = ("max_normal_pressure", "max_wall_friction", "max_vertical_load")
-
-
-def with_(base, **changes):
-    raw = yaml.safe_load(yaml.safe_dump(base))
-    for path, value in changes.items():
-        *parents, key = path.split("__")
-        d = raw
-        for p in parents:
-            d = d.setdefault(p, {})
-        if value is None:
-            d.pop(key, None)
-        else:
-            d[key] = value
-    return raw
 
 
 def loads(raw) -> xr.Dataset:

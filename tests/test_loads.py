@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pytest
 import xarray as xr
+from scene_edits import with_
 
 from pipeline.errors import SceneError
 from pipeline.eurocode.patch import filling_factor
@@ -32,20 +33,6 @@ WHEAT = {
     },
     "grid": {"dz_m": 0.1},
 }
-
-
-def with_(base, **changes):
-    raw = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
-    for path, value in changes.items():
-        *parents, key = path.split("__")
-        d = raw
-        for p in parents:
-            d = d.setdefault(p, {})
-        if value is None:
-            d.pop(key, None)
-        else:
-            d[key] = value
-    return raw
 
 
 # --- the wheat example, derived by hand in docs/loads.md ------------------------------------

@@ -345,7 +345,8 @@ def read32(out, G, parity, m, scale, offset):
 def normals64(N, b, level, r0, stream, k0, k1):
     """N[0:4] <- the four normals of Philox block b of every realization: :func:`normal4`'s
     numbers, its uniforms made in a loop of their own first (into the same rows), then
-    Box-Muller: the two loops ran 25 % faster than the one (docs/fields.md, "Cost")."""
+    Box-Muller: the two loops ran about 20 % faster than the one (2.8 against 2.3 ns a
+    normal, measured; docs/fields.md, "Cost")."""
     n_real = N.shape[1]
     for r in range(n_real):
         x0, x1, x2, x3 = philox4x32(b, level, r0 + r, stream, k0, k1)
