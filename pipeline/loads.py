@@ -85,12 +85,15 @@ def design_loads(scene: LoadsScene) -> xr.Dataset:
 
 def _quantile_se(x: np.ndarray, q: float) -> tuple[np.ndarray, np.ndarray]:
     """Sample quantile over axis 1 and its standard error from the order statistics: the
-    binomial 95% interval of the rank, halved and divided by 1.96 (distribution-free)."""
+    binomial 95% interval of the rank, halved and divided by 1.96 (distribution-free). NaN
+    where that interval leaves the sample (too few realizations to say how well the quantile
+    is known): a rank clipped onto the sample's end would report a spread that is not there."""
     n = x.shape[1]
     srt = np.sort(x, axis=1)
     half = 1.96 * np.sqrt(n * q * (1 - q))
-    lo = int(np.clip(np.floor(n * q - half), 0, n - 1))
-    hi = int(np.clip(np.ceil(n * q + half), 0, n - 1))
+    lo, hi = int(np.floor(n * q - half)), int(np.ceil(n * q + half))
+    if lo < 0 or hi > n - 1:
+        return np.quantile(x, q, axis=1), np.full(x.shape[0], np.nan)
     return np.quantile(x, q, axis=1), (srt[:, hi] - srt[:, lo]) / (2 * 1.96)
 
 

@@ -300,3 +300,17 @@ def test_the_exact_loads_stay_finite_for_any_correlation_length(ell_m):
     std_lim = np.sqrt(w @ (s - m_lim) ** 2)
     np.testing.assert_allclose(mean, m_lim, rtol=1e-4)
     np.testing.assert_allclose(std[1:], std_lim[1:], rtol=1e-4)
+
+
+def test_a_quantile_standard_error_is_nan_where_its_rank_interval_leaves_the_sample():
+    """Few realizations cannot say how well the 99 % quantile is known: NaN, never 0."""
+    from pipeline.loads import _quantile_se
+
+    rng = np.random.default_rng(3)
+    for n in (2, 10, 100):
+        _, se = _quantile_se(rng.normal(size=(3, n)), 0.99)
+        assert np.isnan(se).all()
+    _, se = _quantile_se(rng.normal(size=(3, 4000)), 0.99)
+    assert np.isfinite(se).all() and (se > 0).all()
+    _, se = _quantile_se(rng.normal(size=(3, 10)), 0.5)
+    assert np.isfinite(se).all()
