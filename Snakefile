@@ -18,6 +18,7 @@ include: "pipeline/rules/common.smk"
 include: "pipeline/rules/janssen.smk"
 include: "pipeline/rules/figures.smk"
 include: "pipeline/rules/loads.smk"
+include: "pipeline/rules/hopper.smk"
 include: "pipeline/rules/qmodel.smk"
 
 

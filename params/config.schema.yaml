@@ -25,6 +25,7 @@ properties:
       field_grid: {type: object, additionalProperties: false}
       field_beyond: {type: object, additionalProperties: false}
       round_bins: {type: object, additionalProperties: false}
+      hopper_charts: {type: object, additionalProperties: false}
       loads:
         type: object
         additionalProperties: false

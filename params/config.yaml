@@ -29,6 +29,9 @@ figures:
   # silo design loads in kPa (binstress loads, docs/loads.md): the EN 1991-4 load cases
   # and the stochastic wall pressure of a wheat silo with random wall friction
   loads: {scene: wheat_stochastic}
+  # hoppers by Jenike's radial stress field (docs/hopper.md): the cone's mass-flow chart and
+  # P(funnel flow) against the design margin for random wall friction
+  hopper_charts: {}
   # the q-model beside the continuum (docs/qmodel.md): its P(v) against depth, the paper's
   # Figure 7 contrast, and the short bin of Mueth et al. (1998)
   qmodel_distribution: {scene: qmodel_deep}

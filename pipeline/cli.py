@@ -48,6 +48,7 @@ FIGURES = {
     "field-beyond": ("field_beyond", 1),
     "round-bins": ("round_bins", 1),
     "loads": ("loads", 1),
+    "hopper-charts": ("hopper_charts", 1),
     "sde-accuracy": ("sde_accuracy", 1),
     "profiles": ("depth_profiles", None),
     "centerlines": ("depth_profiles", None),
@@ -143,6 +144,23 @@ def _parser() -> argparse.ArgumentParser:
         "--report", metavar="FILE.html", help="also write the calculation report (HTML)"
     )
     loads.add_argument(
+        "--force", action="store_true", help="replace an output file that binstress did not write"
+    )
+
+    hop = sub.add_parser(
+        "hopper",
+        help="a hopper by Jenike's method: mass or funnel flow, arching, ratholes, their odds",
+        description="Prints the mass-flow limit theta_c, the flow factor, the minimum outlet "
+        "and the critical rathole of a hopper scene (and, with random wall friction, "
+        "P(funnel flow), P(arching) and the margin a target needs), beside EN 1991-4's "
+        "steep/shallow call, and writes them to NetCDF.",
+    )
+    hop.add_argument("scene", help="scene YAML file with hopper and bulk sections")
+    hop.add_argument("-o", "--output", help="NetCDF file (default data/runs/NAME.hopper.nc)")
+    hop.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    hop.add_argument("--csv", metavar="DIR", help="also write each table as DIR/NAME.csv")
+    hop.add_argument("--report", metavar="FILE.html", help="also write the report (HTML)")
+    hop.add_argument(
         "--force", action="store_true", help="replace an output file that binstress did not write"
     )
 
@@ -347,7 +365,7 @@ def _cmd_loads(args: argparse.Namespace) -> int:
         else safe_output_path(f"{scene.name}.loads.nc", root=DEFAULT_RUNS)
     )
     out = check_output_path(out, inputs=(args.scene,), force=args.force)
-    extra = _check_loads_extras(args, out)
+    extra = _check_extras(args, out)
     calc = design(scene)  # validates the depth grid before any ensemble
     if scene.stochastic:
         from .loads import check_ensemble_size
@@ -380,32 +398,52 @@ def _cmd_loads(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_loads_extras(args: argparse.Namespace, out: Path) -> dict:
-    """The --csv folder and the --report file, checked before any work: not an input, not
-    the NetCDF output, in a folder that exists (a report: an .html name)."""
+def _check_extras(args: argparse.Namespace, out: Path) -> dict:
+    """The --csv folder and the --report file, checked before any work by the rule of -o:
+    not an input, not the NetCDF output, not a file binstress did not write (without
+    --force)."""
+    from .outputs import check_csv_folder, check_report
+
     extra = {}
-    scene = Path(args.scene).resolve()
+    inputs = (args.scene,)
     if args.csv is not None:
-        d = Path(args.csv)
-        if str(args.csv).strip() == "":
-            raise SceneError("--csv '': give a folder for the CSV tables")
-        if d.exists() and not d.is_dir():
-            raise SceneError(f"--csv {args.csv}: exists and is not a folder")
-        if not d.parent.resolve().is_dir():
-            raise SceneError(f"--csv {args.csv}: its parent folder does not exist")
-        extra["csv"] = d
+        others = [out] + ([Path(args.report)] if args.report is not None else [])
+        extra["csv"] = check_csv_folder(args.csv, inputs, others, args.force)
     if args.report is not None:
-        r = Path(args.report)
-        if r.suffix.lower() not in (".html", ".htm"):
-            raise SceneError(f"--report {args.report}: the report is HTML, give a .html file")
-        if r.resolve() in (scene, out.resolve()):
-            raise SceneError(f"--report {args.report}: is the scene or the NetCDF output")
-        if not r.parent.resolve().is_dir():
-            raise SceneError(f"--report {args.report}: its folder does not exist")
-        if r.is_dir():
-            raise SceneError(f"--report {args.report}: is a folder")
-        extra["report"] = r
+        others = [out] + ([Path(args.csv)] if args.csv is not None else [])
+        extra["report"] = check_report(args.report, inputs, others, args.force)
     return extra
+
+
+def _cmd_hopper(args: argparse.Namespace) -> int:
+    from .hopperdesign.scene import validate_hopper
+    from .scene import apply_overrides, read_yaml
+
+    scene = validate_hopper(apply_overrides(read_yaml(args.scene), args.overrides))
+    out = (
+        Path(args.output)
+        if args.output is not None
+        else safe_output_path(f"{scene.name}.hopper.nc", root=DEFAULT_RUNS)
+    )
+    out = check_output_path(out, inputs=(args.scene,), force=args.force)
+    extra = _check_extras(args, out)
+    from .hopperdesign.design import design
+    from .hopperdesign.report import attributes, console, write_csv, write_report
+
+    calc = design(scene)
+    calc.ds.attrs.update(attributes(calc))
+    with output_lock(out):
+        clean_stale_temps(out)
+        written = write_atomic(calc.ds, out)
+    if "csv" in extra:
+        write_csv(calc.ds, extra["csv"])
+    if "report" in extra:
+        write_report(calc, extra["report"])
+    print(console(calc))
+    print(str(written))
+    for path in extra.values():
+        print(str(path))
+    return 0
 
 
 def _loads_table(ds) -> str:
@@ -656,6 +694,7 @@ def main(argv: list[str] | None = None) -> int:
         "validate": _cmd_validate,
         "show": _cmd_show,
         "loads": _cmd_loads,
+        "hopper": _cmd_hopper,
         "reduce": _cmd_reduce,
         "export": _cmd_export,
         "plot": _cmd_plot,

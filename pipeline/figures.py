@@ -493,6 +493,39 @@ def field_beyond(ds: xr.Dataset, out) -> list[Path]:
     return _save(fig, out)
 
 
+def hopper_charts(ds: xr.Dataset, out) -> list[Path]:
+    """Jenike's mass-flow chart of the cone (theta_c against phi_w for several delta, the
+    closed form dashed) and P(funnel flow) against the design margin for three spreads of
+    the wall friction (binstress study hopper-charts)."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 5))
+    for i, d in enumerate((30, 40, 50, 60, 70)):
+        sel = ds.sel(delta=d)
+        a.plot(ds.phi_w, sel.theta_c, f"C{i}", lw=1.4, label=f"delta {d}")
+        cf = sel.theta_c_closed_form
+        a.plot(ds.phi_w, cf.where(cf > 0), f"C{i}", ls="--", lw=0.8)
+    a.set_xlabel("wall friction angle phi_w [deg]")
+    a.set_ylabel("theta_c [deg] (cone; dashed: closed form)")
+    a.set_title("mass flow below the curve, funnel flow above")
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8)
+    styles = ("-", "--")
+    for i, d in enumerate(ds.delta_odds.values):
+        for j, s in enumerate(ds.spread.values):
+            p = ds.p_funnel.sel(delta_odds=d, spread=s)
+            b.semilogy(ds.margin, p.where(p > 0), f"C{j}", ls=styles[i % 2],
+                       label=f"delta {d:g}, std {s:g} deg")  # fmt: skip
+    b.axvline(3.0, color="k", lw=0.8, ls=":", label="the customary 3 deg")
+    b.axhline(1e-3, color="0.5", lw=0.8)
+    b.set_ylim(1e-6, 1)
+    b.set_xlabel("margin below theta_c(mean phi_w) [deg]")
+    b.set_ylabel("P(funnel flow)")
+    b.set_title(f"random wall friction, mean {ds.attrs['mean_wall_friction_deg']:g} deg")
+    b.grid(alpha=0.3)
+    b.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, out)
+
+
 def loads(ds: xr.Dataset, out) -> list[Path]:
     """Silo wall pressures in kPa against depth (binstress loads): the code's three load
     cases, the patch-inclusive design pressure, the stochastic ensemble's mean with its

@@ -471,7 +471,8 @@ def test_csv_tables_hold_every_depth(tmp_path, capsys):
     assert main(["loads", str(scene), "-o", str(tmp_path / "o.nc"), "--csv", str(out)]) == 0
     import pandas as pd
 
-    names = sorted(p.name for p in out.iterdir())
+    names = sorted(p.name for p in out.glob("*.csv"))
+    assert (out / ".binstress-files.json").exists()  # the tables binstress wrote there
     assert names == sorted(
         [f"wall_{c}.csv" for c in CASES]
         + ["load_cases.csv", "hopper_max_hopper_filling.csv", "hopper_max_hopper_discharge.csv"]

@@ -14,7 +14,9 @@ PHYSICS = [
     m
     for m in sources.modules()
     if m == "pipeline.streams"
-    or m.startswith(("pipeline.equilibrium.", "pipeline.janssen.", "pipeline.qmodel."))
+    or m.startswith(
+        ("pipeline.equilibrium.", "pipeline.janssen.", "pipeline.qmodel.", "pipeline.hopper.")
+    )
 ]
 ORCHESTRATION = ("runs", "ensemble", "store", "cli", "models", "provenance", "products")
 ORCHESTRATION += ("figures", "studies", "scene")

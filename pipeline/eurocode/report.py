@@ -8,38 +8,15 @@ PNG images inside the file (base64), so the file is the whole report.
 
 from __future__ import annotations
 
-import base64
 import html
-import io
-import os
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from ..store import check_space, temporary_path
+from ..htmlreport import STYLE, figure, png_base64, table, write_bytes_atomic
+from ..outputs import GENERATOR_META, record_tables
 from .tables import console, factors, tables
-
-_STYLE = """
-body { font-family: sans-serif; max-width: 72em; margin: 2em auto; color: #222; }
-table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
-th, td { border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: right; }
-th { background: #eee; } td.l, th.l { text-align: left; }
-pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; }
-img { max-width: 100%; border: 1px solid #ddd; margin: 0.5em 0; }
-.warn { color: #a33; }
-"""
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    check_space(path, len(data))
-    tmp = temporary_path(path)
-    try:
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
 
 
 def write_csv(ds: xr.Dataset, folder: Path) -> list[Path]:
@@ -49,15 +26,10 @@ def write_csv(ds: xr.Dataset, folder: Path) -> list[Path]:
     written = []
     for name, frame in tables(ds, every=True).items():
         path = folder / f"{name}.csv"
-        _atomic_write(path, frame.to_csv(index=False).encode())
+        write_bytes_atomic(path, frame.to_csv(index=False).encode())
         written.append(path)
+    record_tables(folder, written)
     return written
-
-
-def _png(fig) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    return base64.b64encode(buf.getvalue()).decode("ascii")
 
 
 def figures(ds: xr.Dataset) -> list[tuple[str, str]]:
@@ -85,7 +57,7 @@ def figures(ds: xr.Dataset) -> list[tuple[str, str]]:
         axes[0].invert_yaxis()
         axes[0].set_ylabel("z [m] (depth below the equivalent surface)")
         axes[0].legend(fontsize=8)
-        out.append((f"{title} against depth, every load case", _png(fig)))
+        out.append((f"{title} against depth, every load case", png_base64(fig)))
         plt.close(fig)
     if "hopper_case" in ds.dims:
         x = ds.x.values
@@ -103,23 +75,11 @@ def figures(ds: xr.Dataset) -> list[tuple[str, str]]:
             ax.grid(alpha=0.3)
         axes[0].set_ylabel("x [m] (height above the hopper apex)")
         axes[0].legend(fontsize=8)
-        out.append(("hopper pressures p_n, p_t (and p_v) against height above the apex", _png(fig)))
+        out.append(
+            ("hopper pressures p_n, p_t (and p_v) against height above the apex", png_base64(fig))
+        )
         plt.close(fig)
     return out
-
-
-def _table(rows: list[list], head: list[str], left: int = 0) -> str:
-    def cell(v, i, tag):
-        cls = ' class="l"' if i < left else ""
-        if isinstance(v, float):
-            v = f"{v:.4g}"
-        return f"<{tag}{cls}>{html.escape(str(v))}</{tag}>"
-
-    h = "".join(cell(v, i, "th") for i, v in enumerate(head))
-    body = "".join(
-        "<tr>" + "".join(cell(v, i, "td") for i, v in enumerate(r)) + "</tr>" for r in rows
-    )
-    return f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>"
 
 
 def render(calc, ds: xr.Dataset) -> str:
@@ -127,8 +87,8 @@ def render(calc, ds: xr.Dataset) -> str:
     a = ds.attrs
     e = html.escape
     parts = [
-        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>{e(a['title'])}</title><style>{_STYLE}</style></head><body>",
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>" + GENERATOR_META,
+        f"<title>{e(a['title'])}</title><style>{STYLE}</style></head><body>",
         f"<h1>{e(a['title'])}</h1>",
         "<p>Characteristic loads of EN 1991-4:2006, computed by binstress "
         f"{e(str(a.get('binstress_version', '')))} (source "
@@ -138,14 +98,14 @@ def render(calc, ds: xr.Dataset) -> str:
         "<h2>Inputs</h2>",
         f"<pre>{e(a['scene_yaml'])}</pre>",
         "<h2>Classification</h2>",
-        _table(
+        table(
             [[c.name, c.value, c.reason, c.clause] for c in calc.calls],
             ["what", "is", "because", "clause"],
             left=3,
         ),
         f"<p>{e(factors(ds))}</p>",
         "<h2>Formulas and intermediate values</h2>",
-        _table(
+        table(
             [[s.part, s.case, s.symbol, s.formula, s.value, s.unit, s.clause] for s in calc.ledger],
             ["part", "load case", "symbol", "formula", "value", "unit", "clause"],
             left=4,
@@ -154,13 +114,10 @@ def render(calc, ds: xr.Dataset) -> str:
     ]
     for name, frame in tables(ds).items():
         parts.append(f"<h3>{e(name.replace('_', ' '))}</h3>")
-        parts.append(_table(frame.values.tolist(), list(frame.columns), left=1))
+        parts.append(table(frame.values.tolist(), list(frame.columns), left=1))
     parts.append("<h2>Figures</h2>")
     for caption, png in figures(ds):
-        parts.append(
-            f"<figure><img alt='{e(caption)}' src='data:image/png;base64,{png}'>"
-            f"<figcaption>{e(caption)}</figcaption></figure>"
-        )
+        parts.append(figure(caption, png))
     parts.append("<h2>Limitations</h2><ul>")
     parts += [f"<li class='warn'>{e(v)}</li>" for v in a["limitations"].splitlines()]
     parts.append("</ul><h2>Console output</h2>")
@@ -170,5 +127,5 @@ def render(calc, ds: xr.Dataset) -> str:
 
 def write_report(calc, ds: xr.Dataset, path: Path) -> Path:
     path = Path(path)
-    _atomic_write(path, render(calc, ds).encode("utf-8"))
+    write_bytes_atomic(path, render(calc, ds).encode("utf-8"))
     return path

@@ -96,9 +96,12 @@ class Chart:
         """theta_c [deg] interpolated linearly at points of the chart (NaN outside it, or
         where a corner of the cell has no field: counted as funnel flow by the callers)."""
         f = RegularGridInterpolator(
-            (self.delta_deg, self.phi_w_deg), self.theta_c, method="linear",
-            bounds_error=False, fill_value=np.nan,
-        )  # fmt: skip
+            (self.delta_deg, self.phi_w_deg),
+            self.theta_c,
+            method="linear",
+            bounds_error=False,
+            fill_value=np.nan,
+        )
         d, p = np.broadcast_arrays(np.asarray(delta_deg, float), np.asarray(phi_w_deg, float))
         return f(np.stack([d.ravel(), p.ravel()], axis=-1)).reshape(d.shape)
 

@@ -151,9 +151,15 @@ def family(delta, s0, geometry: Geometry, dtheta_deg: float = 0.05, rtol: float 
     t0, y0 = _start(s0, delta, m)
     theta = np.arange(t0, THETA_END, np.radians(dtheta_deg))
     sol = solve_ivp(
-        _rhs, (t0, THETA_END), y0, method="DOP853", t_eval=theta, args=(delta, m),
-        rtol=rtol, atol=rtol * 1e-2,
-    )  # fmt: skip
+        _rhs,
+        (t0, THETA_END),
+        y0,
+        method="DOP853",
+        t_eval=theta,
+        args=(delta, m),
+        rtol=rtol,
+        atol=rtol * 1e-2,
+    )
     if not sol.success:
         raise FloatingPointError(f"radial field family: {sol.message}")
     n = s0.size
@@ -197,9 +203,15 @@ def member_wall_angle(
     ev.terminal = not last
     rhs = _rhs if admissible else _rhs_free
     sol = solve_ivp(
-        rhs, (t0, THETA_END), y0, method="DOP853", args=(delta, m),
-        events=(ev, inadmissible) if admissible else (ev,), rtol=RTOL, atol=ATOL,
-    )  # fmt: skip
+        rhs,
+        (t0, THETA_END),
+        y0,
+        method="DOP853",
+        args=(delta, m),
+        events=(ev, inadmissible) if admissible else (ev,),
+        rtol=RTOL,
+        atol=ATOL,
+    )
     if sol.t_events[0].size == 0:
         return np.nan, np.nan
     k = -1 if last else 0
@@ -226,8 +238,12 @@ class RadialField:
         """Wall values per rho_b g r: s_w, psi_w, the normal stress S_tt and the shear
         stress |S_rt| (the shear acts up the wall on the solid)."""
         _, stt, srt, _ = stresses(self.theta_w, self.s[-1], self.psi[-1], self.delta, self.m)
-        return {"s_w": float(self.s[-1]), "psi_w": float(self.psi[-1]),
-                "normal": float(stt), "shear": float(-srt)}  # fmt: skip
+        return {
+            "s_w": float(self.s[-1]),
+            "psi_w": float(self.psi[-1]),
+            "normal": float(stt),
+            "shear": float(-srt),
+        }
 
     def components(self) -> dict[str, np.ndarray]:
         """S_rr, S_tt, S_rt, S_pp on ``theta`` (per rho_b g r)."""
@@ -239,41 +255,71 @@ def wall_psi(s0: float, delta: float, theta_w: float, m: int, dense: bool = Fals
     """psi(theta_w) of member s0 (and the solution itself with ``dense``)."""
     t0, y0 = _start(s0, delta, m)
     sol = solve_ivp(
-        _rhs_free, (t0, theta_w), y0, method="DOP853", args=(delta, m), rtol=RTOL, atol=ATOL,
+        _rhs_free,
+        (t0, theta_w),
+        y0,
+        method="DOP853",
+        args=(delta, m),
+        rtol=RTOL,
+        atol=ATOL,
         dense_output=dense,
-    )  # fmt: skip
+    )
     return (float(sol.y[1, -1]), sol) if dense else float(sol.y[1, -1])
 
 
-def solve(delta: float, phi_w: float, theta_w: float, geometry: Geometry, n_theta: int = 201):
-    """The radial field of a hopper of half-angle ``theta_w`` (all angles in radians).
+def bracket(fam: Family, beta: float, theta_w: float) -> tuple[float, float] | None:
+    """(s0_lo, s0_hi): the consecutive members of ``fam`` of largest s0 whose psi at theta_w
+    lies on either side of pi/2 + beta (a wall angle of the family passes theta_w between
+    them: the branch continued from narrow hoppers); None where there is none."""
+    psi_w = np.pi / 2 + beta
+    j = int(np.searchsorted(fam.theta, theta_w))
+    if beta >= np.pi / 4 or not 0 < j < fam.theta.size:
+        return None
+    w = (theta_w - fam.theta[j - 1]) / (fam.theta[j] - fam.theta[j - 1])
+    f = fam.psi[:, j - 1] + w * (fam.psi[:, j] - fam.psi[:, j - 1]) - psi_w
+    ok = fam.admissible[:, j]
+    pair = ok[:-1] & ok[1:] & (f[:-1] * f[1:] <= 0)
+    if not pair.any():
+        return None
+    k = int(np.nonzero(pair)[0][-1])
+    return float(fam.s0[k]), float(fam.s0[k + 1])
 
-    The axis stress s0 is found (brentq) so that psi(theta_w) = psi_w exactly: between the
-    consecutive members of the family whose psi at theta_w lies on either side of psi_w (a
-    wall angle of the family passes theta_w there), the pair of largest s0 (the branch
-    continued from narrow hoppers). Raises ValueError where no admissible radial field
-    meets this wall (the hopper is too flat: funnel flow).
-    """
+
+def axis_stress(fam: Family, beta: float, theta_w: float) -> float:
+    """s0 of the field meeting the wall value pi/2 + beta exactly at theta_w (brentq within
+    :func:`bracket`); NaN where no admissible field does."""
+    b = bracket(fam, beta, theta_w)
+    if b is None:
+        return np.nan
+    psi_w = np.pi / 2 + beta
+    delta = float(fam.delta[0])
+    return float(
+        brentq(lambda x: wall_psi(x, delta, theta_w, fam.m) - psi_w, *b, xtol=1e-15, rtol=1e-15)
+    )
+
+
+def solve(
+    delta: float,
+    phi_w: float,
+    theta_w: float,
+    geometry: Geometry,
+    n_theta: int = 201,
+    fam: Family | None = None,
+) -> RadialField:
+    """The radial field of a hopper of half-angle ``theta_w`` (all angles in radians), s0
+    by :func:`axis_stress` on the family of ``delta`` (``fam``, integrated here if not
+    given). Raises ValueError where no admissible radial field meets this wall (the hopper
+    is too flat: funnel flow)."""
     m = m_of(geometry)
     beta = wall_psi_offset(delta, phi_w)
-    psi_w = np.pi / 2 + beta
-    fam = family(delta, default_s0(delta, m)[0], geometry)
-    j = int(np.searchsorted(fam.theta, theta_w))
-    k = None
-    if 0 < j < fam.theta.size:
-        w = (theta_w - fam.theta[j - 1]) / (fam.theta[j] - fam.theta[j - 1])
-        f = fam.psi[:, j - 1] + w * (fam.psi[:, j] - fam.psi[:, j - 1]) - psi_w
-        ok = fam.admissible[:, j]
-        pair = ok[:-1] & ok[1:] & (f[:-1] * f[1:] <= 0)
-        if pair.any():
-            k = int(np.nonzero(pair)[0][-1])
-    if k is None or beta >= np.pi / 4:
+    if fam is None:
+        fam = family(delta, default_s0(delta, m)[0], geometry)
+    s0 = axis_stress(fam, beta, theta_w)
+    if not np.isfinite(s0):
         raise ValueError(
             f"no radial stress field meets a wall at {np.degrees(theta_w):.4g} deg "
             f"(delta {np.degrees(delta):.4g}, phi_w {np.degrees(phi_w):.4g}): funnel flow"
         )
-    s0 = brentq(lambda x: wall_psi(x, delta, theta_w, m) - psi_w, fam.s0[k], fam.s0[k + 1],
-                xtol=1e-15, rtol=1e-15)  # fmt: skip
     _, sol = wall_psi(s0, delta, theta_w, m, dense=True)
     theta = np.linspace(sol.t[0], theta_w, n_theta)
     s, psi = sol.sol(theta)
@@ -283,3 +329,19 @@ def solve(delta: float, phi_w: float, theta_w: float, geometry: Geometry, n_thet
             "(psi passes 3 pi / 4): funnel flow"
         )
     return RadialField(delta, phi_w, theta_w, m, float(s0), theta, s, psi, sol.sol)
+
+
+def wall_stress_table(delta: float, theta_w: float, phi_w, geometry: Geometry) -> np.ndarray:
+    """s_w of the field at ``theta_w`` for each wall friction angle of ``phi_w`` (radians),
+    NaN where none meets the wall: one family, one brentq per angle."""
+    m = m_of(geometry)
+    fam = family(delta, default_s0(delta, m)[0], geometry)
+    out = np.full(np.shape(phi_w), np.nan)
+    for q, p in enumerate(np.ravel(phi_w)):
+        if not 0 <= p < delta:
+            continue
+        s0 = axis_stress(fam, wall_psi_offset(delta, p), theta_w)
+        if np.isfinite(s0):
+            _, sol = wall_psi(s0, delta, theta_w, m, dense=True)
+            out.flat[q] = sol.y[0, -1]
+    return out

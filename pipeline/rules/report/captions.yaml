@@ -84,3 +84,7 @@ round_bins:
   claim: "(Beyond the paper) the equilibrium problem in a round (axisymmetric) bin beside the plane slot; fluctuations and the Eurocode's wall pressure in a round silo."
   measured: "phi 30 / delta 15: the round bin saturates at half the slot's stresses in half the depth (wall shear 1/4, z63 0.49 against 0.98 D, paper wall), Janssen K 1.81 against 1.84; Fig. 5 amplitude on the centreline 2.9-3.8x the slot's (node-wise) and 1.7-3.3x (fields), at mid-radius 0.4-0.8x; wheat silo: the round solution's K 0.33-0.34, below the code's p_hf by up to 9.7 kPa (z 12 m)."
   verdict: "Round bins fluctuate more on the axis and less in the annulus (docs/figures.md, Round bins); the oscillation period is 17-19% shorter than the characteristics' prediction (not analysed further). Drawn from the committed study result."
+hopper_charts:
+  claim: "(Beyond the paper) Jenike's mass-flow limit of a conical hopper, and how likely funnel flow is when the wall friction is random and the hopper is designed a margin below the limit."
+  measured: "theta_c from the existence limit of the radial stress field, 41 x 36 (delta, phi_w) in 4 s on 2 cores; within 0.1 deg of the closed form for delta >= 45 (median 0.03 deg). Mean phi_w 20 deg, std 2 deg: the customary 3 deg margin leaves P(funnel) = 0.14 (delta 40) and 0.10 (delta 50); P(funnel) = 1e-3 needs 8.8 and 7.4 deg."
+  verdict: "A 3 deg margin covers a wall friction known to about 1 deg; with the scatter of degrees that wall friction tests show, it does not (docs/hopper.md)."
