@@ -73,11 +73,17 @@ def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
     from .zarrstore import is_binstress_store, open_store
 
     if p.is_dir() and is_binstress_store(p):
+        release = _read_lock(p)
         try:
             ds = open_store(p)
+            _check_declared(ds, name, limit)
         except OutputPathError as exc:
+            release()
             raise ResultFileError(str(exc)) from None
-        _check_declared(ds, name, limit)
+        except BaseException:
+            release()
+            raise
+        ds.set_close(release)  # the lock is held while the dataset is open
         return ds
     if p.is_dir():
         raise ResultFileError(f"file = {name!r}: a folder, not a NetCDF file")
@@ -160,6 +166,12 @@ def check_output_path(
             raise OutputPathError(
                 f"--output = {name!r}: is this command's input; give another output"
             )
+    for inp in inputs:
+        if Path(inp).is_dir() and Path(inp).resolve() in out.resolve().parents:
+            raise OutputPathError(
+                f"--output = {name!r}: lies inside this command's input {str(inp)!r}; give a "
+                "path outside it"
+            )
     if allow_store and out.suffix == ".zarr":
         return _check_store_path(out, force)
     if out.suffix != ".nc":
@@ -225,6 +237,33 @@ def _check_writable_folder(out: Path) -> None:
         ) from None
 
 
+def _read_lock(path: Path):
+    """A shared lock on the lock file a run holds exclusively while it writes ``path``: a
+    store is read only while no run writes it, and no run starts writing it while it is
+    read. Returns the function that releases it."""
+    lock = path.with_name(f".{path.name}.lock")
+    try:
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError:  # a read-only folder: no writer can work there either
+        return lambda: None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise ResultFileError(
+            f"file = {str(path)!r}: a binstress run is writing it (lock {str(lock)!r}); wait "
+            "for it to finish, then read it"
+        ) from None
+    done = []
+
+    def release() -> None:
+        if not done:
+            done.append(True)
+            os.close(fd)
+
+    return release
+
+
 @contextmanager
 def output_lock(out: str | Path) -> Iterator[None]:
     """Hold an exclusive lock on ``out`` for the whole run: a second run into the same output
@@ -243,8 +282,8 @@ def output_lock(out: str | Path) -> Iterator[None]:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise LockedError(
-                f"--output = {str(out)!r}: another binstress run is writing it (lock "
-                f"{str(lock)!r}); wait for it, or give another output"
+                f"--output = {str(out)!r}: another binstress command is writing or reading it "
+                f"(lock {str(lock)!r}); wait for it, or give another output"
             ) from None
         yield
     finally:

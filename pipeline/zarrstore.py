@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import hashlib
 import os
 import shutil
 import struct
@@ -90,6 +91,75 @@ def store_state(path: str | Path) -> dict[str, Any]:
         except Exception:
             blocks = 0
     return {**run, "blocks_recorded": blocks, "complete": bool(run.get("complete"))}
+
+
+def metadata_digest(path: str | Path) -> str:
+    """SHA-256 over every ``zarr.json`` of the store but its own group's (names and bytes,
+    in order): what the variables, their codecs and attributes were when binstress finished
+    the store. A changed one (an added ``scale_factor``, a garbled codec) changes it."""
+    p = Path(path)
+    h = hashlib.sha256()
+    for f in sorted(p.rglob("zarr.json")):
+        rel = f.relative_to(p)
+        if rel.parts[0] == META:
+            continue
+        h.update(str(rel).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def damaged_blocks(path: str | Path) -> list[range]:
+    """The recorded blocks whose data, read back, no longer have their recorded checksum
+    (a chunk file removed, truncated or changed): every block is read once."""
+    import zarr
+
+    p = Path(path)
+    rec = _record(p)
+    n, chunk = int(rec["realizations"]), int(rec["chunk"])
+    with _quiet():
+        crc = _group(p)["crc32"][:]
+        root = zarr.open_group(p, mode="r", zarr_format=3)
+        arrays = {}
+        for name, arr in root.arrays():
+            dims = tuple(arr.metadata.dimension_names or ())
+            if "realization" in dims and name != "realization":
+                arrays[name] = (arr, dims.index("realization"))
+    bad = []
+    for i, want in enumerate(crc):
+        block = range(i * chunk, min((i + 1) * chunk, n))
+        try:
+            part = {k: a[_region_index(a, ax, block)] for k, (a, ax) in arrays.items()}
+            ok = int(want) == _block_checksum({k: _crc32c(v) for k, v in part.items()}, part)
+        except Exception:  # a chunk that does not decode, or fails its own checksum
+            ok = False
+        if not ok:
+            bad.append(block)
+    return bad
+
+
+def check_whole(path: str | Path) -> None:
+    """Refuse, in one line, a finished store that is not as binstress finished it: its
+    metadata changed, or a block's data no longer match their record."""
+    p = Path(path)
+    name = str(path)
+    rec = _record(p)
+    want = rec.get("metadata_sha256")
+    if not want:
+        raise OutputPathError(
+            f"file = {name!r}: the store records no digest of its metadata (made by an older "
+            "binstress); run the command that made it again"
+        )
+    if metadata_digest(p) != want:
+        raise OutputPathError(
+            f"file = {name!r}: the store's metadata (a zarr.json) changed after binstress "
+            "wrote it; run the command that made it again to rebuild it"
+        )
+    bad = damaged_blocks(p)
+    if bad:
+        raise OutputPathError(
+            f"file = {name!r}: {len(bad)} block(s) of the store are missing or damaged "
+            f"(first: realizations {bad[0].start}-{bad[0].stop - 1}); run the command that "
+            "made it again to rewrite them"
+        )
 
 
 def _process_lock(path: Path) -> threading.Lock:
@@ -220,13 +290,18 @@ class ZarrSink:
         state = store_state(self.path)
         plan = {"shard_key": self.key, "realizations": self.n_real, "chunk": self.chunk,
                 "float32": self.float32}  # fmt: skip
-        if self.path.exists() and any(state.get(k) != v for k, v in plan.items()):
-            if state.get("blocks_recorded"):
+        changed = bool(state.get("complete")) and state.get("metadata_sha256") != (
+            metadata_digest(self.path) if self.path.exists() else None
+        )
+        if self.path.exists() and (changed or any(state.get(k) != v for k, v in plan.items())):
+            if changed:
+                found.append("a store whose metadata changed after binstress wrote it")
+            elif state.get("blocks_recorded"):
                 found.append(f"{state['blocks_recorded']} block(s) of another run")
             shutil.rmtree(self.path)
         self.path.mkdir(parents=True, exist_ok=True)
         n_blocks = -(-self.n_real // self.chunk)
-        if not state or found or any(state.get(k) != v for k, v in plan.items()):
+        if not state or found or changed or any(state.get(k) != v for k, v in plan.items()):
             with _quiet():
                 g = zarr.open_group(self.path / META, mode="w", zarr_format=3)
                 g.create_array("crc32", shape=(n_blocks,), chunks=(1,), dtype="uint32",
@@ -469,7 +544,8 @@ class ZarrSink:
                 del group.attrs[k]
             group.attrs.update({k: _plain(v) for k, v in after.items()})
             zarr.consolidate_metadata(self.path, zarr_format=3)
-        _group(self.path, "r+").attrs["complete"] = True
+        meta = _group(self.path, "r+")
+        meta.attrs.update({"metadata_sha256": metadata_digest(self.path), "complete": True})
         self.path.with_name(f".{self.path.name}.define.lock").unlink(missing_ok=True)
         return self.path
 
@@ -549,6 +625,7 @@ def open_store(path: str | Path) -> xr.Dataset:
             f"file = {name!r}: the store of a run that did not finish ({st['blocks_recorded']} "
             "block(s) recorded); run the same command again to complete it"
         )
+    check_whole(p)
     with _quiet():
         return xr.open_zarr(p, consolidated=True)
 
@@ -587,8 +664,26 @@ def write_store(
     ds = ds.chunk({d: -1 for d in ds.dims if d != "realization"})
     if "realization" in ds.dims:
         ds = ds.chunk({"realization": realization_chunk})
+    n_real = int(ds.sizes.get("realization", 0))
     with _quiet():
         ds.to_zarr(path, mode="w", zarr_format=3, consolidated=True, encoding=encoding)
         g = zarr.open_group(path / META, mode="w", zarr_format=3)
-        g.attrs.update({"shard_key": key, "complete": True, "defined": True})
+        n_blocks = max(1, -(-n_real // realization_chunk))
+        g.create_array("crc32", shape=(n_blocks,), chunks=(1,), dtype="uint32",
+                       fill_value=0, compressors=None)  # fmt: skip
+        g.attrs.update({"shard_key": key, "defined": True,
+                        "realizations": n_real, "chunk": realization_chunk})  # fmt: skip
+    # each block's record from the data as written, so that a reader finds later damage
+    root = zarr.open_group(path, mode="r", zarr_format=3)
+    arrays = {}
+    for name, arr in root.arrays():
+        dims = tuple(arr.metadata.dimension_names or ())
+        if "realization" in dims and name != "realization":
+            arrays[name] = (arr, dims.index("realization"))
+    crc = g["crc32"]
+    for i in range(n_blocks):
+        block = range(i * realization_chunk, min((i + 1) * realization_chunk, n_real))
+        part = {k: a[_region_index(a, ax, block)] for k, (a, ax) in arrays.items()}
+        crc[i] = _block_checksum({k: _crc32c(v) for k, v in part.items()}, part)
+    g.attrs.update({"metadata_sha256": metadata_digest(path), "complete": True})
     return path

@@ -191,7 +191,7 @@ def test_a_second_run_into_the_same_output_refuses_while_the_first_holds_it(tmp_
     out = tmp_path / "r.nc"
     with store.output_lock(out):
         status, err = cli(capsys, "run", str(scene), "-o", str(out))
-    assert status == 1 and "another binstress run is writing it" in err
+    assert status == 1 and "another binstress command is writing or reading it" in err
     assert err.count("\n") == 1 and not out.exists()
     status, _ = cli(capsys, "run", str(scene), "-o", str(out))  # the lock is gone with it
     assert status == 0 and out.exists()

@@ -249,7 +249,7 @@ def test_two_runs_into_one_store_are_refused(tmp_path, capsys):
     store = tmp_path / "r.zarr"
     with output_lock(store):
         status, _, err = cli(capsys, "run", scene, "-o", store)
-    assert status == 1 and "another binstress run is writing it" in err
+    assert status == 1 and "another binstress command is writing or reading it" in err
     assert not store.exists()
 
 
