@@ -43,6 +43,12 @@ class Hopper(Strict):
         default=None, gt=0, le=1, description="hopper wall friction, mean (default: the wall's)"
     )
     a_mu: Num | None = Field(default=None, ge=1, le=2, description="its scatter factor")
+    p_vft: Literal["table_row", "max_vertical_load"] = Field(
+        default="table_row",
+        description="the discharge case's p_vft: from its own row of Table 3.1 (K upper, mu "
+        "lower: the max-normal-pressure wall's p_vf) or, conservatively, the max-vertical-load "
+        "case's (K lower) as the filling case takes it",
+    )
 
 
 class Silo(Strict):

@@ -96,10 +96,14 @@ UNIFORM_24 = {
 }
 # the hopper: x -> (p_v, p_nf, p_tf) filling, (p_v, p_ne, p_te) discharge
 HOPPER = {
-    0.5: ((22.48, 20.89, 6.843), (10.31, 11.24, 3.682)),
-    2.5: ((58.92, 54.76, 17.94), (43.99, 47.93, 15.70)),
-    5.0: ((78.10, 72.58, 23.78), (78.10, 85.10, 27.88)),
+    0.5: ((22.48, 20.89, 6.843), (9.788, 10.67, 3.494)),
+    2.5: ((58.92, 54.76, 17.94), (39.22, 42.74, 14.00)),
+    5.0: ((78.10, 72.58, 23.78), (65.78, 71.69, 23.48)),
 }
+# discharge with p_vft of its own row of Table 3.1 (K upper, mu lower: 65.78 kPa, the default)
+# above; with the conservative reading silo.hopper.p_vft: max_vertical_load (78.10 kPa)
+HOPPER_DISCHARGE_CONSERVATIVE = {0.5: (10.31, 11.24, 3.682), 2.5: (43.99, 47.93, 15.70),
+                                 5.0: (78.10, 85.10, 27.88)}  # fmt: skip
 SQUAT_CASES = {  # (K, mu, z_o, n, F_pf, F_pe)
     "max_normal_pressure": (0.5994, 0.3276, 7.639, -1.527, 2.156, 4.635),
     "max_wall_friction": (0.5994, 0.4408, 5.677, -1.476, 1.762, 3.788),
@@ -186,6 +190,18 @@ def test_hopper_by_hand(slender):
         got_d = [float(d[q]) for q in ("p_v", "p_ne", "p_te")]
         assert got_f == pytest.approx(list(fill), rel=FOUR_FIGURES)
         assert got_d == pytest.approx(list(dis), rel=FOUR_FIGURES)
+    assert a["hopper_p_vft_discharge_kPa"] == pytest.approx(65.78, rel=FOUR_FIGURES)
+    assert a["hopper_p_vft_reading"] == "table_row"
+
+
+def test_the_conservative_reading_takes_the_max_vertical_load_p_vft_for_discharge():
+    ds = loads(with_(SLENDER, silo__hopper__p_vft="max_vertical_load"))
+    assert ds.attrs["hopper_p_vft_discharge_kPa"] == pytest.approx(78.10, rel=FOUR_FIGURES)
+    for x, dis in HOPPER_DISCHARGE_CONSERVATIVE.items():
+        i = int(np.argmin(abs(ds.x.values - x)))
+        d = ds.sel(hopper_case="max_hopper_discharge").isel(x=i)
+        got = [float(d[q]) for q in ("p_v", "p_ne", "p_te")]
+        assert got == pytest.approx(list(dis), rel=FOUR_FIGURES)
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -286,8 +302,15 @@ def test_the_hopper_starts_from_c_b_times_the_wall_s_vertical_stress(c_b, outlet
     if c_b is not None:
         hop["C_b"] = c_b
     ds = loads(with_(SLENDER, silo__hopper=hop))
-    p_vf = float(ds.p_vf.sel(load_case="max_vertical_load")[-1])
-    for case in ds.hopper_case.values:
+    steep = bool(ds.attrs["hopper_steep"])
+    # filling: the max-vertical-load wall (K lower); discharge of a steep hopper: its own row
+    # of Table 3.1 (K upper, mu lower: the max-normal-pressure wall); a shallow one: filling's
+    rows = {
+        "max_hopper_filling": "max_vertical_load",
+        "max_hopper_discharge": "max_normal_pressure" if steep else "max_vertical_load",
+    }
+    for case, row in rows.items():
+        p_vf = float(ds.p_vf.sel(load_case=row)[-1])
         assert float(ds.p_v.sel(hopper_case=case)[-1]) == pytest.approx(
             (c_b or 1.0) * p_vf, rel=1e-12
         )

@@ -283,12 +283,14 @@ def calculate(scene, z: np.ndarray) -> Design:
             case_vars[q].append(v)
         if case == "max_vertical_load":
             p_vf_hc = float(w["p_vf"][-1])
+        if case == "max_normal_pressure":  # K upper, mu lower: the discharge hopper's row
+            p_vf_hc_upper = float(w["p_vf"][-1])
 
     # --- the bottom ---------------------------------------------------------------------------
     hopper_ds = None
     bottom_vars = {}
     if bottom == "hopper":
-        hopper_ds, c_b = _hopper(scene, led, calls, aac, p_vf_hc, gamma)
+        hopper_ds, c_b = _hopper(scene, led, calls, aac, (p_vf_hc, p_vf_hc_upper), gamma)
     else:
         c_b = led.add(
             "flat bottom",
@@ -378,7 +380,12 @@ def calculate(scene, z: np.ndarray) -> Design:
     return Design(ds, led, calls, limits)
 
 
-def _hopper(scene, led, calls, aac, p_vf_hc, gamma):
+def _hopper(scene, led, calls, aac, p_vf_hcs, gamma):
+    """The hopper's two cases. ``p_vf_hcs``: the vertical wall's p_vf at the transition
+    with K lower (the max-vertical-load case: filling) and with K upper, mu lower (the
+    max-normal-pressure case: Table 3.1's row for the discharge case, the default reading;
+    ``silo.hopper.p_vft: max_vertical_load`` takes the first for discharge too)."""
+    p_vf_hc, p_vf_hc_upper = p_vf_hcs
     s, b = scene.silo, scene.bulk
     h = s.hopper
     part = "hopper"
@@ -413,8 +420,21 @@ def _hopper(scene, led, calls, aac, p_vf_hc, gamma):
         "6.1.2 (3)",
     )
     p_vft = led.add(
-        part, "p_vft", "C_b p_vf(h_c), max vertical load", c_b * p_vf_hc, "kPa", "6.1.2 (6.4)"
-    )
+        part + ", filling", "p_vft", "C_b p_vf(h_c), max vertical load (K lower, mu lower)",
+        c_b * p_vf_hc, "kPa", "6.1.2 (6.4), Table 3.1",
+    )  # fmt: skip
+    if h.p_vft == "table_row":
+        p_vft_e = led.add(
+            part + ", discharge", "p_vft",
+            "C_b p_vf(h_c) with its row's K upper, mu lower (reading: table_row)",
+            c_b * p_vf_hc_upper, "kPa", "6.1.2 (6.4), Table 3.1",
+        )  # fmt: skip
+    else:
+        p_vft_e = led.add(
+            part + ", discharge", "p_vft",
+            "C_b p_vf(h_c), max vertical load, K lower (reading: max_vertical_load)",
+            c_b * p_vf_hc, "kPa", "6.1.2 (6.4)",
+        )  # fmt: skip
     # h_h - x_o is the hopper's height: its grid is bounded as the wall's depths are
     n_x = max(2, math.ceil((h_h - x_o) / scene.grid.dz_m) + 1)
     if n_x > MAX_POINTS:
@@ -485,7 +505,7 @@ def _hopper(scene, led, calls, aac, p_vf_hc, gamma):
             "1",
             "6.3, 6.3.3",
         )
-        pv_e = bottoms.vertical_stress(x, gamma, h_h, n_e, p_vft)
+        pv_e = bottoms.vertical_stress(x, gamma, h_h, n_e, p_vft_e)
         p_ne, p_te = f_e * pv_e, mu_h * f_e * pv_e
         mu_e = mu_h
     else:
@@ -540,6 +560,8 @@ def _hopper(scene, led, calls, aac, p_vf_hc, gamma):
             "hopper_h_h_m": h_h,
             "hopper_x_o_m": x_o,
             "hopper_p_vft_kPa": p_vft,
+            "hopper_p_vft_discharge_kPa": p_vft_e if steep else p_vft,
+            "hopper_p_vft_reading": h.p_vft,
         },
     )
     return ds, c_b

@@ -89,7 +89,9 @@ def console(ds: xr.Dataset) -> str:
         lines.append(
             f"  hopper: {a['hopper_kind']}, {'steep' if a['hopper_steep'] else 'shallow'}, "
             f"beta = {a['hopper_beta_deg']:.4g} deg, apex {a['hopper_h_h_m']:.4g} m below the "
-            f"transition, p_vft = {a['hopper_p_vft_kPa']:.4g} kPa"
+            f"transition, p_vft = {a['hopper_p_vft_kPa']:.4g} kPa (filling), "
+            f"{a.get('hopper_p_vft_discharge_kPa', a['hopper_p_vft_kPa']):.4g} kPa (discharge, "
+            f"reading {a.get('hopper_p_vft_reading', 'max_vertical_load')})"
         )
     with pd.option_context("display.width", 200, "display.max_columns", 30):
         for name, frame in tables(ds).items():
