@@ -132,6 +132,11 @@ class Silo(Strict):
         return _slenderness(self.aspect)
 
 
+MIN_PHI_DEG = 10.0  # below it no granular solid: an angle typed in radians, most likely
+MAX_REPOSE_GAP_DEG = 20.0
+MIN_DIAMETER_M = 0.05  # narrower than a pipe: no silo, no continuum of grains
+
+
 class Bulk(Strict):
     """Mean values and scatter factors of EN 1991-4 Annex E, Table E.1.
 
@@ -166,7 +171,45 @@ class Bulk(Strict):
                 f"phi_im a_phi = {self.phi_im:g} x {self.a_phi:g}: the upper characteristic "
                 "angle of internal friction must stay below 90 degrees"
             )
+        if self.phi_im < MIN_PHI_DEG:
+            raise ValueError(
+                f"phi_im = {self.phi_im:g}: an angle of internal friction in degrees, at "
+                f"least {MIN_PHI_DEG:g} for a granular solid (Table E.1: 20-45; radians?)"
+            )
+        mu_up, phi_up = self.mu_m * self.a_mu, self.phi_im * self.a_phi
+        if mu_up > math.tan(math.radians(phi_up)):
+            raise ValueError(
+                f"mu_m a_mu = {mu_up:.4g}: the upper wall friction exceeds the solid's own, "
+                f"tan(phi_im a_phi) = {math.tan(math.radians(phi_up)):.4g}; a wall that rough "
+                "shears the solid, not the wall"
+            )
+        if self.phi_r is not None and abs(self.phi_r - self.phi_im) > MAX_REPOSE_GAP_DEG:
+            raise ValueError(
+                f"phi_r = {self.phi_r:g}: the angle of repose lies within "
+                f"{MAX_REPOSE_GAP_DEG:g} degrees of phi_im = {self.phi_im:g} for a stored solid "
+                "(Table E.1 gives both close together)"
+            )
         return self
+
+    def outside_table(self) -> list[str]:
+        """What lies outside Table E.1's ranges (a limitation, not an error)."""
+        out = []
+        for what, v, lo, hi in (
+            ("unit_weight_kN_m3", self.unit_weight_kN_m3, 6.0, 22.0),
+            ("K_m", self.K_m, 0.36, 0.65),
+            ("mu_m", self.mu_m, 0.24, 0.57),
+            ("phi_im", self.phi_im, 20.0, 45.0),
+            ("a_K", self.a_K, 1.02, 1.5),
+            ("a_mu", self.a_mu, 1.02, 1.5),
+            ("a_phi", self.a_phi, 1.02, 1.5),
+            ("C_op", self.C_op, 0.3, 1.0),
+        ):
+            if not lo <= v <= hi:
+                out.append(
+                    f"bulk.{what} = {v:g} lies outside EN 1991-4 Table E.1's range "
+                    f"({lo:g}-{hi:g}, as recalled): check the value"
+                )
+        return out
 
 
 class LoadsGrid(Strict):
@@ -279,6 +322,12 @@ def validate_loads(raw: Mapping[str, Any]) -> LoadsScene:
     """Validate a design-load scene (one-line errors, as :func:`pipeline.scene.validate`)."""
     scene = validate_model(LoadsScene, raw)
     s = scene.silo
+    if s.d_c < MIN_DIAMETER_M:
+        key = "diameter_m" if s.shape == "circular" else "width_m"
+        raise SceneError(
+            f"silo.{key} = {s.d_c:g}: a silo is at least {MIN_DIAMETER_M:g} m across (a "
+            "narrower one holds no continuum of grains)"
+        )
     if s.eccentricity_m > s.d_c / 2:
         raise SceneError(
             f"silo.eccentricity_m = {s.eccentricity_m:g}: the filling eccentricity e_f must "

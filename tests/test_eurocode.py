@@ -584,6 +584,10 @@ def test_the_report_renders_in_a_headless_browser(report, tmp_path):
     [
         ({"silo__eccentricity_m": 3.5}, "silo.eccentricity_m = 3.5"),
         ({"silo__hopper__outlet_diameter_m": 6}, "silo.hopper.outlet_diameter_m = 6"),
+        ({"bulk__phi_im": 0.52}, "phi_im = 0.52: an angle of internal friction in degrees"),
+        ({"bulk__phi_r": 60}, "phi_r = 60: the angle of repose lies within 20"),
+        ({"bulk__mu_m": 0.9, "bulk__a_mu": 2.0}, "mu_m a_mu = 1.8: the upper wall friction"),
+        ({"silo__diameter_m": 1e-6}, "silo.diameter_m = 1e-06: a silo is at least 0.05 m"),
         ({"silo__hopper__outlet_diameter_m": -1}, "silo.hopper.outlet_diameter_m = -1"),
         ({"silo__wall_thickness_m": -0.2}, "silo.wall_thickness_m = -0.2"),
         ({"silo__action_class": 4}, "silo.action_class = 4"),
@@ -656,3 +660,19 @@ def test_a_silo_beyond_the_code_s_scope_is_computed_and_says_so(tmp_path, capsys
     ds = loads(with_(SLENDER, silo__height_m=90.0))
     assert "h_b/d_c = 15.75 is beyond" in ds.attrs["limitations"]
     assert "beyond" not in loads(SLENDER).attrs["limitations"]
+
+
+@pytest.mark.parametrize(
+    ("change", "flag"),
+    [
+        ({"bulk__unit_weight_kN_m3": 30}, "bulk.unit_weight_kN_m3 = 30 lies outside"),
+        ({"bulk__K_m": 0.8}, "bulk.K_m = 0.8 lies outside"),
+        ({"silo__height_m": 100}, "h_b/d_c = 17.42 is beyond EN 1991-4's scope"),
+    ],
+)
+def test_what_lies_outside_table_e1_or_the_codes_scope_is_flagged(tmp_path, capsys, change, flag):
+    scene = tmp_path / "s.yaml"
+    scene.write_text(yaml.safe_dump(with_(SLENDER, **change)))
+    assert main(["loads", str(scene), "-o", str(tmp_path / "o.nc")]) == 0
+    assert flag in capsys.readouterr().out
+    assert flag in xr.open_dataset(tmp_path / "o.nc").attrs["limitations"]

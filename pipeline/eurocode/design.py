@@ -83,6 +83,7 @@ def calculate(scene, z: np.ndarray) -> Design:
                 f"{what} = {value:.4g} is beyond EN 1991-4's scope ({what} <= {bound:g}, "
                 "1.1.2 (3) as recalled): the code's loads are extrapolated here"
             )
+    limits += scene.bulk.outside_table()
     if s.action_class is None:
         limits.append(f"action class 2 assumed (silo.action_class not given; Table 2.1: {least})")
     elif aac < least:
