@@ -189,3 +189,26 @@ def test_the_cli_reduces_and_draws_the_q_model(tmp_path):
         fig = tmp_path / f"{kind}.png"
         args = ["plot", kind, str(prod), str(prod), "--label", "a", "--label", "b", "-o", str(fig)]
         assert cli(args) == 0 and fig.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("alpha", [1e-3, 0.01])
+def test_a_small_dirichlet_alpha_runs_deep_and_keeps_every_layer_whole(alpha):
+    """The boost U^(1/alpha) underflows there (every draw of a site 0: 0/0 before); its
+    logarithm does not, and the layer still holds exactly its own weight above."""
+    ds = q(f"q={{distribution: dirichlet, alpha: {alpha}}}", "lattice.depth=2000")
+    total = ds.w.sum("x")
+    np.testing.assert_allclose(total, (ds.layer * 16.0).broadcast_like(total), rtol=1e-9)
+    assert np.isfinite(ds.w.values).all()
+
+
+def test_small_alpha_fractions_have_the_dirichlet_variance():
+    """N = 2: a site of layer 2 gets q from one parent and 1 - q' from the other, both
+    Beta(alpha, alpha): Var w = 2 / (4 (2 alpha + 1)). Every other site is independent of
+    the next; the standard error is that of a variance, sqrt((mu_4 - sigma^4) / n)."""
+    alpha = 1e-3
+    ds = q(f"q={{distribution: dirichlet, alpha: {alpha}}}", "lattice.width=64",
+           "lattice.depth=2", "ensemble.realizations=400")  # fmt: skip
+    w = ds.w.sel(layer=2).values[:, ::2].ravel() - 2.0  # layer 1 is the top: weight 1
+    var, mu4 = float(np.mean(w * w)), float(np.mean(w**4))
+    se = np.sqrt((mu4 - var * var) / w.size)
+    assert abs(var - 2.0 / (4.0 * (2.0 * alpha + 1.0))) <= 4 * se

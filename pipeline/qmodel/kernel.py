@@ -51,8 +51,10 @@ def _fill_words(u, n_rows, layer, r0, stream, k0, k1):
 
 
 @numba.njit(cache=True)
-def _gamma(alpha, layer, site, realization, stream, k0, k1):
-    """One Gamma(alpha) variate, or NaN if MAX_ATTEMPTS attempts were all rejected."""
+def _gamma(alpha, layer, site, realization, stream, k0, k1, log_scale):
+    """One Gamma(alpha) variate (its logarithm with ``log_scale``), or NaN if MAX_ATTEMPTS
+    attempts were all rejected. For alpha < 1 the boost U^(1/alpha) underflows to 0 for
+    small alpha (at alpha 1e-3 whenever U < 0.5): its logarithm log U / alpha does not."""
     a = alpha + 1.0 if alpha < 1.0 else alpha
     d = a - 1.0 / 3.0
     c = 1.0 / np.sqrt(9.0 * d)
@@ -64,6 +66,11 @@ def _gamma(alpha, layer, site, realization, stream, k0, k1):
             continue
         v = t * t * t
         if np.log(_unit(x2)) < 0.5 * z * z + d - d * v + d * np.log(v):
+            if log_scale:
+                lg = np.log(d * v)
+                if alpha < 1.0:
+                    lg += np.log(_unit(x3)) / alpha
+                return lg
             g = d * v
             if alpha < 1.0:
                 g *= _unit(x3) ** (1.0 / alpha)
@@ -99,9 +106,23 @@ def _fractions(q, p, layer, r0, k0, k1, scratch):
             for r in range(n_real):
                 total = 0.0
                 for k in range(n):
-                    g = _gamma(alpha, layer, j, r0 + r, STREAM_Q + MAX_ATTEMPTS * k, k0, k1)
+                    s = STREAM_Q + MAX_ATTEMPTS * k
+                    g = _gamma(alpha, layer, j, r0 + r, s, k0, k1, False)
                     q[n * j + k, r] = g
                     total += g
+                # a sum this small (every boost underflowed: 0/0) loses its digits
+                if total < 1e-290:
+                    # the same draws (counter-based), normalized from their logarithms
+                    top = -np.inf
+                    for k in range(n):
+                        s = STREAM_Q + MAX_ATTEMPTS * k
+                        lg = _gamma(alpha, layer, j, r0 + r, s, k0, k1, True)
+                        q[n * j + k, r] = lg
+                        top = max(top, lg)
+                    total = 0.0
+                    for k in range(n):
+                        q[n * j + k, r] = np.exp(q[n * j + k, r] - top)
+                        total += q[n * j + k, r]
                 for k in range(n):
                     q[n * j + k, r] /= total
 
