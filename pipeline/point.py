@@ -13,7 +13,10 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
 
+import numpy as np
+
 from .chunking import auto_chunk
+from .errors import SceneError
 from .models.base import Footprint, Model
 from .models.registry import Scene, model_of
 from .precision import compute_precision
@@ -93,8 +96,33 @@ def resolve(scene: Scene) -> RunPoint:
 
 
 def resolve_points(scene: Scene) -> list[RunPoint]:
-    """One run point per sweep point of ``scene`` (the scene's own if it has no sweep)."""
-    return [resolve(p) for p in sweep_points(scene)]
+    """One run point per sweep point of ``scene`` (the scene's own if it has no sweep).
+
+    A sweep's points line up on one depth axis: where each point's depth step follows from
+    its physics and no depths were requested (``output.y``), points whose kept depths differ
+    are refused before any work (they cannot be labelled on one axis)."""
+    points = [resolve(p) for p in sweep_points(scene)]
+    if scene.sweep is not None and len(points) > 1:
+        _check_same_depths(points)
+    return points
+
+
+def _check_same_depths(points: list[RunPoint]) -> None:
+    grids = []
+    for pt in points:
+        depths = pt.model.depths
+        if depths is None or getattr(getattr(pt.scene, "output", None), "y", None) is not None:
+            return
+        grids.append(np.asarray(depths(pt.scene, pt.problem)))
+    first = grids[0]
+    for pt, g in zip(points[1:], grids[1:], strict=True):
+        if g.shape != first.shape or not np.allclose(g, first, rtol=0, atol=1e-12):
+            raise SceneError(
+                f"sweep: the points keep different depths ({points[0].name!r}: {first.size} "
+                f"levels to y = {first[-1]:.6g}; {pt.name!r}: {g.size} levels to "
+                f"{g[-1]:.6g}: each point's depth step follows from its phi and delta); give "
+                "output.y, the depths to keep, and every point is labelled on them"
+            )
 
 
 def as_point(scene_or_point: Scene | RunPoint) -> RunPoint:

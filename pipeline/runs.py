@@ -144,8 +144,31 @@ def combine_points(scene: Scene, points: list[RunPoint], results: list[xr.Datase
         "scene_yaml": scene_yaml(scene),
         "sweep_axes": " ".join(axes),
         "sweep_points": len(points),
+        **_sweep_summaries(parts),
     }
     return combined
+
+
+def _sweep_summaries(parts: list[xr.Dataset]) -> dict:
+    """The points' summary attributes over the whole sweep: a ``*_total`` summed, a
+    ``*_max`` the largest, ``cap_fraction`` weighted by each point's cell updates."""
+    attrs = [ds.attrs for ds in parts]
+    out: dict = {}
+    for k in attrs[0]:
+        vals = [a.get(k) for a in attrs]
+        if not all(isinstance(v, int | float | np.number) for v in vals):
+            continue
+        if k.endswith("_total"):
+            out[k] = type(vals[0])(sum(vals))
+        elif k.endswith("_max"):
+            out[k] = max(vals)
+    cells = [a.get("cell_updates_per_realization") for a in attrs]
+    reals = [ds.sizes.get("realization", 1) for ds in parts]
+    fracs = [a.get("cap_fraction") for a in attrs]
+    if all(v is not None for v in (*cells, *reals, *fracs)):
+        w = [float(c) * float(r) for c, r in zip(cells, reals, strict=True)]
+        out["cap_fraction"] = sum(f * x for f, x in zip(fracs, w, strict=True)) / max(sum(w), 1)
+    return out
 
 
 def _label_requested_depths(point: RunPoint, ds: xr.Dataset) -> xr.Dataset:

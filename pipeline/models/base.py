@@ -61,6 +61,9 @@ class Model:
     footprint : callable(scene, problem=None) -> Footprint
         What a realization costs, for the chunk and the limits checked before any work,
         from the built problem; nothing of the run's size is allocated.
+    depths : callable(scene, problem) -> ndarray, or None
+        The depths ``y`` a result keeps, where they follow from the built problem (a depth
+        step the physics chooses); None where the scene fixes them.
     """
 
     name: str
@@ -70,6 +73,7 @@ class Model:
     run_block: Callable[[Any, Any, range], xr.Dataset]
     finish: Callable[[Any, xr.Dataset, bool], xr.Dataset]
     footprint: Callable[..., Footprint]
+    depths: Callable[[Any, Any], np.ndarray] | None = None
 
 
 def realization_first(a: np.ndarray) -> np.ndarray:

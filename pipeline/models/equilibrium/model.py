@@ -334,4 +334,12 @@ def footprint(scene, p: BinProblem | None = None) -> Footprint:
     )
 
 
-MODEL = Model("equilibrium", True, problem_from_scene, prepare, run_block, finish, footprint)
+def depths(scene, p: BinProblem) -> np.ndarray:
+    """The depths y the result keeps: its kept levels times the depth step."""
+    out = scene.output
+    return kept_levels(p, out.y_every, out.y) * p.dy
+
+
+MODEL = Model(
+    "equilibrium", True, problem_from_scene, prepare, run_block, finish, footprint, depths
+)
