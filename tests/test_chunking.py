@@ -110,8 +110,11 @@ def test_an_explicit_chunk_is_kept():
 
 
 def test_sweep_points_resolve_their_own_chunk():
-    # phi 20 and 40 have different depth steps, so different costs a realization
-    scene = validate(apply_overrides(CHEAP, ["sweep.phi=[20, 40]", "grid.depth=2.0"]))
+    # phi 20 and 40 have different depth steps, so different costs a realization (and they
+    # line up on one depth axis only on requested depths)
+    scene = validate(
+        apply_overrides(CHEAP, ["sweep.phi=[20, 40]", "grid.depth=2.0", "output.y=[0.5, 1]"])
+    )
     assert scene.ensemble.chunk == "auto"  # the base is no problem of its own
     points = resolve_points(scene)
     for point in points:

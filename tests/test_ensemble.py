@@ -307,9 +307,13 @@ def test_a_bad_scheduler_address_fails_fast_and_leaves_nothing(tmp_path):
 def test_a_sweep_writes_one_file_per_point_and_one_queryable_dataset(tmp_path):
     from pipeline.ensemble import run_sweep
 
+    # each point has its own depth step (it follows the wall speed): the points line up on
+    # the depths the scene asks for (tests/test_sweep_depths.py)
     raw = apply_overrides(
-        EQ, ["sweep.phi=[25, 30]", "sweep.delta=[5, 15]", "ensemble.realizations=4"]
-    )
+        EQ,
+        ["sweep.phi=[25, 30]", "sweep.delta=[5, 15]", "ensemble.realizations=4",
+         "output.y=[0.5, 1.0, 1.5]"],
+    )  # fmt: skip
     out = run_sweep(validate(raw), tmp_path / "sweep.nc")
     assert len(list((tmp_path / "sweep.nc.points").glob("*.nc"))) == 4
     ds = data(out)
@@ -317,9 +321,7 @@ def test_a_sweep_writes_one_file_per_point_and_one_queryable_dataset(tmp_path):
         validate(apply_overrides(raw, ["sweep=null", "material.phi=30", "material.delta=15"]))
     )
     got = ds.sigma_yy.sel(phi=30, delta=15).sel(x=0, method="nearest")
-    # each point has its own depth step (it follows the wall speed): the combined dataset
-    # holds the union of depths, NaN where a point has no level
-    got = got.dropna("y", how="all")
+    assert not ds.sigma_yy.isnull().any()
     np.testing.assert_array_equal(got.values, one.sigma_yy.sel(x=0, method="nearest").values)
 
 

@@ -535,8 +535,8 @@ def test_plot_of_the_wrong_product_or_of_a_sweep_is_one_line(tmp_path, capsys):
     status, _, err = cli(capsys, "plot", "noise-grid", result, "-o", tmp_path / "g.png")
     assert status == 2 and one_line(err) and "do not hold what this figure draws" in err
     sweep = tmp_path / "sw.nc"
-    assert cli(capsys, "run", write(tmp_path / "t.yaml", {**raw, "sweep": {"phi": [25, 35]}}),
-               "-o", sweep)[0] == 0  # fmt: skip
+    swept = {**raw, "sweep": {"phi": [25, 35]}, "output": {"fields": ["sigma_yy"], "y": [0.5, 1]}}
+    assert cli(capsys, "run", write(tmp_path / "t.yaml", swept), "-o", sweep)[0] == 0
     assert cli(capsys, "reduce", "profiles", sweep, "-o", tmp_path / "swp.nc")[0] == 0
     status, _, err = cli(capsys, "plot", "profiles", tmp_path / "swp.nc", "-o",
                          tmp_path / "h.png", "--label", "a")  # fmt: skip
