@@ -237,6 +237,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
             )
     if args.scheduler is not None and not args.scheduler.strip():
         return _fail("--scheduler = '': give a scheduler address such as tcp://host:8786")
+    env = os.environ.get("DASK_SCHEDULER_ADDRESS")
+    if args.scheduler is None and env is not None and not env.strip():
+        return _fail(
+            "DASK_SCHEDULER_ADDRESS = '': set but empty; unset it, or give a scheduler address "
+            "such as tcp://host:8786"
+        )
     if args.scheduler is not None and args.workers is not None:
         return _fail("--workers and --scheduler: give one (local processes, or a cluster)")
     if not 0 <= args.compress <= 9:

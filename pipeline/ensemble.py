@@ -581,15 +581,20 @@ def _run_into_store(point, out, workers, scheduler, float32, progress, threads, 
         with contextlib.suppress(Exception):
             sink.stop_writer()
         _close(client, workers)
-        for what, names in (("of another run: emptied the store", found),
-                            ("failing their checksum: written again", damaged)):  # fmt: skip
-            if names:
-                warnings.warn(
-                    f"{str(out)!r}: {len(names)} block(s) {what} ({', '.join(names[:5])}"
-                    f"{', ...' if len(names) > 5 else ''})",
-                    ShardWarning,
-                    stacklevel=3,
-                )
+        if found:
+            warnings.warn(
+                f"{str(out)!r}: emptied the store, which held {'; '.join(found)}; every block "
+                "is computed for this run",
+                ShardWarning,
+                stacklevel=3,
+            )
+        if damaged:
+            warnings.warn(
+                f"{str(out)!r}: {len(damaged)} block(s) failing their checksum: written again "
+                f"({', '.join(damaged[:5])}{', ...' if len(damaged) > 5 else ''})",
+                ShardWarning,
+                stacklevel=3,
+            )
     return out
 
 

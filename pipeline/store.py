@@ -114,6 +114,10 @@ def _check_declared(ds: xr.Dataset, name: str, limit: int) -> None:
         )
 
 
+NAME_MAX = 255  # bytes of one file name (ext4, xfs, tmpfs)
+NAME_OVERHEAD = 13  # the longest names beside an output: .NAME.define.lock, .NAME.PID.tmp
+
+
 def safe_output_path(path: str | Path, root: str | Path | None = None) -> Path:
     """Resolve ``path``; with ``root``, refuse any path that escapes it."""
     p = Path(path)
@@ -166,6 +170,18 @@ def check_output_path(
             raise OutputPathError(
                 f"--output = {name!r}: is this command's input; give another output"
             )
+    if out.is_symlink():
+        raise OutputPathError(
+            f"--output = {name!r}: is a symbolic link; binstress writes no result through a "
+            "link (give the path itself)"
+        )
+    longest = len(out.name.encode()) + NAME_OVERHEAD
+    if longest > NAME_MAX:
+        raise OutputPathError(
+            f"--output = {name!r}: its name is {len(out.name.encode())} bytes; binstress keeps "
+            f"files beside it (lock, temporary, shards) of up to {longest} bytes, and a name "
+            f"holds at most {NAME_MAX}: give a name of at most {NAME_MAX - NAME_OVERHEAD} bytes"
+        )
     for inp in inputs:
         if Path(inp).is_dir() and Path(inp).resolve() in out.resolve().parents:
             raise OutputPathError(

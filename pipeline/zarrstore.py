@@ -295,9 +295,12 @@ class ZarrSink:
         )
         if self.path.exists() and (changed or any(state.get(k) != v for k, v in plan.items())):
             if changed:
-                found.append("a store whose metadata changed after binstress wrote it")
+                found.append("metadata changed after binstress wrote it")
             elif state.get("blocks_recorded"):
-                found.append(f"{state['blocks_recorded']} block(s) of another run")
+                found.append(
+                    f"{state['blocks_recorded']} block(s) of another run (another scene, "
+                    "seed, precision, code or plan)"
+                )
             shutil.rmtree(self.path)
         self.path.mkdir(parents=True, exist_ok=True)
         n_blocks = -(-self.n_real // self.chunk)

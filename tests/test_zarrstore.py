@@ -231,7 +231,7 @@ def test_a_store_of_another_scene_or_code_is_emptied_not_mixed_in(
     assert cli(capsys, "run", other, "--threads", 1, "-o", store)[0] == 130
     monkeypatch.undo()
     scene = write(tmp_path / "s.yaml", EQ)
-    with pytest.warns(ShardWarning, match="of another run: emptied the store"):
+    with pytest.warns(ShardWarning, match="emptied the store, which held .* block.s. of another run"):
         assert cli(capsys, "run", scene, "-o", store)[0] == 0
     with xr.open_zarr(store) as a, xr.open_dataset(reference[False]) as b:
         same_data(a, b)

@@ -202,9 +202,16 @@ def build_problem(
         )
     phi, delta = np.radians(phi_deg), np.radians(delta_deg)
     branch = 1.0 if state == "passive" else -1.0
-    lam, _ = speed_bound(
-        phi, delta, wall, branch, zeta_phi, zeta_delta if wall != "periodic" else 0.0
-    )
+    try:
+        lam, _ = speed_bound(
+            phi, delta, wall, branch, zeta_phi, zeta_delta if wall != "periodic" else 0.0
+        )
+    except InadmissibleSceneError as exc:
+        if geometry != "axisymmetric":
+            raise
+        # a round bin has no periodic form: the advice names only what it can take
+        text = str(exc).replace(" or wall: periodic", "").replace("delta, wall:", "delta or wall:")
+        raise InadmissibleSceneError(text) from None
     nx = round(1.0 / dx)
     dx = 1.0 / nx
     if dy is None:

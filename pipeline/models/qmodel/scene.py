@@ -96,6 +96,9 @@ class QScene(SceneBase):
     effects: QEffects = QEffects()
     output: QOutput = QOutput()
     sweep: QSweep | None = None
+    # any material is refused by check() with its reason, not by the Material schema (a
+    # partial one would be told of a missing angle the q-model never takes)
+    material: Any = None
 
     @field_validator("wall", mode="before")
     @classmethod

@@ -1,0 +1,61 @@
+"""One line that says what is wrong, for the cases the third review found misleading: each
+names the key or path, the value and what is allowed, and no work is done."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from pipeline.cli import main
+
+SCENES = Path(__file__).resolve().parents[1] / "params" / "scenes"
+
+
+def cli(capsys, *argv) -> tuple[int, str]:
+    status = main([str(a) for a in argv])
+    return status, capsys.readouterr().err.strip()
+
+
+def test_an_output_that_is_a_symbolic_link_is_refused(tmp_path, capsys):
+    for target in (tmp_path / "other.zarr", tmp_path / "nowhere.zarr"):
+        link = tmp_path / "link.zarr"
+        if target.name == "other.zarr":
+            target.mkdir()
+        link.unlink(missing_ok=True)
+        link.symlink_to(target)
+        status, err = cli(capsys, "run", SCENES / "janssen_moments.yaml", "-o", link)
+        assert status == 2 and "is a symbolic link" in err and "\n" not in err
+        assert link.is_symlink() and not (tmp_path / "nowhere.zarr").exists()
+
+
+def test_a_name_too_long_for_the_files_beside_it_is_refused_before_any_work(tmp_path, capsys):
+    out = tmp_path / ("a" * 250 + ".nc")
+    status, err = cli(capsys, "run", SCENES / "janssen_moments.yaml", "-o", out)
+    assert status == 2 and "give a name of at most 242 bytes" in err
+    ok = tmp_path / ("b" * 239 + ".nc")
+    assert cli(capsys, "run", SCENES / "janssen_moments.yaml", "-o", ok)[0] == 0
+
+
+def test_a_round_bin_past_its_wall_limit_is_not_told_to_try_a_periodic_wall(tmp_path, capsys):
+    raw = {"name": "r", "model": "equilibrium", "material": {"phi": 85, "delta": 40},
+           "geometry": "axisymmetric", "grid": {"dx": 0.1, "depth": 1.0}}  # fmt: skip
+    scene = tmp_path / "s.yaml"
+    scene.write_text(yaml.safe_dump(raw))
+    status, err = cli(capsys, "validate", scene)
+    assert status == 2 and "periodic" not in err and "wall:" in err
+
+
+def test_a_material_given_to_the_q_model_is_refused_for_what_it_is(tmp_path, capsys):
+    status, err = cli(capsys, "validate", SCENES / "qmodel_fig7.yaml", "--set", "material.phi=30")
+    assert status == 2 and "the q-model has no friction angles" in err
+
+
+def test_an_empty_scheduler_address_in_the_environment_is_named_as_such(
+    tmp_path, capsys, monkeypatch
+):
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", "")
+    status, err = cli(capsys, "run", SCENES / "janssen_moments.yaml", "-o", tmp_path / "o.nc")
+    assert status == 2 and err.startswith("binstress: error: DASK_SCHEDULER_ADDRESS = ''")
+    assert "--scheduler" not in err and not (tmp_path / "o.nc").exists()
