@@ -6,15 +6,23 @@ scenes (:mod:`pipeline.scene`), runs to labelled xarray datasets (:mod:`pipeline
 NetCDF results with provenance (:mod:`pipeline.store`).
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("binstress")
-except PackageNotFoundError:  # running from a source tree that was never installed
-    __version__ = "0+unknown"
-
 from . import jitcache
 
 jitcache.configure()  # before any kernel is compiled or loaded (pipeline.jitcache says why)
 
 __all__ = ["__version__"]
+
+
+def __getattr__(name: str):
+    # the version is looked up when asked for: importlib.metadata costs a tenth of a
+    # second, which the command's entry (pipeline.entry) should not wait for
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            v = version("binstress")
+        except PackageNotFoundError:  # a source tree that was never installed
+            v = "0+unknown"
+        globals()["__version__"] = v
+        return v
+    raise AttributeError(f"module 'pipeline' has no attribute {name!r}")

@@ -221,7 +221,23 @@ def _progress_bar(total: int):
     return tqdm(total=total, unit="real", disable=not sys.stderr.isatty(), file=sys.stderr)
 
 
-def _cmd_run(args: argparse.Namespace) -> int:
+def _disarming(update):
+    """``update``, and on its first call (a block finished) an interrupt becomes the
+    exception the run handles (pipeline.entry)."""
+    state = {"armed": True}
+
+    def call(n: int) -> None:
+        if state["armed"]:
+            from .entry import disarm
+
+            disarm()
+            state["armed"] = False
+        update(n)
+
+    return call
+
+
+def _cmd_run(args: argparse.Namespace, interrupt_armed: bool = False) -> int:
     from .point import resolve_points
     from .runs import run_all, total_realizations
 
@@ -280,6 +296,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     chunked = any(p.simulates for p in points)
     with output_lock(out), _progress_bar(total_realizations(points)) as bar:
         clean_stale_temps(out)
+        progress = _disarming(bar.update) if interrupt_armed else bar.update
         try:
             if chunked:
                 from .ensemble import run_ensemble, run_sweep
@@ -288,7 +305,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
                     workers=args.workers,
                     scheduler=args.scheduler,
                     float32=args.float32,
-                    progress=bar.update,
+                    progress=progress,
                     threads=args.threads,
                     compress=args.compress,
                 )
@@ -298,7 +315,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
                     result = run_ensemble(points[0], out, keep_shards=args.shards, **kw)
             else:
                 result = write_atomic(
-                    run_all(scene, progress=bar.update, points=points),
+                    run_all(scene, progress=progress, points=points),
                     out,
                     float32=args.float32,
                     complevel=args.compress,
@@ -306,11 +323,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
         except NonFiniteError as exc:
             return _fail(str(exc), status=1)
         except KeyboardInterrupt as exc:
-            kept = _kept_shards(out)
             how = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+            if out.suffix == ".zarr":
+                from .zarrstore import store_state
+
+                kept = f"{store_state(out)['blocks_recorded']} finished block(s) recorded in"
+            else:
+                kept = f"{_kept_shards(out)} finished chunk(s) kept beside"
             return _fail(
-                f"{how}: {kept} finished chunk(s) kept beside {str(out)!r}; run the same "
-                "command again to resume from them",
+                f"{how}: {kept} {str(out)!r}; run the same command again to resume from them",
                 status=143 if isinstance(exc, Terminated) else 130,
             )
         except OSError as exc:
@@ -693,8 +714,12 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, interrupt_armed: bool = False) -> int:
     args = _parser().parse_args(argv)
+    if interrupt_armed and args.command != "run":
+        from .entry import disarm
+
+        disarm()  # the command's own cleanup handles an interrupt from here
     handlers = {
         "run": _cmd_run,
         "validate": _cmd_validate,
@@ -712,6 +737,8 @@ def main(argv: list[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
             warnings.formatwarning = _one_line_warning
+            if args.command == "run":
+                return _cmd_run(args, interrupt_armed)
             return handlers[args.command](args)
     except (SceneError, SchedulerError) as exc:
         return _fail(str(exc))

@@ -3,6 +3,11 @@ names the key or path, the value and what is allowed, and no work is done."""
 
 from __future__ import annotations
 
+import re
+import shutil
+import signal
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -59,3 +64,39 @@ def test_an_empty_scheduler_address_in_the_environment_is_named_as_such(
     status, err = cli(capsys, "run", SCENES / "janssen_moments.yaml", "-o", tmp_path / "o.nc")
     assert status == 2 and err.startswith("binstress: error: DASK_SCHEDULER_ADDRESS = ''")
     assert "--scheduler" not in err and not (tmp_path / "o.nc").exists()
+
+
+BINSTRESS = shutil.which("binstress")
+
+
+@pytest.mark.skipif(BINSTRESS is None, reason="the binstress command is not installed")
+@pytest.mark.parametrize("delay", [0.3, 0.8])
+def test_an_interrupt_while_the_command_starts_is_one_line_and_no_traceback(tmp_path, delay):
+    p = subprocess.Popen(
+        [BINSTRESS, "run", str(SCENES / "janssen_friction.yaml"), "-o", str(tmp_path / "o.nc")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130 and "Traceback" not in err and err.count("\n") == 1, err
+    assert not (tmp_path / "o.nc").exists()
+
+
+@pytest.mark.skipif(BINSTRESS is None, reason="the binstress command is not installed")
+def test_an_interrupted_store_run_counts_the_blocks_its_store_recorded(tmp_path):
+    from pipeline.zarrstore import store_state
+
+    out = tmp_path / "o.zarr"
+    p = subprocess.Popen(
+        [BINSTRESS, "run", str(SCENES / "janssen_friction.yaml"), "-o", str(out),
+         "--set", "ensemble.realizations=400000", "--set", "ensemble.chunk=2500"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.time() + 180
+    while time.time() < deadline and store_state(out).get("blocks_recorded", 0) < 3:
+        time.sleep(0.1)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    n = int(re.search(r"interrupted: (\d+) finished block\(s\) recorded in", err).group(1))
+    assert p.returncode == 130 and n >= 3 and n == store_state(out)["blocks_recorded"]
