@@ -75,6 +75,15 @@ def _free_disk(out: Path) -> int:
     return shutil.disk_usage(anc).free
 
 
+def _held(out: Path) -> int:
+    """Bytes the output's own folders hold now: its store, its shards, its points."""
+    total = 0
+    for d in (out, out.with_name(out.name + ".shards"), out.with_name(out.name + ".points")):
+        if d.is_dir() and not d.is_symlink():
+            total += sum(f.stat().st_size for f in d.rglob("*") if f.is_file())
+    return total
+
+
 def _size(n: float) -> str:
     for unit in ("bytes", "kB", "MB", "GB", "TB", "PB"):
         if n < 1000:
@@ -132,7 +141,11 @@ def check(
                 "output.y) or nodes (output.x), reduce to moments, or --allow-large"
             )
     if out is not None:
-        need = disk_needed(points, e.output_bytes, keep_shards)
+        store = Path(out).suffix == ".zarr"
+        # a store holds each block once; what this output already holds (its store, shards
+        # or points) is reused or removed by the run, so it counts as free
+        need = disk_needed(points, e.output_bytes, keep_shards=keep_shards or store)
+        need = max(need - _held(Path(out)), FILE_OVERHEAD_BYTES)
         free = _free_disk(Path(out))
         if need > free:
             raise SceneError(

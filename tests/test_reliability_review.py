@@ -340,6 +340,26 @@ def test_the_disk_check_counts_the_shards_and_the_files_overhead(tmp_path, monke
     limits.check(points, tmp_path / "r.nc", keep_shards=True)  # fits: shards once
 
 
+def test_the_disk_check_counts_what_the_output_already_holds_as_free(tmp_path, monkeypatch):
+    """A resume after a full disk: the blocks a store (or the shards of a file) already
+    holds are reused, not written again, so they do not count as still to write."""
+    import pipeline.limits as limits
+    from pipeline.point import resolve_points
+    from pipeline.scene import validate
+
+    points = resolve_points(validate(EQ))
+    e = limits.estimate(points)
+    store_need = limits.disk_needed(points, e.output_bytes, keep_shards=True)
+    out = tmp_path / "r.zarr"
+    (out / "sigma_yy").mkdir(parents=True)
+    (out / "sigma_yy" / "c0").write_bytes(b"\0" * (store_need // 2))  # half of it written
+    monkeypatch.setattr(limits, "_free_disk", lambda o: store_need - store_need // 4)
+    limits.check(points, out)  # fits: what is left to write, not all of it
+    monkeypatch.setattr(limits, "_free_disk", lambda o: store_need // 4)
+    with pytest.raises(limits.SceneError, match=r"would hold .* on disk"):
+        limits.check(points, out)
+
+
 def test_reduce_on_a_full_disk_is_one_line(tmp_path, capsys, monkeypatch):
     result = tmp_path / "a.nc"
     assert cli(capsys, "run", write(tmp_path / "s.yaml", SDE), "-o", result)[0] == 0

@@ -27,6 +27,8 @@ wildcard_constraints:
 # (pipeline.sources): editing one reruns the steps that really run it, and only those.
 sys.path.insert(0, workflow.basedir)
 from pipeline import sources, sweeps  # noqa: E402
+from pipeline.errors import SceneError  # noqa: E402
+from pipeline.scene import read_yaml  # noqa: E402
 from pipeline.chunking import MIN_PIECE  # noqa: E402
 
 CODE_RUN = sources.files("pipeline.ensemble")
@@ -102,8 +104,10 @@ def run_threads(scene, effects=None):
     (or one per chunk, if more); a deterministic run (effects 'none', or a scene without
     random effects) is one task. A one-task job asks for one core, so that snakemake runs two
     of them side by side instead of one with a core idle."""
-    with open(f"params/scenes/{scene}.yaml") as f:
-        raw = yaml.safe_load(f)
+    try:  # one line for a scene that does not read, not PyYAML's traceback
+        raw = read_yaml(f"params/scenes/{scene}.yaml")
+    except SceneError as exc:
+        raise WorkflowError(f"binstress: {exc}") from None
     listed = raw.get("effects") or {}
     if effects == "none" or (effects is None and not listed):
         return 1
