@@ -138,12 +138,22 @@ def distribution(ds: xr.Dataset, bins: int = 60) -> xr.Dataset:
     names += ("tail_count",)
     rows = {k: [] for k in (*names, "lr_statistic", "lr_pvalue", "gamma_shape")}
     for i in range(values.shape[1]):
-        v = values[:, i, :] / np.mean(values[:, i, :])
+        mean = np.mean(values[:, i, :])
+        if not mean > 0:  # the free surface carries no load: no distribution of v there
+            rows["density"].append(np.full(bins, np.nan))
+            rows["density_z"].append(np.full(z_centers.size, np.nan))
+            for k in (*names[2:], "lr_statistic", "lr_pvalue", "gamma_shape"):
+                rows[k].append(np.nan)
+            continue
+        v = values[:, i, :] / mean
         counts, _ = np.histogram(v.ravel(), bins=edges)
         rows["density"].append(counts / (v.size * width))
         var, var_se = variance(v)
-        z_counts, _ = np.histogram((v.ravel() - 1.0) / np.sqrt(var), bins=z_edges)
-        rows["density_z"].append(z_counts / (v.size * (z_edges[1] - z_edges[0])))
+        if var > 0:
+            z_counts, _ = np.histogram((v.ravel() - 1.0) / np.sqrt(var), bins=z_edges)
+            rows["density_z"].append(z_counts / (v.size * (z_edges[1] - z_edges[0])))
+        else:  # every value the same: no shape to put on the common scale
+            rows["density_z"].append(np.full(z_centers.size, np.nan))
         rate, rate_se, n_tail = tail_rate(v)
         rows["variance"].append(var)
         rows["variance_se"].append(var_se)

@@ -609,9 +609,14 @@ def _plain(v: Any) -> Any:
 @contextlib.contextmanager
 def _quiet() -> Iterator[None]:
     """Zarr's notices about consolidated metadata in format 3 (not yet in its
-    specification; xarray reads it) say nothing a user can act on."""
+    specification; xarray reads it) and about data types it has no specification for say
+    nothing a user can act on at that moment."""
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
+        # a string coordinate (a sweep over geometry) is stored as zarr's fixed-length
+        # UTF-32, which zarr-python reads and the format does not yet specify: said in
+        # docs/ensembles.md (share a store as NetCDF: binstress export), not at every run
+        warnings.filterwarnings("ignore", message=".*does not have a Zarr V3 specification.*")
         yield
 
 

@@ -100,3 +100,20 @@ def test_an_interrupted_store_run_counts_the_blocks_its_store_recorded(tmp_path)
     _, err = p.communicate(timeout=120)
     n = int(re.search(r"interrupted: (\d+) finished block\(s\) recorded in", err).group(1))
     assert p.returncode == 130 and n >= 3 and n == store_state(out)["blocks_recorded"]
+
+
+def test_other_libraries_warnings_do_not_reach_the_user(tmp_path, capsys):
+    """numpy's 0/0 at the free surface (a distribution of few realizations) and zarr's note
+    on a string coordinate's data type (a sweep over geometry into a store)."""
+    out = tmp_path / "d.nc"
+    assert main(["run", str(SCENES / "fluct.yaml"), "-o", str(out), "--set",
+                 "ensemble.realizations=8", "--set", "grid.depth=4"]) == 0  # fmt: skip
+    capsys.readouterr()
+    assert main(["reduce", "distribution", str(out), "-o", str(tmp_path / "p.nc")]) == 0
+    assert "warning" not in capsys.readouterr().err
+    store = tmp_path / "g.zarr"
+    argv = ["run", str(SCENES / "fluct.yaml"), "-o", str(store), "--set",
+            "sweep={geometry: [plane, axisymmetric]}", "--set", "ensemble.realizations=4",
+            "--set", "grid.depth=1", "--set", "output.y=[0.5, 1]"]  # fmt: skip
+    assert main(argv) == 0
+    assert "specification" not in capsys.readouterr().err
