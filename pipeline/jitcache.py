@@ -15,23 +15,57 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent
-# the files jitted code is compiled from: the physics packages and the helpers they jit
-JIT_SOURCES = ("equilibrium", "janssen", "streams.py", "vecmath.py", "typed.py", "precision.py")
 PREFIX = "numba-"
+_NUMBA = re.compile(rb"^\s*(?:import numba|from numba)", re.M)
+_RELATIVE = re.compile(rb"^[ \t]*from (\.+)([\w.]*) import (\([^)]*\)|[^\n]*)", re.M)
+
+
+def _relative_imports(f: Path) -> set[Path]:
+    """The package's files that ``f`` imports relatively (``from .x import y``)."""
+    out: set[Path] = set()
+    for dots, mod, names in _RELATIVE.findall(f.read_bytes()):
+        base = f.parent
+        for _ in range(len(dots) - 1):
+            base = base.parent
+        target = base.joinpath(*mod.decode().split(".")) if mod else base
+        if target.with_suffix(".py").is_file():
+            out.add(target.with_suffix(".py"))
+            continue
+        for name in re.split(rb"[\s,()]+", names):  # from . import a, b: modules a, b
+            if name and (target / (name.decode() + ".py")).is_file():
+                out.add(target / (name.decode() + ".py"))
+        if (target / "__init__.py").is_file():
+            out.add(target / "__init__.py")
+    return out
+
+
+def jit_sources() -> list[Path]:
+    """The files jitted code is compiled from, found by looking: every module of the package
+    that imports numba, and every module of the package those import, transitively (their
+    constants and helpers are frozen into the compiled code)."""
+    todo = [f for f in ROOT.rglob("*.py")
+            if "__pycache__" not in f.parts and _NUMBA.search(f.read_bytes())]  # fmt: skip
+    found: set[Path] = set()
+    while todo:
+        f = todo.pop()
+        if f in found:
+            continue
+        found.add(f)
+        todo.extend(_relative_imports(f) - found)
+    return sorted(found)
 
 
 def jit_source_hash() -> str:
     """sha256 over the files jitted code is compiled from (path and text)."""
     h = hashlib.sha256()
-    for name in JIT_SOURCES:
-        path = ROOT / name
-        for f in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
-            h.update(str(f.relative_to(ROOT)).encode() + b"\0" + f.read_bytes() + b"\0")
+    for f in jit_sources():
+        h.update(str(f.relative_to(ROOT)).encode() + b"\0" + f.read_bytes() + b"\0")
     return h.hexdigest()
 
 

@@ -58,3 +58,29 @@ def test_a_callee_edited_in_another_file_is_recompiled(tmp_path):
     assert run() == "202"
     # one folder: the earlier version's was removed
     assert len(list((pkg / "__pycache__").glob("numba-*"))) == 1
+
+
+def test_the_cache_key_covers_every_module_with_jitted_code_found_by_looking(tmp_path, monkeypatch):
+    """Every module that imports numba, and what it imports of the package, transitively:
+    a new physics package is covered without a list to update (the q-model was not)."""
+    from pipeline import jitcache
+
+    names = {str(p.relative_to(jitcache.ROOT)) for p in jitcache.jit_sources()}
+    assert {"qmodel/kernel.py", "equilibrium/kernel.py", "janssen/sde.py", "vecmath.py"} <= names
+    assert "precision.py" in names  # imported by jitted modules: its constants are compiled in
+    assert "cli.py" not in names and "figures.py" not in names
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "k.py").write_text("import numba\nfrom ..consts import C\nfrom . import h\n")
+    (pkg / "consts.py").write_text("C = 1\n")
+    (pkg / "sub" / "h.py").write_text("from ..deep import D\n")
+    (pkg / "deep.py").write_text("D = 2\n")
+    (pkg / "other.py").write_text("import xarray\n")
+    monkeypatch.setattr(jitcache, "ROOT", pkg)
+    found = {str(p.relative_to(pkg)) for p in jitcache.jit_sources()}
+    assert found == {"sub/k.py", "consts.py", "sub/h.py", "deep.py", "sub/__init__.py"}
+    before = jitcache.jit_source_hash()
+    (pkg / "deep.py").write_text("D = 3\n")
+    assert jitcache.jit_source_hash() != before
