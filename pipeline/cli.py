@@ -223,12 +223,12 @@ def _progress_bar(total: int):
 
 def _disarming(update):
     """``update``, and on its first call (a block finished) an interrupt becomes the
-    exception the run handles (pipeline.entry)."""
+    exception the run handles (pipeline.interrupts)."""
     state = {"armed": True}
 
     def call(n: int) -> None:
         if state["armed"]:
-            from .entry import disarm
+            from .interrupts import disarm
 
             disarm()
             state["armed"] = False
@@ -717,7 +717,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None, interrupt_armed: bool = False) -> int:
     args = _parser().parse_args(argv)
     if interrupt_armed and args.command != "run":
-        from .entry import disarm
+        from .interrupts import disarm
 
         disarm()  # the command's own cleanup handles an interrupt from here
     handlers = {

@@ -13,7 +13,7 @@ import xarray as xr
 import yaml
 
 from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for, split_block, taper
-from pipeline.errors import SchedulerError
+from pipeline.errors import SchedulerError, ShardWarning
 from pipeline.point import resolve
 from pipeline.runs import chunks, run, run_block
 from pipeline.scene import apply_overrides, validate
@@ -245,7 +245,11 @@ def test_truncated_and_foreign_shards_are_recomputed_not_merged(tmp_path):
     foreign = run_block(other, range(5, 10))
     foreign.attrs.update(shard_key=scene_key(other), shard_start=5, shard_stop=10)
     foreign.to_netcdf(folder / "r000000005-000000010.nc")
-    result = data(run_ensemble(scene, out))
+    with pytest.warns(ShardWarning) as said:
+        result = data(run_ensemble(scene, out))
+    text = " ".join(str(w.message) for w in said)
+    assert "made by another scene, seed, precision or code" in text
+    assert "unreadable or failing their checksum" in text
     xr.testing.assert_identical(result.sigma_yy, clean.sigma_yy)
 
 

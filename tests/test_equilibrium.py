@@ -241,6 +241,7 @@ SCENE = {
     "name": "eq",
     "model": "equilibrium",
     "material": {"phi": 30, "delta": 15},
+    "wall": "paper",  # no return map (a Coulomb wall caps 1 %): these tests are not about it
     "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
     "grid": {"dx": 0.05, "depth": 2.0},
     "ensemble": {"realizations": 9, "chunk": 9, "seed": 3},

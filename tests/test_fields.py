@@ -7,6 +7,7 @@ uniform on (-1/2, 1/2). Monte Carlo checks use 4 standard errors of per-realizat
 (realizations are independent; points within one are not).
 """
 
+import re
 import warnings
 
 import numpy as np
@@ -303,8 +304,11 @@ def test_field_outputs_are_labelled():
 
 def test_a_correlation_length_below_the_grid_spacing_warns_with_the_ratio():
     scene = validate(apply_overrides(SCENE, ["effects.internal_friction.correlation_length=0.01"]))
-    with pytest.warns(ResolutionWarning, match=r"correlation_length \(x\) = 0.01 is 0.2 of"):
+    with pytest.warns(ResolutionWarning) as said:  # across (x) and down (y), one each
         solve(scene)
+    text = [str(w.message) for w in said]
+    assert any(re.search(r"correlation_length \(x\) = 0.01 is 0.2 of", m) for m in text)
+    assert any(re.search(r"correlation_length \(y\) = 0.01 is 0.93 of", m) for m in text)
     with warnings.catch_warnings():
         warnings.simplefilter("error", ResolutionWarning)
         solve(validate(SCENE))

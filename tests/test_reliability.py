@@ -17,7 +17,7 @@ import pipeline.limits as limits
 import pipeline.store as store
 from pipeline.cli import main
 from pipeline.ensemble import run_ensemble, shard_dir_for
-from pipeline.errors import ShardWarning
+from pipeline.errors import CapWarning, ShardWarning
 from pipeline.scene import apply_overrides, validate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,7 +34,7 @@ EQ = {
     "material": {"phi": 30, "delta": 15},
     "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
     "grid": {"dx": 0.05, "depth": 2.0},
-    "wall": "coulomb",
+    "wall": "paper",  # no return map (a Coulomb wall caps 1 %): these tests are about files
     "ensemble": {"realizations": 24, "chunk": 6, "seed": 5},
     "output": {"fields": ["sigma_yy"], "x": [0.0, 0.5], "y_every": 5},
 }
@@ -77,7 +77,8 @@ BAD_SCENES = [
     (JANSSEN, ["effects.friction_noise.eps=100", "grid.depth=100"], r"floating-point range"),
     (JANSSEN, ["bin={width_m: 1e200, density_kg_m3: 1e200}"], r"bin: rho g D = .* overflows"),
     (JANSSEN, ["grid={depth: [1"], r"--set grid: not valid YAML"),
-    (EQ, ["material.delta=19.1066054"], r"delta = 19\.1066054: .*below 19\.10660535"),
+    (EQ, ["wall=coulomb", "material.delta=19.1066054"],
+     r"delta = 19\.1066054: .*below 19\.10660535"),  # fmt: skip
     (EQ, ["wall=paper", "material.delta=29.999999999"], r"depth steps per realization"),
     (EQ, ["grid.depth=1e9"], r"grid: .* depth steps per realization, above the soft limit"),
     (EQ, ["ensemble.realizations=1e12"], r"cell updates in all, above the soft limit"),
@@ -432,12 +433,14 @@ def test_a_crash_in_the_final_step_leaves_a_resumable_run_and_no_partial_file(
 
 def test_reduced_runs_carry_the_diagnostics_of_every_chunk(tmp_path):
     # a Coulomb wall with random internal friction needs the return map (docs/equilibrium.md)
-    raw = apply_overrides(EQ, ["ensemble.realizations=32", "ensemble.chunk=8",
+    raw = apply_overrides(EQ, ["ensemble.realizations=32", "ensemble.chunk=8", "wall=coulomb",
                                "effects={internal_friction: {zeta: 0.2}}"])  # fmt: skip
-    full = run_ensemble(validate(raw), tmp_path / "full.nc")
-    reduced = run_ensemble(
-        validate(apply_overrides(raw, ["output.reduce=moments"])), tmp_path / "red.nc"
-    )
+    with pytest.warns(CapWarning, match="return map onto the capped yield cone"):
+        full = run_ensemble(validate(raw), tmp_path / "full.nc")
+    with pytest.warns(CapWarning, match="return map onto the capped yield cone"):
+        reduced = run_ensemble(
+            validate(apply_overrides(raw, ["output.reduce=moments"])), tmp_path / "red.nc"
+        )
     with xr.open_dataset(full) as f, xr.open_dataset(reduced) as r:
         assert f.attrs["cap_events_total"] > 0
         for key in (

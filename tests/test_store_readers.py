@@ -20,6 +20,7 @@ EQ = {
     "name": "rd",
     "model": "equilibrium",
     "material": {"phi": 30, "delta": 15},
+    "wall": "paper",  # no return map (a Coulomb wall caps 1 %): these tests are about stores
     "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
     "grid": {"dx": 0.05, "depth": 2.0},
     "ensemble": {"realizations": 40, "chunk": 10, "seed": 7},

@@ -27,6 +27,7 @@ EQ = {
     "name": "zeq",
     "model": "equilibrium",
     "material": {"phi": 30, "delta": 15},
+    "wall": "paper",  # no return map (a Coulomb wall caps 1 %): these tests are about stores
     "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
     "grid": {"dx": 0.05, "depth": 2.0},
     "ensemble": {"realizations": 40, "chunk": 10, "seed": 3},
@@ -231,7 +232,9 @@ def test_a_store_of_another_scene_or_code_is_emptied_not_mixed_in(
     assert cli(capsys, "run", other, "--threads", 1, "-o", store)[0] == 130
     monkeypatch.undo()
     scene = write(tmp_path / "s.yaml", EQ)
-    with pytest.warns(ShardWarning, match="emptied the store, which held .* block.s. of another run"):
+    with pytest.warns(
+        ShardWarning, match="emptied the store, which held .* block.s. of another run"
+    ):
         assert cli(capsys, "run", scene, "-o", store)[0] == 0
     with xr.open_zarr(store) as a, xr.open_dataset(reference[False]) as b:
         same_data(a, b)
