@@ -643,7 +643,10 @@ def _per_sweep_point(reduce, ds):
         part = part.drop_vars([c for c in (*axes, *along) if c in part.coords])
         values = {a: ds[a].values[i] for a, i in zip(axes, index, strict=True)}
         parts.append(part.expand_dims({a: [v] for a, v in values.items()}))
-    out = xr.combine_by_coords(parts, combine_attrs="drop_conflicts")
+    out = xr.combine_by_coords(
+        parts, data_vars="all", coords="different", compat="no_conflicts", join="outer",
+        combine_attrs="drop_conflicts",
+    )  # fmt: skip
     for a in axes:
         out[a].attrs = ds[a].attrs
     out = out.assign_coords(along)

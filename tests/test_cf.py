@@ -49,6 +49,9 @@ def files(tmp_path_factory):
     made["loads"] = d / "loads.nc"
     args = ["loads", str(SCENES / "wheat_stochastic.yaml"), "-o", str(made["loads"])]
     assert main([*args, "--set", "ensemble.realizations=50"]) == 0
+    made["hopper"] = d / "hopper.nc"
+    args = ["hopper", str(SCENES / "coal_hopper.yaml"), "-o", str(made["hopper"])]
+    assert main([*args, "--set", "random.realizations=1000", "--set", "hopper.height_m=2"]) == 0
     return d, made
 
 
@@ -65,6 +68,7 @@ def files(tmp_path_factory):
         "histogram",
         "saturation",
         "loads",
+        "hopper",
     ],
 )
 def test_result_files_pass_cf_1_11(files, kind):

@@ -78,7 +78,7 @@ BAD_SCENES = [
     (JANSSEN, ["bin={width_m: 1e200, density_kg_m3: 1e200}"], r"bin: rho g D = .* overflows"),
     (JANSSEN, ["grid={depth: [1"], r"--set grid: not valid YAML"),
     (EQ, ["wall=coulomb", "material.delta=19.1066054"],
-     r"delta = 19\.1066054: .*below 19\.10660535"),  # fmt: skip
+     r"delta = 19\.1066054: .*below 19\.10660535"),
     (EQ, ["wall=paper", "material.delta=29.999999999"], r"depth steps per realization"),
     (EQ, ["grid.depth=1e9"], r"grid: .* depth steps per realization, above the soft limit"),
     (EQ, ["ensemble.realizations=1e12"], r"cell updates in all, above the soft limit"),

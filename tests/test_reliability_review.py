@@ -530,8 +530,13 @@ def test_sigterm_is_one_line_cleans_up_and_the_run_resumes(tmp_path, capsys, mon
 def test_a_sweep_over_phi_keeping_chosen_depths_combines_by_the_requested_depth(tmp_path, capsys):
     """Each phi has its own depth step, so the level kept for y = 1 lies at a slightly
     different depth per point: labelled by the requested depth, with the kept one beside."""
-    raw = {**EQ, "output": {"fields": ["sigma_yy"], "x": [0.0], "y": [0.5, 1.0]},
-           "sweep": {"phi": [25, 35]}}  # fmt: skip
+    raw = {
+        **EQ,
+        "output": {"fields": ["sigma_yy"], "x": [0.0], "y": [0.5, 1.0]},
+        "sweep": {"phi": [25, 35]},
+        "wall": "paper",  # no return map (not what is tested here)
+        "effects": {"internal_friction": {"zeta": 0.05}},
+    }
     out = tmp_path / "sw.nc"
     assert cli(capsys, "run", write(tmp_path / "s.yaml", raw), "-o", out)[0] == 0
     with xr.open_dataset(out) as ds:

@@ -101,7 +101,8 @@ def test_no_run_starts_writing_a_store_that_is_being_read(capsys, store):
         status, err = cli(capsys, "run", scene, "-o", s, "--set", "ensemble.seed=99")
         assert status == 1 and "writing or reading it" in err
         assert float(ds.sigma_yy.isel(realization=0).sum()) != 0  # still ours to read
-    status, _ = cli(capsys, "run", scene, "-o", s, "--set", "ensemble.seed=99")
+    with pytest.warns(UserWarning, match="emptied the store, which held 4 block"):
+        status, _ = cli(capsys, "run", scene, "-o", s, "--set", "ensemble.seed=99")
     assert status == 0  # once the reader is done
 
 

@@ -249,3 +249,15 @@ def test_every_readme_command_runs_verbatim_on_the_tiny_workflow(built):
             [sys.executable, "-c", block], cwd=built, capture_output=True, text=True, timeout=120
         )
         assert res.returncode == 0, res.stderr[-3000:]
+
+
+def test_a_scene_that_does_not_read_is_named_in_one_line_not_a_yaml_traceback(tmp_path):
+    work = tiny_checkout(tmp_path)
+    broken = work / "params" / "scenes" / "fluct.yaml"
+    broken.write_text("name: fluct\nmodel: [equilibrium\n")
+    shutil.copytree(ROOT / "data" / "benchmarks", work / "data" / "benchmarks")
+    res = snakemake(work, "-n")
+    out = res.stdout + res.stderr
+    assert res.returncode != 0
+    assert "binstress: scene file 'params/scenes/fluct.yaml': not valid YAML" in out
+    assert "yaml/scanner.py" not in out and "yaml/parser.py" not in out

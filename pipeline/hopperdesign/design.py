@@ -328,8 +328,16 @@ def odds(scene: HopperScene, theta: float, tc: float, fn: arching.FlowFunction) 
         pf.mean(1), "1", "P(funnel flow) at wall angle", ("half_angle_grid",)
     )
     coords = {
-        "half_angle_grid": ("half_angle_grid", angles, {"units": "degree"}),
-        "realization": ("realization", np.arange(n)),
+        "half_angle_grid": (
+            "half_angle_grid",
+            angles,
+            {"units": "degree", "long_name": "hopper wall angle from the vertical"},
+        ),
+        "realization": (
+            "realization",
+            np.arange(n),
+            {"units": "1", "long_name": "draw of the random wall friction"},
+        ),
     }
     if r.effective_friction_deg is None:
         arch = _arch_odds(scene, theta, fn, phi, funnel, scale)
@@ -385,7 +393,11 @@ def _arch_odds(scene, theta, fn, phi, funnel, scale) -> dict:
         "P(mass flow with an arch) at outlet",
         ("outlet_grid",),
     )
-    res["outlet_grid"] = ("outlet_grid", outlets, {"units": "m"})
+    res["outlet_grid"] = (
+        "outlet_grid",
+        outlets,
+        {"units": "m", "long_name": "outlet diameter (a slot: width)"},
+    )
     if h.outlet_m is not None:
         p = float((arches > h.outlet_m).mean())
         vars_["p_arch"] = _var(p, "1", "P(mass flow with an arch) at the given outlet")
