@@ -119,3 +119,19 @@ def record_tables(folder: Path, paths: Iterable[Path]) -> None:
     from .htmlreport import write_bytes_atomic
 
     write_bytes_atomic(folder / MANIFEST, json.dumps(man, indent=1, sort_keys=True).encode())
+
+
+def write_tables(frames: dict, folder: Path) -> list[Path]:
+    """Each table (a pandas DataFrame) as ``folder/NAME.csv``, written whole, and the
+    folder's manifest updated: the tables are then binstress's own to replace."""
+    from .htmlreport import write_bytes_atomic
+
+    folder = Path(folder)
+    folder.mkdir(exist_ok=True)
+    written = []
+    for name, frame in frames.items():
+        path = folder / f"{name}.csv"
+        write_bytes_atomic(path, frame.to_csv(index=False).encode())
+        written.append(path)
+    record_tables(folder, written)
+    return written

@@ -107,6 +107,23 @@ def metadata_digest(path: str | Path) -> str:
     return h.hexdigest()
 
 
+def _realization_arrays(root) -> dict[str, tuple[Any, int]]:
+    """{name: (array, realization axis)} of a store's variables along realization (but the
+    realization coordinate itself)."""
+    out = {}
+    for name, arr in root.arrays():
+        dims = tuple(arr.metadata.dimension_names or ())
+        if "realization" in dims and name != "realization":
+            out[name] = (arr, dims.index("realization"))
+    return out
+
+
+def _block_record(arrays: dict[str, tuple[Any, int]], block: range) -> int:
+    """The record of ``block`` from its data as stored (:func:`_block_checksum`)."""
+    part = {k: a[_region_index(a, ax, block)] for k, (a, ax) in arrays.items()}
+    return _block_checksum({k: _crc32c(v) for k, v in part.items()}, part)
+
+
 def damaged_blocks(path: str | Path) -> list[range]:
     """The recorded blocks whose data, read back, no longer have their recorded checksum
     (a chunk file removed, truncated or changed): every block is read once."""
@@ -117,18 +134,12 @@ def damaged_blocks(path: str | Path) -> list[range]:
     n, chunk = int(rec["realizations"]), int(rec["chunk"])
     with _quiet():
         crc = _group(p)["crc32"][:]
-        root = zarr.open_group(p, mode="r", zarr_format=3)
-        arrays = {}
-        for name, arr in root.arrays():
-            dims = tuple(arr.metadata.dimension_names or ())
-            if "realization" in dims and name != "realization":
-                arrays[name] = (arr, dims.index("realization"))
+        arrays = _realization_arrays(zarr.open_group(p, mode="r", zarr_format=3))
     bad = []
     for i, want in enumerate(crc):
         block = range(i * chunk, min((i + 1) * chunk, n))
         try:
-            part = {k: a[_region_index(a, ax, block)] for k, (a, ax) in arrays.items()}
-            ok = int(want) == _block_checksum({k: _crc32c(v) for k, v in part.items()}, part)
+            ok = int(want) == _block_record(arrays, block)
         except Exception:  # a chunk that does not decode, or fails its own checksum
             ok = False
         if not ok:
@@ -326,8 +337,7 @@ class ZarrSink:
             return "missing"
         h = self._handles()
         try:  # each chunk's own CRC-32C (its codec) is checked by zarr as it decodes
-            part = {n: h[n][_region_index(h[n], self._axes[n], block)] for n in self._dtypes}
-            ok = crc == _block_checksum({n: _crc32c(v) for n, v in part.items()}, part)
+            ok = crc == _block_record({n: (h[n], self._axes[n]) for n in self._dtypes}, block)
         except Exception:  # a chunk that does not decode, or fails its own checksum
             ok = False
         if not ok:
@@ -456,13 +466,10 @@ class ZarrSink:
             cached = _HANDLES.get(k)
         if cached is None:
             with _quiet():
-                root = zarr.open_group(self.path, mode="r+", zarr_format=3)
-                arrays, dtypes, axes = {}, {}, {}
-                for name, arr in root.arrays():
-                    dims = tuple(arr.metadata.dimension_names or ())
-                    if "realization" in dims and name != "realization":
-                        arrays[name], dtypes[name] = arr, arr.dtype
-                        axes[name] = dims.index("realization")
+                found = _realization_arrays(zarr.open_group(self.path, mode="r+", zarr_format=3))
+                arrays = {n: a for n, (a, _) in found.items()}
+                dtypes = {n: a.dtype for n, (a, _) in found.items()}
+                axes = {n: ax for n, (_, ax) in found.items()}
             if not arrays:
                 raise RuntimeError(f"{self.path}: the store is not defined yet")
             direct = {n: _direct_chunks(a, axes[n]) for n, a in arrays.items()}
@@ -682,16 +689,10 @@ def write_store(
         g.attrs.update({"shard_key": key, "defined": True,
                         "realizations": n_real, "chunk": realization_chunk})  # fmt: skip
     # each block's record from the data as written, so that a reader finds later damage
-    root = zarr.open_group(path, mode="r", zarr_format=3)
-    arrays = {}
-    for name, arr in root.arrays():
-        dims = tuple(arr.metadata.dimension_names or ())
-        if "realization" in dims and name != "realization":
-            arrays[name] = (arr, dims.index("realization"))
+    arrays = _realization_arrays(zarr.open_group(path, mode="r", zarr_format=3))
     crc = g["crc32"]
     for i in range(n_blocks):
         block = range(i * realization_chunk, min((i + 1) * realization_chunk, n_real))
-        part = {k: a[_region_index(a, ax, block)] for k, (a, ax) in arrays.items()}
-        crc[i] = _block_checksum({k: _crc32c(v) for k, v in part.items()}, part)
+        crc[i] = _block_record(arrays, block)
     g.attrs.update({"metadata_sha256": metadata_digest(path), "complete": True})
     return path

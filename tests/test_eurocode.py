@@ -8,14 +8,13 @@ import base64
 import io
 import math
 import re
-import shutil
-import subprocess
 from html.parser import HTMLParser
 
 import numpy as np
 import pytest
 import xarray as xr
 import yaml
+from browser import CHROMIUM, rendered
 from scene_edits import with_
 from scipy.integrate import solve_ivp
 
@@ -555,28 +554,10 @@ def test_the_report_holds_inputs_classification_formulas_tables_and_figures(repo
         assert img.shape[0] > 200 and img.shape[1] > 400 and img.std() > 0.01  # not blank
 
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-
 @pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed (README)")
 def test_the_report_renders_in_a_headless_browser(report, tmp_path):
-    """Chromium loads the report and decodes its figures: a copy with a script that writes,
-    once the page has loaded, how many tables there are and how many images have a size."""
-    probe = tmp_path / "probe.html"
-    script = (
-        "<script>window.addEventListener('load', () => { document.title = 'T' + "
-        "document.querySelectorAll('table').length + 'I' + [...document.images]"
-        ".filter(i => i.complete && i.naturalWidth > 400).length; });</script>"
-    )
-    probe.write_text(report.read_text().replace("</body>", script + "</body>"))
-    res = subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--dump-dom", probe.as_uri()],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert res.returncode == 0, res.stderr[-2000:]
-    assert "<title>T8I4</title>" in res.stdout
+    """Chromium loads the report and decodes its figures: 8 tables, 4 figures."""
+    assert rendered(report, tmp_path, 400) == (8, 4)
 
 
 @pytest.mark.parametrize(

@@ -4,13 +4,12 @@ replaced), for ``hopper`` and ``loads`` alike."""
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
 import xarray as xr
 import yaml
+from browser import CHROMIUM, rendered
 from scene_edits import with_
 
 from pipeline.cli import main
@@ -181,30 +180,12 @@ def test_loads_refuses_a_csv_folder_that_is_its_output_before_any_work(tmp_path,
     assert not out.exists()
 
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-
 @pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed (README)")
 def test_the_hopper_report_renders_in_a_headless_browser(coal, tmp_path):
-    """Chromium loads the report and decodes its figures (as the loads report's test)."""
-    rep = coal[3]
-    probe = tmp_path / "probe.html"
-    script = (
-        "<script>window.addEventListener('load', () => { document.title = 'T' + "
-        "document.querySelectorAll('table').length + 'I' + [...document.images]"
-        ".filter(i => i.complete && i.naturalWidth > 300).length; });</script>"
-    )
-    probe.write_text(rep.read_text().replace("</body>", script + "</body>"))
-    res = subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--dump-dom", probe.as_uri()],
-        capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
-    assert res.returncode == 0, res.stderr[-2000:]
-    tables = len(coal_tables(coal[1])) + 1  # the calls, then one a table
-    assert f"<title>T{tables}I3</title>" in res.stdout
-
-
-def coal_tables(path):
+    """Chromium loads the report and decodes its figures: the calls and one table a table
+    of the result, three figures."""
     from pipeline.hopperdesign.report import tables
 
-    return tables(xr.open_dataset(path))
+    with xr.open_dataset(coal[1]) as ds:
+        n_tables = len(tables(ds)) + 1
+    assert rendered(coal[3], tmp_path, 300) == (n_tables, 3)

@@ -15,21 +15,13 @@ import numpy as np
 import xarray as xr
 
 from ..htmlreport import STYLE, figure, png_base64, table, write_bytes_atomic
-from ..outputs import GENERATOR_META, record_tables
+from ..outputs import GENERATOR_META, write_tables
 from .tables import console, factors, tables
 
 
 def write_csv(ds: xr.Dataset, folder: Path) -> list[Path]:
     """Each table of :func:`~.tables.tables` at every depth as ``folder/NAME.csv``."""
-    folder = Path(folder)
-    folder.mkdir(exist_ok=True)
-    written = []
-    for name, frame in tables(ds, every=True).items():
-        path = folder / f"{name}.csv"
-        write_bytes_atomic(path, frame.to_csv(index=False).encode())
-        written.append(path)
-    record_tables(folder, written)
-    return written
+    return write_tables(tables(ds, every=True), folder)
 
 
 def figures(ds: xr.Dataset) -> list[tuple[str, str]]:

@@ -13,7 +13,7 @@ import pandas as pd
 import xarray as xr
 
 from ..htmlreport import STYLE, figure, png_base64, table, write_bytes_atomic
-from ..outputs import GENERATOR_META, record_tables
+from ..outputs import GENERATOR_META, write_tables
 from ..provenance import code_version, machine
 from .design import Calc
 
@@ -96,15 +96,8 @@ def console(calc: Calc) -> str:
 
 
 def write_csv(ds: xr.Dataset, folder: Path) -> list[Path]:
-    folder = Path(folder)
-    folder.mkdir(exist_ok=True)
-    written = []
-    for name, frame in tables(ds).items():
-        path = folder / f"{name}.csv"
-        write_bytes_atomic(path, frame.to_csv(index=False).encode())
-        written.append(path)
-    record_tables(folder, written)
-    return written
+    """Each table of :func:`tables` as ``folder/NAME.csv``."""
+    return write_tables(tables(ds), folder)
 
 
 def figures(ds: xr.Dataset) -> list[tuple[str, str]]:
