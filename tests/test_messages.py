@@ -99,7 +99,9 @@ def test_an_interrupted_store_run_counts_the_blocks_its_store_recorded(tmp_path)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
     n = int(re.search(r"interrupted: (\d+) finished block\(s\) recorded in", err).group(1))
-    assert p.returncode == 130 and n >= 3 and n == store_state(out)["blocks_recorded"]
+    # blocks whose kernels were running at the interrupt may still be recorded after the
+    # count: it is what was recorded when the message was written
+    assert p.returncode == 130 and 3 <= n <= store_state(out)["blocks_recorded"]
 
 
 def test_other_libraries_warnings_do_not_reach_the_user(tmp_path, capsys):
