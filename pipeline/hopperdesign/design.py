@@ -112,8 +112,6 @@ def design(scene: HopperScene) -> Calc:
     en = _eurocode(scene, theta, wall_n)
     calls.append(en.pop("call"))
     prof_en = en.pop("profiles", None)
-    if not (30 <= delta <= 70):  # pragma: no cover - the scene refuses it
-        limitations.append("delta outside Jenike's charts")
     data = {
         "theta_c": _var(tc, "degree", "mass-flow limit theta_c (Jenike, cone)"),
         "theta_c_closed_form": _var(
@@ -386,7 +384,7 @@ def _arch_odds(scene, theta, fn, phi, funnel, scale) -> dict:
         bmin, "m", "B_min of the draw (NaN: funnel flow or no arch)", ("realization",)
     )
     outlets = np.geomspace(0.01, 10.0, 61)
-    arches = np.where(np.isfinite(bmin) | np.isinf(bmin), bmin, -np.inf)
+    arches = np.where(np.isnan(bmin), -np.inf, bmin)  # NaN: funnel flow or no arch
     vars_["p_arch_at_outlet"] = _var(
         (arches[None, :] > outlets[:, None]).mean(1),
         "1",
