@@ -5,7 +5,8 @@
 e.g. ``git worktree add /tmp/before HEAD~3`` then ``python benchmarks/kernel_ab.py /tmp/before .``.
 Each round runs both trees alternately, each in a fresh process (so a compiled kernel of one
 never serves the other): φ30/δ15 Coulomb wall, dx 0.02, deterministic, random friction, and all
-three effects random; 10,000 realizations on two dask threads and one realization on one.
+three effects random, and the round bin with random friction; 10,000 realizations on two
+dask threads and one realization on one.
 Each figure is the best of 3 marches within a process, then the best over rounds; the ratio
 after / before is the thing to read (timings on a shared machine scatter by several %).
 Writes data/benchmarks/kernel_ab.json.
@@ -52,6 +53,13 @@ for mode, (z, zr) in MODES.items():
         march(p, range(4), 1, lv, nd, ("sigma_yy",))
         sec = min(timed(p, n, lv, nd, workers) for _ in range(3))
         out[f"{mode} R={n}"] = n * (p.nx + 1) * p.n_half / sec
+for n, depth, workers in ((10000, 0.1, 2), (1, 20.0, 1)):  # the round bin, random friction
+    p = build_problem(30, 15, wall="coulomb", dx=0.02, depth=depth, zeta_phi=0.1,
+                      zeta_delta=0.1, geometry="axisymmetric")
+    lv, nd = np.array([p.n_half]), np.array([p.nx // 2])
+    march(p, range(4), 1, lv, nd, ("sigma_yy",))
+    sec = min(timed(p, n, lv, nd, workers) for _ in range(3))
+    out[f"round friction R={n}"] = n * (p.nx + 1) * p.n_half / sec
 print(json.dumps(out))
 """
 

@@ -17,15 +17,6 @@ from pathlib import Path
 
 from . import __version__
 from .errors import LockedError, NonFiniteError, SceneError, SchedulerError
-from .scene import load_scene
-from .store import (
-    check_output_path,
-    clean_stale_temps,
-    open_result,
-    output_lock,
-    safe_output_path,
-    write_atomic,
-)
 
 DEFAULT_RUNS = Path("data") / "runs"
 # product name -> (module attribute path); resolved lazily so `binstress --help` stays fast
@@ -125,6 +116,17 @@ def _parser() -> argparse.ArgumentParser:
     val = sub.add_parser("validate", help="check a scene without running it")
     val.add_argument("scene")
     val.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+
+    warm = sub.add_parser(
+        "warm",
+        help="compile the kernels into the cache ahead of the first run (images, CI)",
+        description="Compiles the kernels a run of each named model compiles by default "
+        "(float64; the plane bin's two layouts and the round bin; white and correlated "
+        "noise) into numba's cache, by running small scenes; with --all, float32 and "
+        "correlated fields too. Compiles nothing that the cache holds already.",
+    )
+    warm.add_argument("models", nargs="*", metavar="MODEL", help="default: every model")
+    warm.add_argument("--all", dest="every", action="store_true", help="every variant")
 
     loads = sub.add_parser(
         "loads",
@@ -240,6 +242,14 @@ def _disarming(update):
 def _cmd_run(args: argparse.Namespace, interrupt_armed: bool = False) -> int:
     from .point import resolve_points
     from .runs import run_all, total_realizations
+    from .scene import load_scene
+    from .store import (
+        check_output_path,
+        clean_stale_temps,
+        output_lock,
+        safe_output_path,
+        write_atomic,
+    )
 
     cores = _cores()
     for flag in ("threads", "workers"):
@@ -294,7 +304,18 @@ def _cmd_run(args: argparse.Namespace, interrupt_armed: bool = False) -> int:
         if point.note:
             print(f"binstress: note: {point.note}", file=sys.stderr)
     chunked = any(p.simulates for p in points)
-    with output_lock(out), _progress_bar(total_realizations(points)) as bar:
+    from .compiling import announced
+    from .models.registry import spec_of
+
+    with (
+        output_lock(out),
+        _progress_bar(total_realizations(points)) as bar,
+        announced(
+            scene.model,
+            spec_of(scene).compile_seconds,
+            lambda line: bar.write(line, file=sys.stderr),
+        ),
+    ):
         clean_stale_temps(out)
         progress = _disarming(bar.update) if interrupt_armed else bar.update
         try:
@@ -382,6 +403,13 @@ def _load_loads_scene(path, overrides):
 
 def _cmd_loads(args: argparse.Namespace) -> int:
     from .loads import design, stochastic_loads
+    from .store import (
+        check_output_path,
+        clean_stale_temps,
+        output_lock,
+        safe_output_path,
+        write_atomic,
+    )
 
     scene = _load_loads_scene(args.scene, args.overrides)
     if scene is None:
@@ -445,6 +473,13 @@ def _check_extras(args: argparse.Namespace, out: Path) -> dict:
 def _cmd_hopper(args: argparse.Namespace) -> int:
     from .hopperdesign.scene import validate_hopper
     from .scene import apply_overrides, read_yaml
+    from .store import (
+        check_output_path,
+        clean_stale_temps,
+        output_lock,
+        safe_output_path,
+        write_atomic,
+    )
 
     scene = validate_hopper(apply_overrides(read_yaml(args.scene), args.overrides))
     out = (
@@ -493,6 +528,8 @@ def _loads_table(ds) -> str:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
+    from .scene import load_scene
+
     loads = _load_loads_scene(args.scene, args.overrides)
     if loads is not None:
         print(f"{args.scene}: valid design-load scene {loads.name!r} ({loads.model})")
@@ -509,6 +546,24 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_warm(args: argparse.Namespace) -> int:
+    import time
+
+    from .compiling import compiling_models, warm
+
+    known = compiling_models()
+    for name in args.models:
+        if name not in known:
+            return _fail(f"MODEL = {name!r}: not a model with kernels; give any of "
+                         f"{', '.join(known)}")  # fmt: skip
+    for name in args.models or known:
+        t = time.perf_counter()
+        n = warm(name, every=args.every)
+        done = f"{n} kernels compiled" if n else "in the cache already"
+        print(f"{name}: {done} ({time.perf_counter() - t:.1f} s)")
+    return 0
+
+
 def _cost(e, points) -> str:
     from .limits import _size
 
@@ -519,6 +574,7 @@ def _cost(e, points) -> str:
 def _cmd_show(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from .store import open_result
     from .zarrstore import is_binstress_store
 
     path = Path(args.file)
@@ -590,6 +646,8 @@ def _show_folder(path: Path) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
+    from .store import check_output_path, clean_stale_temps, open_result, output_lock, write_atomic
+
     if not 0 <= args.compress <= 9:
         return _fail(f"--compress = {args.compress}: must be a zlib level from 0 (none) to 9")
     if not Path(args.store).is_dir():
@@ -607,6 +665,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_reduce(args: argparse.Namespace) -> int:
     from . import products
+    from .store import check_output_path, open_result, write_atomic
 
     out = check_output_path(Path(args.output), inputs=(args.file,), force=args.force)
     with open_result(args.file) as ds:
@@ -665,6 +724,7 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
 def _cmd_plot(args: argparse.Namespace) -> int:
     from . import figures
+    from .store import open_result
 
     name, n_inputs = FIGURES[args.figure]
     out = Path(args.output)
@@ -726,6 +786,7 @@ def main(argv: list[str] | None = None, interrupt_armed: bool = False) -> int:
     handlers = {
         "run": _cmd_run,
         "validate": _cmd_validate,
+        "warm": _cmd_warm,
         "show": _cmd_show,
         "loads": _cmd_loads,
         "hopper": _cmd_hopper,

@@ -32,6 +32,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import dask
+import dask.threaded  # its get: a scheduler named by string makes dask import distributed
 import xarray as xr
 from dask.callbacks import Callback
 
@@ -40,7 +41,6 @@ from .chunking import MIN_PIECE
 from .errors import SchedulerError, ShardWarning
 from .point import RunPoint, as_point, resolve_points
 from .precision import compute_precision
-from .products import chunk_moments, combine_moments, finish_moments
 from .runs import blocks, concat_blocks, concat_pieces, run_block
 from .scene import Scene, scene_yaml
 from .sources import source_hash
@@ -185,6 +185,8 @@ def _compute_shard(
     not depend on the block it runs in), so the shard is the same file."""
     ds = run_block(point, block) if parts is None else concat_pieces(list(parts))
     if _reduced(point.scene):
+        from .products import chunk_moments  # with scipy: only a moments-only run needs it
+
         ds = chunk_moments(ds)
     if path is None:
         sink.write(block, ds)
@@ -482,7 +484,7 @@ def run_ensemble(
                     point, batch, n, done, sink, key, float32, keep_shards, compress
                 )
                 with _StartOrder(order):
-                    dask.compute(*tasks, scheduler="threads", num_workers=n)
+                    dask.compute(*tasks, scheduler=dask.threaded.get, num_workers=n)
         else:
             _run_distributed(
                 client, point, pending, key, float32, keep_shards, progress, compress, sink
@@ -570,7 +572,7 @@ def _run_into_store(point, out, workers, scheduler, float32, progress, threads, 
                 tasks, order = _window_tasks(point, batch, n, done, sink, key, float32, False,
                                              compress)  # fmt: skip
                 with _StartOrder(order):
-                    dask.compute(*tasks, scheduler="threads", num_workers=n)
+                    dask.compute(*tasks, scheduler=dask.threaded.get, num_workers=n)
             sink.stop_writer()
         else:
             _run_distributed(client, point, todo, key, float32, False, progress, compress, sink)
@@ -714,6 +716,8 @@ def combine_shards(paths: list[Path], point: RunPoint | Scene) -> xr.Dataset:
 
     point = as_point(point)
     if _reduced(point.scene):
+        from .products import combine_moments, finish_moments
+
         ds = finish_moments(combine_moments([part(p, False) for p in paths]))
         ds.attrs.pop("moment_count", None)
     else:

@@ -22,7 +22,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent
 PREFIX = "numba-"
-_NUMBA = re.compile(rb"^\s*(?:import numba|from numba)", re.M)
+# a kernel module imports numba at its top; a function that reaches for numba's event API
+# (pipeline.compiling) compiles nothing of its own
+_NUMBA = re.compile(rb"^(?:import numba|from numba)", re.M)
 _RELATIVE = re.compile(rb"^[ \t]*from (\.+)([\w.]*) import (\([^)]*\)|[^\n]*)", re.M)
 
 
@@ -47,8 +49,8 @@ def _relative_imports(f: Path) -> set[Path]:
 
 def jit_sources() -> list[Path]:
     """The files jitted code is compiled from, found by looking: every module of the package
-    that imports numba, and every module of the package those import, transitively (their
-    constants and helpers are frozen into the compiled code)."""
+    that imports numba at its top, and every module of the package those import,
+    transitively (their constants and helpers are frozen into the compiled code)."""
     todo = [f for f in ROOT.rglob("*.py")
             if "__pycache__" not in f.parts and _NUMBA.search(f.read_bytes())]  # fmt: skip
     found: set[Path] = set()

@@ -21,7 +21,6 @@ from typing import Any
 from . import __version__
 from .precision import compute_precision
 from .sources import source_hash
-from .streams import STREAM_SCHEME
 
 REFERENCE = (
     "E. B. Pitman, Forces on bins: the effect of random friction (1997); "
@@ -131,6 +130,8 @@ def code_version() -> dict[str, str]:
 def provenance(scene, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Global attributes (CF-1.11 plus provenance) for a result of ``scene`` (a validated
     :data:`pipeline.scene.Scene`; taken as it is, so that provenance needs no scene code)."""
+    from .streams import STREAM_SCHEME  # with the kernels' numba: only a run makes provenance
+
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     command = shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]]) if sys.argv else ""
     attrs: dict[str, Any] = {

@@ -136,7 +136,7 @@ def main() -> None:
     refcount = re.compile(r"call \w* ?void @NRT_(incref|decref)")
     facts = {}
     for key, module in (("march_block", kernel), ("nodes_march_block", kernel_nodes)):
-        bl = blocks(body("_march_block", module))
+        bl = blocks(body("march_block", module))
         loops = loop_blocks(bl)
         facts[f"{key}_blocks"] = len(bl)
         facts[f"{key}_loop_blocks"] = len(loops)

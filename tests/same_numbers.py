@@ -74,6 +74,35 @@ def equilibrium_cases():
         yield scene
 
 
+def round_cases():
+    """The round bin (``geometry: axisymmetric``): its walls are one ring, so periodic is
+    not among them."""
+    for wall, coupling, (ename, eff), n, precision in itertools.product(
+        ("coulomb", "paper"),
+        ("coefficient", "conservative"),
+        EQ_EFFECTS.items(),
+        (3, 40),
+        ("float64", "float32"),
+    ):
+        if ename == "none" and n > 3:
+            continue
+        fields = [*FIELDS] + (
+            ["phi_field", "rho_field", "delta_field"] if ename == "fields" else []
+        )
+        yield {
+            "name": f"round_{wall}_{coupling}_{ename}_{n}_{precision}",
+            "model": "equilibrium",
+            "geometry": "axisymmetric",
+            "material": {"phi": 30, "delta": 12},
+            "effects": eff,
+            "grid": {"dx": 0.05, "depth": 4.0, "precision": precision},
+            "wall": wall,
+            "coupling": coupling,
+            "ensemble": {"realizations": n, "seed": 11},
+            "output": {"fields": fields, "x": "all", "y_every": 3},
+        }
+
+
 def janssen_cases():
     for scheme, precision, eff in itertools.product(
         ("euler", "milstein"),
@@ -119,7 +148,7 @@ def sweep_cases():
         "model": "equilibrium",
         "material": {"phi": 30, "delta": 12},
         "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
-        "grid": {"dx": 0.1, "depth": 2.0},
+        "grid": {"dx": 0.1, "depth": 2.0, "dy": 0.005},
         "ensemble": {"realizations": 8, "seed": 2},
         "output": {"fields": ["sigma_yy"], "x": [0.0], "y_every": 4},
         "sweep": {"zeta": [0.05, 0.1]},
@@ -155,7 +184,7 @@ def sweep_cases():
 
 def main() -> None:
     out = {}
-    for raw in itertools.chain(equilibrium_cases(), janssen_cases()):
+    for raw in itertools.chain(equilibrium_cases(), round_cases(), janssen_cases()):
         out[raw["name"]] = digest(run(validate(raw)))
         print(raw["name"], file=sys.stderr)
     for raw in sweep_cases():

@@ -69,6 +69,7 @@ def test_the_cache_key_covers_every_module_with_jitted_code_found_by_looking(tmp
     assert {"qmodel/kernel.py", "equilibrium/kernel.py", "janssen/sde.py", "vecmath.py"} <= names
     assert "precision.py" in names  # imported by jitted modules: its constants are compiled in
     assert "cli.py" not in names and "figures.py" not in names
+    assert "compiling.py" not in names  # numba's event API in a function: no kernel of its own
     pkg = tmp_path / "pkg"
     (pkg / "sub").mkdir(parents=True)
     (pkg / "__init__.py").write_text("")

@@ -28,6 +28,18 @@ from .effects import (
 )
 from .noise import fill_uniform, short_offsets, sin_sincos_offset, sincos_offset_jit
 
+# The stream numbers and the integers passed as constants, as numpy integers: numba types a
+# Python int as a literal, and a literal argument compiles a specialization of its own (so
+# does a default left out: the kernels pass every argument).
+S_PHI, S_RHO, S_DELTA = (
+    np.int64(v) for v in (STREAM_INTERNAL_FRICTION, STREAM_DENSITY, STREAM_WALL_FRICTION)
+)
+S_PHI_FIELD, S_RHO_FIELD, S_DELTA_FIELD = (
+    np.int64(v)
+    for v in (STREAM_INTERNAL_FRICTION_FIELD, STREAM_DENSITY_FIELD, STREAM_WALL_FRICTION_FIELD)
+)
+ZERO, ONE = np.int64(0), np.int64(1)
+
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 
 # The pointwise formulas (pointwise.py) compiled into the kernel and inlined. fmin/fmax
@@ -194,7 +206,7 @@ def _advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
     line = n * ((level // 2) % 2)
     if level == 0:
         G[:] = 0.0
-        fld.advance_rows(G, wrow, 0, 0, 0, r0, stream, k0, k1, ax, (0.0, 1.0), like)
+        fld.advance_rows(G, wrow, ZERO, ZERO, ZERO, r0, stream, k0, k1, ax, (0.0, 1.0), like)
     elif level % 2 == 1:
         fld.advance_rows(G, wrow, line, n - line, level + 1, r0, stream, k0, k1, ax, ay, like)
         fld.bridge(G, wrow, level, r0, stream, k0, k1, m, ab, ac, line, like)
@@ -204,7 +216,8 @@ def _advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
     """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level
-    (st: Streams of the block; prm: Physics; cor: Correlation, with fst the fields' states)."""
+    (st: Streams of the block; prm: Physics; cor: Correlation or None, with fst the fields'
+    states)."""
     r0, k0, k1 = st
     gphi, grho, wrow = fst
     phi, zphi, zrho, g2 = prm.phi, prm.zeta_phi, prm.zeta_rho, prm.g2
@@ -212,14 +225,12 @@ def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
     cg, sg = np.cos(g2), np.sin(g2)
     parity = level % 2
     if zphi > 0.0:
-        if cor.phi:
+        if cor is not None and cor.phi:
             coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
-            line = _advance_field(
-                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, coef, m, xi
-            )
+            line = _advance_field(gphi, wrow, level, r0, S_PHI_FIELD, k0, k1, coef, m, xi)
             fld.read(xi, gphi, line + parity, m, 1.0, 0.0)
         else:
-            fill_uniform(xi[:m], level, r0, STREAM_INTERNAL_FRICTION, k0, k1)
+            fill_uniform(xi[:m], level, r0, S_PHI, k0, k1, 1.0, 0.0)
         sp0, cp0 = np.sin(phi + g2), np.cos(phi + g2)
         for k in range(m):
             _friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, sp0, cp0)
@@ -230,12 +241,12 @@ def _fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
         tc[:] = t0
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
-        if cor.rho:
+        if cor is not None and cor.rho:
             coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
-            line = _advance_field(grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, coef, m, w)
+            line = _advance_field(grho, wrow, level, r0, S_RHO_FIELD, k0, k1, coef, m, w)
             fld.read(w, grho, line + parity, m, zrho, 1.0)
         else:
-            fill_uniform(w[:m], level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
+            fill_uniform(w[:m], level, r0, S_RHO, k0, k1, zrho, 1.0)
     elif level == 0:
         w[:] = 1.0
 
@@ -255,19 +266,17 @@ def _wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
     n_real = rl.shape[0]
     sd0, cd0 = np.sin(delta), np.cos(delta)
     if zdel > 0.0:
-        if cor.delta:
+        if cor is not None and cor.delta:
             ay = cor.delta_y
             if wl[0] < 0:
-                fld.advance_walls(gw, 0, r0, STREAM_WALL_FRICTION_FIELD, k0, k1, 0.0, 1.0, xiw)
+                fld.advance_walls(gw, ZERO, r0, S_DELTA_FIELD, k0, k1, 0.0, 1.0, xiw)
                 wl[0] = 0
             while wl[0] < level:
                 wl[0] += 1
-                fld.advance_walls(
-                    gw, wl[0], r0, STREAM_WALL_FRICTION_FIELD, k0, k1, ay[0], ay[1], xiw
-                )
+                fld.advance_walls(gw, wl[0], r0, S_DELTA_FIELD, k0, k1, ay[0], ay[1], xiw)
             fld.read_walls(xiw, gw)
         else:
-            fill_uniform(xiw, level, r0, STREAM_WALL_FRICTION, k0, k1)
+            fill_uniform(xiw, level, r0, S_DELTA, k0, k1, 1.0, 0.0)
         if ring:
             for r in range(n_real):
                 xiw[1, r] = xiw[0, r]
@@ -292,7 +301,7 @@ def _wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
 
 # contract: fused multiply-adds (rounding differs from the reference at the 1e-16 level only).
 # Row functions take the 2-D arrays and row indices, not views: a view made inside
-# _march_block costs an atomic incref/decref pair that LLVM does not prune there (5% of the
+# march_block costs an atomic incref/decref pair that LLVM does not prune there (5% of the
 # run, docs/equilibrium.md). Their loops are short on purpose: on Zen 1 a loop that mixes a
 # square root or division with much other work ran slower than two loops.
 _row = numba.njit(
@@ -593,7 +602,7 @@ def block_size(n_rows):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _march_block(prm, cor, grid, streams, r_off, setup, out):
+def march_block(prm, cor, grid, streams, a, e, setup, outputs):
     """March one block of R realizations (columns) through the staggered scheme.
 
     The algorithm is :func:`pipeline.equilibrium.reference.march`, step for step: per half
@@ -603,15 +612,15 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
 
     Arguments
     ---------
-    prm : Physics; cor : Correlation; grid : Grid
+    prm : Physics; cor : Correlation, or None without correlated fields; grid : Grid
         The scalars of the problem.
-    streams : Streams; r_off : int
-        Column r is realization streams.r0 + r_off + r.
+    streams : Streams; a, e : int
+        The block: realizations streams.r0 + r for a <= r < e (column r - a).
     setup : Setup
         The state of y = 0 (the same for every realization), the levels and nodes to keep.
-    out : Outputs
-        The block's columns of the stored fields and counters (unpacked at entry: the loops
-        below see plain arrays).
+    outputs : Outputs
+        The stored fields and counters of every realization; the block writes its columns
+        (views taken, and unpacked, at entry: the loops below see plain arrays).
 
     Working arrays (rows: nodes or cells of a level; columns: realizations)
     -----------------------------------------------------------------------
@@ -632,6 +641,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     never chosen by a condition (no incref/decref in the march loop); counters that gate a
     loop are integers (a float sum does not vectorize).
     """
+    out = outputs_block(outputs, a, e)
     nx, n_half, dy, theta, conservative, wall = grid
     init_c, init_b, keep = setup.init_c, setup.init_b, setup.keep
     caps, caps_w, cfl_max, load, wall_shear = (
@@ -641,7 +651,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         out.load,
         out.wall_shear,
     )
-    r0, k0, k1 = streams.r0 + r_off, streams.k0, streams.k1
+    r0, k0, k1 = streams.r0 + a, streams.k0, streams.k1
     st = Streams(r0, k0, k1)
     n_real = caps.shape[0]
     br = prm.branch
@@ -685,8 +695,12 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
     n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))  # two lines: the node level and the next
-    gphi = np.zeros((n_pts if cor.phi else 0, n_real))
-    grho = np.zeros((n_pts if cor.rho else 0, n_real))
+    n_phi = n_rho = 0
+    if cor is not None:  # None: no correlated field, whose code is then not compiled
+        n_phi = n_pts if cor.phi else 0
+        n_rho = n_pts if cor.rho else 0
+    gphi = np.zeros((n_phi, n_real))
+    grho = np.zeros((n_rho, n_real))
     wrow = np.zeros((5, n_real))
     gw = np.zeros((2, n_real))
     wl = np.full(1, -1, dtype=np.int64)
@@ -695,22 +709,22 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     ws = WallState(rl, rr, xiw, gw, wl)
     fst = FieldState(gphi, grho, wrow)
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
-    ctx = (prm, cor, grid, st, False)
+    ctx = (prm, cor, grid, st, np.bool_(False))
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
     # the depth-constant fields are filled once, into both buffers; random ones every level
-    _fill_level(s2, w2, tc2, q2, xi, mmax, 0, st, prm, cor, fst)
-    _fill_level(s, w, tc, q, xi, m_nodes, 0, st, prm, cor, fst)
+    _fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, cor, fst)
+    _fill_level(s, w, tc, q, xi, m_nodes, ZERO, st, prm, cor, fst)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx)
+        _store(ZERO, ZERO, c, b, s, tc, q, w, out, setup, ws, ctx)
         j_keep = 1
     if diag:
-        _load(load, 0, b, m_nodes, per, nx)
+        _load(load, ZERO, b, m_nodes, per, nx)
 
-    on_nodes = True
+    on_nodes = np.bool_(True)
     for n in range(n_half):
         m_src = m_nodes if on_nodes else nx
         m_dst = nx if (on_nodes or per) else nx + 1
@@ -750,12 +764,14 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
                 _flux_row(fa, ch, bh, s, q, k, br)
 
         if not per:
-            _wall_ratios(ws, n, s, tc, 0, m_src - 1, st, prm, wall, caps_w, cor, False)
+            _wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, np.bool_(False))
             coef = not shared
-            _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -one, br, coef)
-            _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, one, br, coef)
+            _wall_flux_row(fw_a, fw_c, ZERO, ch, bh, s, q, ZERO, rl, -one, br, coef)
+            _wall_flux_row(fw_a, fw_c, ONE, ch, bh, s, q, m_src - 1, rr, one, br, coef)
             if diag:
-                wall_shear[n, :, :] = fw_c
+                for side in range(2):  # a loop: a slice assignment compiles numpy's error path
+                    for r in range(n_real):
+                        wall_shear[n, side, r] = fw_c[side, r]
 
         _fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst)
 
@@ -780,13 +796,14 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
             # on nodes the wall node's own half cell enters whole (kw); the calls are
             # straight-line code, so that no array reference is held across a branch
             jr = m_dst - 1
-            kl, kwl = (1, 0) if on_nodes else (0, 0)
+            kl, kwl = (ONE, ZERO) if on_nodes else (ZERO, ZERO)
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
             lam_e = lam if on_nodes else pw.lit(2.0, lam) * lam
             step = (lam_e, dy, shared, br)
-            _edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, (0, 0, kl, kwl, -one, on_nodes), step)
-            _cap_row(c2, b2, tc2, 0, caps, nf)
-            _edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, (1, jr, kr, kwr, one, on_nodes), step)
+            left, right = (ZERO, ZERO, kl, kwl, -one, on_nodes), (ONE, jr, kr, kwr, one, on_nodes)
+            _edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, left, step)
+            _cap_row(c2, b2, tc2, ZERO, caps, nf)
+            _edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, right, step)
             _cap_row(c2, b2, tc2, jr, caps, nf)
         if _any_nonzero(nf):
             # stop at the first non-finite value, saying where
@@ -837,7 +854,7 @@ def _store(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     n_real = c.shape[1]
     if not per:
         dummy = np.zeros(n_real)
-        _wall_ratios(ws, lev, s, tc, 0, m_nodes - 1, st, prm, wall, dummy, cor, ring)
+        _wall_ratios(ws, lev, s, tc, ZERO, m_nodes - 1, st, prm, wall, dummy, cor, ring)
         if out_fw.shape[0] > 0:
             for r in range(n_real):
                 for side in range(2):

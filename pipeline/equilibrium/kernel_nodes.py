@@ -28,15 +28,15 @@ from ..streams import (
 )
 from . import fields as fld
 from . import pointwise as pw
-from .effects import (
-    STREAM_DENSITY,
-    STREAM_DENSITY_FIELD,
-    STREAM_INTERNAL_FRICTION,
-    STREAM_INTERNAL_FRICTION_FIELD,
-    STREAM_WALL_FRICTION,
-    STREAM_WALL_FRICTION_FIELD,
-)
 from .kernel import (
+    ONE,
+    S_DELTA,
+    S_DELTA_FIELD,
+    S_PHI,
+    S_PHI_FIELD,
+    S_RHO,
+    S_RHO_FIELD,
+    ZERO,
     EdgeWork,
     FieldState,
     Streams,
@@ -53,6 +53,7 @@ from .kernel import (
     _minmod,
     _store,
     _wall_flux_row,
+    outputs_block,
 )
 from .noise import fill_uniform_nodes, short_offsets, sin_sincos_offset, sincos_offset_jit
 
@@ -194,25 +195,24 @@ def _friction(s, tc, q, xi, m, s0, c0, h_scale, sp0, cp0):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, st, fst, phys):
+def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, fst, phys, cor):
     """kernel._fill_level for realizations st.r0, st.r0 + 1, ... (xi_v, w_v: the (nodes, R)
     views of xi, w that the field functions take; fst: kernel.FieldState; phys = (Physics,
-    Correlation, trig), trig: sin, cos of phi, of g and of phi + g, taken once a run)."""
-    r0, k0, k1 = st
+    trig, Streams of the block), trig: sin, cos of phi, of g and of phi + g, taken once a
+    run; cor: Correlation, or None without correlated fields)."""
     gphi, grho, wrow = fst
-    prm, cor, trig = phys
+    prm, trig, st = phys
+    r0, k0, k1 = st
     phi, zphi, zrho = prm.phi, prm.zeta_phi, prm.zeta_rho
     s0, c0, cg, sg, sp0, cp0 = trig
     parity = level % 2
     if zphi > 0.0:
-        if cor.phi:
+        if cor is not None and cor.phi:
             coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
-            line = _advance_field(
-                gphi, wrow, level, r0, STREAM_INTERNAL_FRICTION_FIELD, k0, k1, coef, m, xi_v
-            )
+            line = _advance_field(gphi, wrow, level, r0, S_PHI_FIELD, k0, k1, coef, m, xi_v)
             fld.read(xi_v, gphi, line + parity, m, 1.0, 0.0)
         else:
-            fill_uniform_nodes(xi, m, level, r0, STREAM_INTERNAL_FRICTION, k0, k1, 1.0, 0.0)
+            fill_uniform_nodes(xi, m, level, r0, S_PHI, k0, k1, 1.0, 0.0)
         _friction(s, tc, q, xi, m, s0, c0, phi * zphi, sp0, cp0)
     elif level == 0:
         t0 = pw.cap_ratio(s0, s0 * cg + c0 * sg, c0 * cg - s0 * sg)
@@ -220,12 +220,12 @@ def _fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, st, fst, phys):
         tc[:] = t0
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
-        if cor.rho:
+        if cor is not None and cor.rho:
             coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
-            line = _advance_field(grho, wrow, level, r0, STREAM_DENSITY_FIELD, k0, k1, coef, m, w_v)
+            line = _advance_field(grho, wrow, level, r0, S_RHO_FIELD, k0, k1, coef, m, w_v)
             fld.read(w_v, grho, line + parity, m, zrho, 1.0)
         else:
-            fill_uniform_nodes(w, m, level, r0, STREAM_DENSITY, k0, k1, zrho, 1.0)
+            fill_uniform_nodes(w, m, level, r0, S_RHO, k0, k1, zrho, 1.0)
     elif level == 0:
         w[:] = 1.0
 
@@ -350,20 +350,18 @@ def _walls(rw, ws, level, s, tc, kr, st, prm, wall, caps_w, cor, trig):
     delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
     sd0, cd0 = trig
     if zdel > 0.0:
-        if cor.delta:
+        if cor is not None and cor.delta:
             ay = cor.delta_y
             if wl[0] < 0:
-                fld.advance_walls(gw, 0, r0, STREAM_WALL_FRICTION_FIELD, k0, k1, 0.0, 1.0, xiw)
+                fld.advance_walls(gw, ZERO, r0, S_DELTA_FIELD, k0, k1, 0.0, 1.0, xiw)
                 wl[0] = 0
             while wl[0] < level:
                 wl[0] += 1
-                fld.advance_walls(
-                    gw, wl[0], r0, STREAM_WALL_FRICTION_FIELD, k0, k1, ay[0], ay[1], xiw
-                )
+                fld.advance_walls(gw, wl[0], r0, S_DELTA_FIELD, k0, k1, ay[0], ay[1], xiw)
             fld.read_walls(xiw, gw)
         else:
             for r in range(xiw.shape[1]):
-                x0, x1, _, _ = philox4x32(0, level, r0 + r, STREAM_WALL_FRICTION, k0, k1)
+                x0, x1, _, _ = philox4x32(0, level, r0 + r, S_DELTA, k0, k1)
                 xiw[0, r] = 0.0 + 1.0 * centered_uniform(x0)
                 xiw[1, r] = 0.0 + 1.0 * centered_uniform(x1)
     short = short_offsets(delta * zdel)
@@ -391,10 +389,11 @@ NODE_BLOCK = 32
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _march_block(prm, cor, grid, streams, r_off, setup, out):
-    """kernel._march_block's steps, in its order, on (R, nodes) arrays: the node loops run
+def march_block(prm, cor, grid, streams, a, e, setup, outputs):
+    """kernel.march_block's steps, in its order, on (R, nodes) arrays: the node loops run
     here; the wall cells, stores and load go to kernel.py's row functions through the
     transposed (nodes, R) views (the suffix T), which are those functions' layout."""
+    out = outputs_block(outputs, a, e)
     nx, n_half, dy, theta, conservative, wall = grid
     init_c, init_b, keep = setup.init_c, setup.init_b, setup.keep
     caps, caps_w, cfl_max, load, wall_shear = (
@@ -404,14 +403,14 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         out.load,
         out.wall_shear,
     )
-    r0, k0, k1 = streams.r0 + r_off, streams.k0, streams.k1
+    r0, k0, k1 = streams.r0 + a, streams.k0, streams.k1
     st = Streams(r0, k0, k1)
     n_real = caps.shape[0]
     br = prm.branch
     zphi = prm.zeta_phi
     per = wall == pw.WALL_PERIODIC
     m_nodes = nx if per else nx + 1
-    ft = init_c.dtype  # the compute precision (kernel._march_block says what stays float64)
+    ft = init_c.dtype  # the compute precision (kernel.march_block says what stays float64)
     one = pw.lit(1.0, dy)
     lam = dy * pw.lit(nx, dy)
     diag = load.shape[0] > 0
@@ -450,36 +449,40 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
     n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))  # two lines: the node level and the next
-    gphi = np.zeros((n_pts if cor.phi else 0, n_real))
-    grho = np.zeros((n_pts if cor.rho else 0, n_real))
+    n_phi = n_rho = 0
+    if cor is not None:  # None: no correlated field, whose code is then not compiled
+        n_phi = n_pts if cor.phi else 0
+        n_rho = n_pts if cor.rho else 0
+    gphi = np.zeros((n_phi, n_real))
+    grho = np.zeros((n_rho, n_real))
     wrow = np.zeros((5, n_real))
     gw = np.zeros((2, n_real))
     wl = np.full(1, -1, dtype=np.int64)
     phi, g2 = prm.phi, prm.g2
     trig = (np.sin(phi), np.cos(phi), np.cos(g2), np.sin(g2), np.sin(phi + g2), np.cos(phi + g2))
     trig_w = (np.sin(prm.delta), np.cos(prm.delta))
-    # bundles of arrays that are never swapped, made once here (kernel._march_block says why)
+    # bundles of arrays that are never swapped, made once here (kernel.march_block says why)
     ws = WallState(rl, rr, xiw, gw, wl)
     fst = FieldState(gphi, grho, wrow)
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
     wkT = EdgeWork(scT, sbT, chT, bhT, faT, fw_a, fw_c)
-    phys = (prm, cor, trig)
-    ctx = (prm, cor, grid, st, False)
+    phys = (prm, trig, st)
+    ctx = (prm, cor, grid, st, np.bool_(False))
 
     for r in range(n_real):
         for k in range(m_nodes):
             c[r, k] = init_c[k]
             b[r, k] = init_b[k]
-    _fill_level(s2, w2, tc2, q2, xi, xiT, w2T, mmax, 0, st, fst, phys)
-    _fill_level(s, w, tc, q, xi, xiT, wT, m_nodes, 0, st, fst, phys)
+    _fill_level(s2, w2, tc2, q2, xi, xiT, w2T, mmax, ZERO, fst, phys, cor)
+    _fill_level(s, w, tc, q, xi, xiT, wT, m_nodes, ZERO, fst, phys, cor)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx)
+        _store(ZERO, ZERO, cT, bT, sT, tcT, qT, wT, out, setup, ws, ctx)
         j_keep = 1
     if diag:
-        _load(load, 0, bT, m_nodes, per, nx)
+        _load(load, ZERO, bT, m_nodes, per, nx)
 
-    on_nodes = True
+    on_nodes = np.bool_(True)
     for n in range(n_half):
         m_src = m_nodes if on_nodes else nx
         m_dst = nx if (on_nodes or per) else nx + 1
@@ -501,14 +504,16 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         if not per:
             _walls(rw, ws, n, s, tc, m_src - 1, st, prm, wall, caps_w, cor, trig_w)
             coef = not shared
-            _wall_flux_row(fw_a, fw_c, 0, chT, bhT, sT, qT, 0, rl, -one, br, coef)
-            _wall_flux_row(fw_a, fw_c, 1, chT, bhT, sT, qT, m_src - 1, rr, one, br, coef)
+            _wall_flux_row(fw_a, fw_c, ZERO, chT, bhT, sT, qT, ZERO, rl, -one, br, coef)
+            _wall_flux_row(fw_a, fw_c, ONE, chT, bhT, sT, qT, m_src - 1, rr, one, br, coef)
             if diag:
-                wall_shear[n, :, :] = fw_c
+                for side in range(2):  # a loop: a slice assignment compiles numpy's error path
+                    for r in range(n_real):
+                        wall_shear[n, side, r] = fw_c[side, r]
 
-        _fill_level(s2, w2, tc2, q2, xi, xiT, w2T, m_dst, n + 1, st, fst, phys)
+        _fill_level(s2, w2, tc2, q2, xi, xiT, w2T, m_dst, n + 1, fst, phys, cor)
 
-        # corrector: interior cells (kernel._march_block's il, ir), then the wall cells
+        # corrector: interior cells (kernel.march_block's il, ir), then the wall cells
         off = 0 if on_nodes else -1
         if per:
             j0 = 0 if on_nodes else 1
@@ -531,14 +536,14 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
             _cap_apply(c2, b2, tc2, ja, jb, caps, nf)
         if not per:
             jr = m_dst - 1
-            kl, kwl = (1, 0) if on_nodes else (0, 0)
+            kl, kwl = (ONE, ZERO) if on_nodes else (ZERO, ZERO)
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
             lam_e = lam if on_nodes else pw.lit(2.0, lam) * lam
             edge = (lam_e, dy, shared, br)
-            left = (0, 0, kl, kwl, -one, on_nodes)
+            left = (ZERO, ZERO, kl, kwl, -one, on_nodes)
             _edge_row(c2T, b2T, cT, bT, s2T, q2T, tc2T, w2T, wkT, left, edge)
-            _cap_row(c2T, b2T, tc2T, 0, caps, nf)
-            right = (1, jr, kr, kwr, one, on_nodes)
+            _cap_row(c2T, b2T, tc2T, ZERO, caps, nf)
+            right = (ONE, jr, kr, kwr, one, on_nodes)
             _edge_row(c2T, b2T, cT, bT, s2T, q2T, tc2T, w2T, wkT, right, edge)
             _cap_row(c2T, b2T, tc2T, jr, caps, nf)
         if _any_nonzero(nf):

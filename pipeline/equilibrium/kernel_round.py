@@ -22,6 +22,8 @@ import numpy as np
 
 from . import pointwise as pw
 from .kernel import (
+    ONE,
+    ZERO,
     EdgeWork,
     FieldState,
     Streams,
@@ -39,6 +41,7 @@ from .kernel import (
     _store,
     _wall_flux_row,
     _wall_ratios,
+    outputs_block,
 )
 
 
@@ -219,9 +222,10 @@ def _coefs(corr, par, j):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _march_block(prm, cor, grid, streams, r_off, setup, out):
-    """kernel._march_block's half steps for the round bin (arguments as there; setup a
+def march_block(prm, cor, grid, streams, a, e, setup, outputs):
+    """kernel.march_block's half steps for the round bin (arguments as there; setup a
     :class:`SetupRound`). Walls at both ends always (a round bin has no periodic form)."""
+    out = outputs_block(outputs, a, e)
     nx, n_half, dy, theta, conservative, wall = grid
     init_c, init_b, keep = setup.init_c, setup.init_b, setup.keep
     corr, pred, wts = setup.corr, setup.pred, setup.wts
@@ -232,7 +236,7 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
         out.load,
         out.wall_shear,
     )
-    r0, k0, k1 = streams.r0 + r_off, streams.k0, streams.k1
+    r0, k0, k1 = streams.r0 + a, streams.k0, streams.k1
     st = Streams(r0, k0, k1)
     n_real = caps.shape[0]
     br = prm.branch
@@ -271,34 +275,38 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
     fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
     n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))
-    gphi = np.zeros((n_pts if cor.phi else 0, n_real))
-    grho = np.zeros((n_pts if cor.rho else 0, n_real))
+    n_phi = n_rho = 0
+    if cor is not None:  # None: no correlated field, whose code is then not compiled
+        n_phi = n_pts if cor.phi else 0
+        n_rho = n_pts if cor.rho else 0
+    gphi = np.zeros((n_phi, n_real))
+    grho = np.zeros((n_rho, n_real))
     wrow = np.zeros((5, n_real))
     gw = np.zeros((2, n_real))
     wl = np.full(1, -1, dtype=np.int64)
     ws = WallState(rl, rr, xiw, gw, wl)
     fst = FieldState(gphi, grho, wrow)
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
-    ctx = (prm, cor, grid, st, True)  # ring: one wall friction a level
+    ctx = (prm, cor, grid, st, np.bool_(True))  # ring: one wall friction a level
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
     # the random lines are drawn and evaluated on the left half (and the axis) only, then
     # mirrored: the numbers of the rows drawn are those of a whole line (counter streams)
-    _fill_level(s2, w2, tc2, q2, xi, mmax, 0, st, prm, cor, fst)
-    _fill_level(s, w, tc, q, xi, (m_nodes + 1) // 2, 0, st, prm, cor, fst)
+    _fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, cor, fst)
+    _fill_level(s, w, tc, q, xi, (m_nodes + 1) // 2, ZERO, st, prm, cor, fst)
     if random_cells:
         for v in (s, w, tc, q):
             _mirror_rows(v, m_nodes)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
-        _store(0, 0, c, b, s, tc, q, w, out, setup, ws, ctx)
+        _store(ZERO, ZERO, c, b, s, tc, q, w, out, setup, ws, ctx)
         j_keep = 1
     if diag:
-        _load_round(load, 0, b, wts, 0, m_nodes)
+        _load_round(load, ZERO, b, wts, ZERO, m_nodes)
 
-    on_nodes = True
+    on_nodes = np.bool_(True)
     for n in range(n_half):
         par = 0 if on_nodes else 1
         m_src = m_nodes if on_nodes else nx
@@ -338,12 +346,14 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
             for k in range(m_src):
                 _flux_row(fa, ch, bh, s, q, k, br)
 
-        _wall_ratios(ws, n, s, tc, 0, m_src - 1, st, prm, wall, caps_w, cor, True)
+        _wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, np.bool_(True))
         # the wall states' sigma_yy into fw_a (the coefficient form), their flux taken below
-        _wall_flux_row(fw_a, fw_c, 0, ch, bh, s, q, 0, rl, -one, br, True)
-        _wall_flux_row(fw_a, fw_c, 1, ch, bh, s, q, m_src - 1, rr, one, br, True)
+        _wall_flux_row(fw_a, fw_c, ZERO, ch, bh, s, q, ZERO, rl, -one, br, np.bool_(True))
+        _wall_flux_row(fw_a, fw_c, ONE, ch, bh, s, q, m_src - 1, rr, one, br, np.bool_(True))
         if diag:
-            wall_shear[n, :, :] = fw_c
+            for side in range(2):  # a loop: a slice assignment compiles numpy's error path
+                for r in range(n_real):
+                    wall_shear[n, side, r] = fw_c[side, r]
 
         _fill_level(s2, w2, tc2, q2, xi, (m_dst + 1) // 2, n + 1, st, prm, cor, fst)
         if random_cells:
@@ -358,13 +368,13 @@ def _march_block(prm, cor, grid, streams, r_off, setup, out):
                 _cap_apply(c2, b2, tc2, j, caps, nf)
         jr = m_dst - 1
         if on_nodes:
-            left = (0, 0, 0, 1, 1, 0, True)
-            right = (1, jr, nx - 1, nx, nx - 1, nx, False)
+            left = (ZERO, ZERO, ZERO, ONE, ONE, ZERO, np.bool_(True))
+            right = (ONE, jr, nx - 1, nx, nx - 1, nx, np.bool_(False))
         else:
-            left = (0, 0, 0, 0, 0, 0, True)
-            right = (1, jr, nx - 1, nx - 1, nx - 1, nx - 1, False)
+            left = (ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, np.bool_(True))
+            right = (ONE, jr, nx - 1, nx - 1, nx - 1, nx - 1, np.bool_(False))
         _edge_round_row(c2, b2, src, dst, wk, left, _coefs(corr, par, 0), step)
-        _cap_row(c2, b2, tc2, 0, caps, nf)
+        _cap_row(c2, b2, tc2, ZERO, caps, nf)
         _edge_round_row(c2, b2, src, dst, wk, right, _coefs(corr, par, jr), step)
         _cap_row(c2, b2, tc2, jr, caps, nf)
         if _any_nonzero(nf):

@@ -47,8 +47,10 @@ def fill_uniform(out, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
         _philox_rows(out, kb, kb // 4, level, r0, stream, k0, k1, scale, offset)
     if full < n_nodes:
         lanes = np.empty((4, n_real), out.dtype)
-        _philox_rows(lanes, 0, full // 4, level, r0, stream, k0, k1, scale, offset)
-        out[full:] = lanes[: n_nodes - full]
+        _philox_rows(lanes, np.int64(0), full // 4, level, r0, stream, k0, k1, scale, offset)
+        for k in range(full, n_nodes):  # a loop: a slice assignment compiles numpy's error path
+            for r in range(n_real):
+                out[k, r] = lanes[k - full, r]
 
 
 @numba.njit(nogil=True, cache=True)

@@ -161,9 +161,10 @@ def march(
     run = march_nodes if layout == "nodes" else march_realizations
     if p.round:
         run = march_round  # one kernel at every ensemble size (kernel_round.py)
+    cor = correlation(p)
     r_bad, n_bad, j_bad = run(
         prm,
-        correlation(p),
+        cor if cor.phi or cor.rho or cor.delta else None,  # None: no field code compiled
         grid,
         kernel.Streams(realizations.start, k0, k1),
         setup,

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
 from .. import buffers
+
+if TYPE_CHECKING:  # xarray is imported where a result is made: validate never needs it
+    import xarray as xr
 
 STRESS_UNITS = "rho g D"
 
@@ -99,6 +101,8 @@ def realization_first(a: np.ndarray) -> np.ndarray:
 
 def y_coord(values) -> xr.Variable:
     """The depth coordinate every model labels its levels with."""
+    import xarray as xr
+
     return xr.Variable(
         "y", values, {"units": "D", "long_name": "depth below the fill surface", "positive": "down"}
     )

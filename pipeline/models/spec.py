@@ -83,6 +83,9 @@ class ModelSpec:
         Per-realization output fields (their moments are what ``reduce: moments`` keeps).
     load : callable() -> Model
         Imports and returns the runtime; called once (cached by :func:`runtime`).
+    compile_seconds : float
+        About how long a first run compiles the model's kernels on two cores, as the line
+        that says so states it (0: nothing compiles). The figures: docs/performance.md.
     """
 
     name: str
@@ -92,6 +95,7 @@ class ModelSpec:
     derived: tuple[str, ...]
     fields: tuple[str, ...]
     load: Callable[[], Model]
+    compile_seconds: float = 0.0
 
 
 @cache

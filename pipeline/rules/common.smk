@@ -119,11 +119,30 @@ def run_threads(scene, effects=None):
     return max(1, min(machine_cores(), tasks))
 
 
+# The kernels compiled into numba's cache once, before any run or study: the first jobs side
+# by side would each compile the same kernels at the same time. ancient(): a run waits for it
+# but is not rerun because it was remade (the code a run depends on is its own input).
+WARM = "data/warm/kernels.txt"
+
+
+rule warm_kernels:
+    input:
+        code=sources.files("pipeline.compiling"),
+    output:
+        WARM,
+    log:
+        "data/logs/warm_kernels.log",
+    threads: 1
+    shell:
+        "binstress warm > {output} 2> {log}"
+
+
 rule run_scene:
     """One scene file as it stands -> one result file (written atomically by the CLI)."""
     input:
         scene="params/scenes/{scene}.yaml",
         code=CODE_RUN,
+        warm=ancient(WARM),
     output:
         f"{RUNS}/{{scene}}.nc",
     log:
@@ -138,6 +157,7 @@ rule run_point:
     input:
         scene="params/scenes/{scene}.yaml",
         code=CODE_RUN,
+        warm=ancient(WARM),
     output:
         f"{RUNS}/{{scene}}/{{wall}}_{{effects}}_phi{{phi}}_delta{{delta}}_zeta{{zeta}}.nc",
     params:

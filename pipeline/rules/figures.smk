@@ -112,6 +112,7 @@ for _fig, (_study, _file, _also) in STUDIES.items():
             f"study_{_study.replace('-', '_')}"
         input:
             code=sources.files(study_module(_study)),
+            warm=ancient(WARM),
         output:
             f"{STUDY_RESULTS}/{_file}",
         log:

@@ -9,6 +9,7 @@ if LOADS:
         input:
             scene=f"params/scenes/{LOADS['scene']}.yaml",
             code=CODE_LOADS,
+            warm=ancient(WARM),
         output:
             f"{PRODUCTS}/{LOADS['scene']}.loads.nc",
         log:

@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from ... import buffers
 from ...equilibrium.effects import CELLS, EFFECTS, WALLS
 from ...equilibrium.problem import BinProblem, build_problem
-from ...equilibrium.solver import kept_levels, kept_nodes, march, node_positions
 from ...errors import CapWarning, PrecisionWarning, ResolutionWarning
 from ...provenance import provenance
 from ..base import (
@@ -28,6 +27,12 @@ from ..base import (
     realization_first,
     y_coord,
 )
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+# The solver (numba) and xarray are imported by the functions that run and label: checking a
+# scene (binstress validate) needs neither.
 
 # A run in which more than this fraction of cell updates needed the return map warns: the
 # statistics are then shaped by the treatment rather than by the physics.
@@ -130,6 +135,8 @@ def check_precision(scene, p: BinProblem) -> None:
 
 
 def prepare(scene, p: BinProblem | None = None) -> Prepared:
+    from ...equilibrium.solver import kept_levels, kept_nodes
+
     p = problem_from_scene(scene) if p is None else p
     check_resolution(scene, p)
     check_precision(scene, p)
@@ -138,6 +145,8 @@ def prepare(scene, p: BinProblem | None = None) -> Prepared:
 
 
 def run_block(scene, prep: Prepared, realizations: range) -> xr.Dataset:
+    from ...equilibrium.solver import march
+
     res = march(
         prep.problem,
         realizations,
@@ -154,6 +163,10 @@ def run_block(scene, prep: Prepared, realizations: range) -> xr.Dataset:
 
 def to_dataset(scene, p: BinProblem, res: dict, levels, nodes, start: int = 0) -> xr.Dataset:
     """Label the kernel's arrays: dims (realization, y, x), parameters as scalar coords."""
+    import xarray as xr
+
+    from ...equilibrium.solver import node_positions
+
     x = node_positions(p)[nodes]
     y = levels * p.dy
     longs = {**_LONG, **_LONG_ROUND} if p.round else _LONG
@@ -336,6 +349,8 @@ def footprint(scene, p: BinProblem | None = None) -> Footprint:
 
 def depths(scene, p: BinProblem) -> np.ndarray:
     """The depths y the result keeps: its kept levels times the depth step."""
+    from ...equilibrium.solver import kept_levels
+
     out = scene.output
     return kept_levels(p, out.y_every, out.y) * p.dy
 

@@ -6,13 +6,17 @@ number is drawn. The depth grid and parameter labels are shared with :mod:`.sde`
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
 
 from ...errors import NonFiniteError
 from ...janssen import closed_forms as janssen
 from ...provenance import provenance
 from ..base import STRESS_UNITS, Footprint, Model, y_coord
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 def depth_levels(scene) -> tuple[int, np.ndarray]:
@@ -35,6 +39,8 @@ def alpha(scene) -> float:
 
 
 def parameter_coords(scene, a: float) -> dict[str, xr.Variable]:
+    import xarray as xr
+
     m, e = scene.material, scene.effects
     return {
         "phi": xr.Variable((), m.phi, {"units": "degree", "long_name": "internal friction angle"}),
@@ -57,6 +63,8 @@ def parameter_coords(scene, a: float) -> dict[str, xr.Variable]:
 def correlation_coords(scene) -> dict[str, xr.Variable]:
     """ell of each listed Ornstein-Uhlenbeck noise term (only for correlated scenes, so that
     white-noise results are as before)."""
+    import xarray as xr
+
     e = scene.effects
     if not e.correlated:
         return {}
@@ -75,6 +83,8 @@ def prepare(scene, a: float | None = None) -> float:
 
 def closed_forms(scene, a: float, realizations: range | None = None) -> xr.Dataset:
     """The Janssen mean and, for listed noise, the exact std (no simulation)."""
+    import xarray as xr
+
     _nsteps, keep = depth_levels(scene)
     y = keep * scene.grid.dy
     e = scene.effects

@@ -7,8 +7,7 @@ Milstein, paper eqs. randomjansen and randomdensity).
 from __future__ import annotations
 
 import warnings
-
-import xarray as xr
+from typing import TYPE_CHECKING
 
 from ...errors import UnboundedMomentWarning
 from ...janssen.ou import OuProblem, simulate_ou
@@ -16,6 +15,9 @@ from ...janssen.sde import SdeProblem, simulate
 from ...provenance import provenance
 from ..base import STRESS_UNITS, Footprint, Model, realization_coord, realization_first, y_coord
 from ..janssen.model import alpha, depth_levels, n_levels, parameter_coords
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 def build(scene) -> SdeProblem | OuProblem:
@@ -36,6 +38,8 @@ def prepare(scene, problem: SdeProblem | OuProblem | None = None) -> SdeProblem 
 
 
 def run_block(scene, problem: SdeProblem | OuProblem, realizations: range) -> xr.Dataset:
+    import xarray as xr
+
     nsteps, keep = depth_levels(scene)
     g = scene.grid
     seed = scene.ensemble.seed

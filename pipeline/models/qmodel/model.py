@@ -8,16 +8,17 @@ w / d is the vertical stress over its hydrostatic value.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from ...errors import NonFiniteError
 from ...provenance import provenance
-from ...qmodel.kernel import march
 from ...qmodel.problem import DISTRIBUTIONS, QProblem
-from ...streams import split_seed
 from ..base import Footprint, Model, realization_coord, realization_first, y_coord
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,11 @@ def as_tuple(p: QProblem) -> tuple:
 
 
 def run_block(scene, prep: Prepared, realizations: range) -> xr.Dataset:
+    import xarray as xr
+
+    from ...qmodel.kernel import march  # numba: imported by a run, not by validate
+    from ...streams import split_seed
+
     p = prep.problem
     n = len(realizations)
     fields = scene.output.fields

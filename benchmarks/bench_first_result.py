@@ -1,0 +1,146 @@
+"""The first result in seconds: cold and warm runs, ``binstress warm``, the quick commands.
+
+    python benchmarks/bench_first_result.py [--rounds 5]
+
+Every figure is a fresh ``binstress`` process, as a user starts one.
+
+- **Cold and warm runs.** Each scene of the table below runs with an empty
+  ``NUMBA_CACHE_DIR`` (nothing compiled), then again on that cache: the wall time of each,
+  and whether stderr carried the line that says the kernels compile (it must in the cold
+  run, and must not in the warm one).
+- **binstress warm**, from an empty cache (every model's default kernels), then again.
+- **Quick commands**, warm: ``binstress --help``, ``validate`` and ``show``; the median of
+  ``--rounds`` runs.
+
+Writes data/benchmarks/first_result.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "data" / "benchmarks" / "first_result.json"
+
+EQUILIBRIUM = {
+    "name": "first_equilibrium",
+    "model": "equilibrium",
+    "material": {"phi": 30, "delta": 15, "state": "passive"},
+    "effects": {"internal_friction": {"zeta": 0.1}, "wall_friction": {"zeta": 0.1}},
+    "grid": {"dx": 0.02, "depth": 2},
+    "wall": "paper",
+    "ensemble": {"realizations": 100, "seed": 1},
+    "output": {"fields": ["sigma_yy"], "x": [0.0]},
+}
+SCENES = {
+    "tour (janssen_friction.yaml, 1,000 realizations)": (
+        yaml.safe_load((ROOT / "params" / "scenes" / "janssen_friction.yaml").read_text()),
+        ["--set", "ensemble.realizations=1000"],
+    ),
+    "equilibrium (phi 30, delta 15, paper wall, random friction, dx 0.02, depth 2, 100)": (
+        EQUILIBRIUM,
+        [],
+    ),
+    "the same, round bin": (EQUILIBRIUM | {"name": "first_round", "geometry": "axisymmetric"}, []),
+    "q-model (64 x 64, 100 realizations)": (
+        {
+            "name": "first_qmodel",
+            "model": "qmodel",
+            "lattice": {"width": 64, "depth": 64, "neighbours": 2},
+            "q": {"distribution": "uniform"},
+            "ensemble": {"realizations": 100, "seed": 1},
+            "output": {"fields": ["w"]},
+        },
+        [],
+    ),
+}
+SAYS = "compiling the"
+
+
+def timed(args: list[str], env: dict) -> tuple[float, str]:
+    t = time.perf_counter()
+    res = subprocess.run(["binstress", *args], env=env, capture_output=True, text=True, check=True)
+    return time.perf_counter() - t, res.stderr + res.stdout
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--rounds", type=int, default=5)
+    args = ap.parse_args()
+    sys.path.insert(0, str(ROOT))
+    from pipeline.provenance import machine_line
+
+    runs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for i, (label, (scene, extra)) in enumerate(SCENES.items()):
+            path = tmp / f"scene{i}.yaml"
+            path.write_text(yaml.safe_dump(scene))
+            env = os.environ | {"NUMBA_CACHE_DIR": str(tmp / f"cache{i}")}
+            cmd = ["run", str(path), "-o", str(tmp / f"out{i}.nc"), "--force", *extra]
+            cold, said_cold = timed(cmd, env)
+            warm, said_warm = timed(cmd, env)
+            row = {
+                "scene": label,
+                "cold_s": round(cold, 2),
+                "warm_s": round(warm, 2),
+                "cold_says_compiling": SAYS in said_cold,
+                "warm_says_compiling": SAYS in said_warm,
+            }
+            runs.append(row)
+            said = f"said: cold {SAYS in said_cold}, warm {SAYS in said_warm}"
+            print(f"{label:80s} cold {cold:6.1f} s  warm {warm:5.1f} s  {said}")
+
+        env = os.environ | {"NUMBA_CACHE_DIR": str(tmp / "cache_warm")}
+        warm_cold, warm_out = timed(["warm"], env)
+        warm_again, _ = timed(["warm"], env)
+        print(f"binstress warm: {warm_cold:.1f} s from an empty cache, {warm_again:.1f} s again")
+        print("  " + warm_out.strip().replace("\n", "\n  "))
+
+        quick = {}
+        out_nc = tmp / "out1.nc"
+        scene1 = tmp / "scene1.yaml"
+        for name, cmd in (
+            ("binstress --help", ["--help"]),
+            ("binstress validate SCENE", ["validate", str(scene1)]),
+            ("binstress show FILE", ["show", str(out_nc)]),
+        ):
+            times = [timed(cmd, env)[0] for _ in range(args.rounds)]
+            quick[name] = round(statistics.median(times), 3)
+            print(f"{name:28s} {quick[name]:.3f} s (median of {args.rounds})")
+
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(
+        json.dumps(
+            {
+                "benchmark": "first result: cold and warm runs, binstress warm, quick commands",
+                "date": datetime.now(UTC).strftime("%Y-%m-%d"),
+                "machine": machine_line(),
+                "runs": runs,
+                "warm_command_s": {
+                    "empty_cache": round(warm_cold, 1),
+                    "again": round(warm_again, 1),
+                },
+                "warm_command_output": warm_out.strip().splitlines(),
+                "quick_commands_s": quick,
+                "timing": f"wall time of a fresh process; quick commands: median of {args.rounds}",
+            },
+            indent=2,
+        )
+    )
+    print(f"wrote {OUT}")
+
+
+if __name__ == "__main__":
+    main()
