@@ -1,8 +1,12 @@
 """The first result in seconds: cold and warm runs, ``binstress warm``, the quick commands.
 
-    python benchmarks/bench_first_result.py [--rounds 5]
+    python benchmarks/bench_first_result.py [--rounds 5] [--before TREE]
 
-Every figure is a fresh ``binstress`` process, as a user starts one.
+Every figure is a fresh ``binstress`` process, as a user starts one. With ``--before`` (a
+source tree, e.g. ``git worktree add /tmp/before HEAD~1``), every run and command is timed
+on that tree's code too, in the same run, so that the ratios are read on one machine state
+(this VM's speed drifts by 2x within an hour). ``python -c "import xarray"`` is timed
+beside the quick commands: the floor under any command that opens a result.
 
 - **Cold and warm runs.** Each scene of the table below runs with an empty
   ``NUMBA_CACHE_DIR`` (nothing compiled), then again on that cache: the wall time of each,
@@ -68,16 +72,28 @@ SCENES = {
 SAYS = "compiling the"
 
 
-def timed(args: list[str], env: dict) -> tuple[float, str]:
+def command(tree: Path | None) -> list[str]:
+    """``binstress`` of the installed package, or of the source tree ``tree``."""
+    if tree is None:
+        return ["binstress"]
+    boot = f"import sys; sys.path.insert(0, {str(tree)!r}); from pipeline.entry import main; "
+    return [sys.executable, "-c", boot + "sys.exit(main())"]
+
+
+def timed(args: list[str], env: dict, tree: Path | None = None) -> tuple[float, str]:
     t = time.perf_counter()
-    res = subprocess.run(["binstress", *args], env=env, capture_output=True, text=True, check=True)
+    res = subprocess.run([*command(tree), *args], env=env, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise SystemExit(f"{args}: exit {res.returncode}: {res.stderr.strip()}")
     return time.perf_counter() - t, res.stderr + res.stdout
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--before", type=Path, help="a source tree to time beside this one")
     args = ap.parse_args()
+    trees = {"now": None} | ({"before": args.before.resolve()} if args.before else {})
     sys.path.insert(0, str(ROOT))
     from pipeline.provenance import machine_line
 
@@ -87,20 +103,22 @@ def main() -> None:
         for i, (label, (scene, extra)) in enumerate(SCENES.items()):
             path = tmp / f"scene{i}.yaml"
             path.write_text(yaml.safe_dump(scene))
-            env = os.environ | {"NUMBA_CACHE_DIR": str(tmp / f"cache{i}")}
-            cmd = ["run", str(path), "-o", str(tmp / f"out{i}.nc"), "--force", *extra]
-            cold, said_cold = timed(cmd, env)
-            warm, said_warm = timed(cmd, env)
-            row = {
-                "scene": label,
-                "cold_s": round(cold, 2),
-                "warm_s": round(warm, 2),
-                "cold_says_compiling": SAYS in said_cold,
-                "warm_says_compiling": SAYS in said_warm,
-            }
+            row = {"scene": label}
+            for side, tree in trees.items():
+                env = os.environ | {"NUMBA_CACHE_DIR": str(tmp / f"cache{i}_{side}")}
+                cmd = ["run", str(path), "-o", str(tmp / f"out{i}.nc"), "--force", *extra]
+                cold, said_cold = timed(cmd, env, tree)
+                warm, said_warm = timed(cmd, env, tree)
+                key = "" if side == "now" else "before_"
+                row |= {
+                    f"{key}cold_s": round(cold, 2),
+                    f"{key}warm_s": round(warm, 2),
+                    f"{key}cold_says_compiling": SAYS in said_cold,
+                    f"{key}warm_says_compiling": SAYS in said_warm,
+                }
+                said = f"said: cold {SAYS in said_cold}, warm {SAYS in said_warm}"
+                print(f"{label[:60]:60s} {side:6s} cold {cold:6.1f} s  warm {warm:5.1f} s  {said}")
             runs.append(row)
-            said = f"said: cold {SAYS in said_cold}, warm {SAYS in said_warm}"
-            print(f"{label:80s} cold {cold:6.1f} s  warm {warm:5.1f} s  {said}")
 
         env = os.environ | {"NUMBA_CACHE_DIR": str(tmp / "cache_warm")}
         warm_cold, warm_out = timed(["warm"], env)
@@ -116,9 +134,19 @@ def main() -> None:
             ("binstress validate SCENE", ["validate", str(scene1)]),
             ("binstress show FILE", ["show", str(out_nc)]),
         ):
-            times = [timed(cmd, env)[0] for _ in range(args.rounds)]
-            quick[name] = round(statistics.median(times), 3)
-            print(f"{name:28s} {quick[name]:.3f} s (median of {args.rounds})")
+            for side, tree in trees.items():
+                times = [timed(cmd, env, tree)[0] for _ in range(args.rounds)]
+                key = name if side == "now" else f"{name} (before)"
+                quick[key] = round(statistics.median(times), 3)
+                print(f"{key:37s} {quick[key]:.3f} s (median of {args.rounds})")
+        ref = []
+        for _ in range(args.rounds):
+            t = time.perf_counter()
+            subprocess.run([sys.executable, "-c", "import xarray"], check=True)
+            ref.append(time.perf_counter() - t)
+        xr_line = 'python -c "import xarray"'
+        quick[xr_line] = round(statistics.median(ref), 3)
+        print(f"{xr_line:37s} {quick[xr_line]:.3f} s")
 
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(
@@ -127,6 +155,7 @@ def main() -> None:
                 "benchmark": "first result: cold and warm runs, binstress warm, quick commands",
                 "date": datetime.now(UTC).strftime("%Y-%m-%d"),
                 "machine": machine_line(),
+                "before": str(args.before) if args.before else None,
                 "runs": runs,
                 "warm_command_s": {
                     "empty_cache": round(warm_cold, 1),

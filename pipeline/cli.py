@@ -580,7 +580,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
     path = Path(args.file)
     if path.is_dir() and not is_binstress_store(path):
         return _show_folder(path)
-    with open_result(path) as ds:
+    with open_result(path, dask=False) as ds:
         a = ds.attrs
         print(f"{path}: {a.get('title', '(no title)')}")
         print(

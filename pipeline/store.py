@@ -61,10 +61,14 @@ def max_load_bytes() -> int:
     return int(t)
 
 
-def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
+def open_result(path: str | Path, max_bytes: int | None = None, dask: bool = True) -> xr.Dataset:
     """Open a NetCDF result lazily, after checking that it is a regular, non-empty NetCDF
     file whose declared variables fit in ``max_bytes``; one-line :class:`ResultFileError`
-    otherwise. Nothing is decoded with pickle or eval: NetCDF holds arrays and attributes."""
+    otherwise. Nothing is decoded with pickle or eval: NetCDF holds arrays and attributes.
+
+    ``dask``: variables as dask arrays (one chunk each); False: xarray's own lazy arrays,
+    for a reader that loads a variable at a time (``binstress show``) and need not import
+    dask."""
     p = Path(path)
     limit = max_load_bytes() if max_bytes is None else max_bytes
     name = str(path)
@@ -96,7 +100,8 @@ def open_result(path: str | Path, max_bytes: int | None = None) -> xr.Dataset:
     if not (magic.startswith(b"CDF") or magic.startswith(b"\x89HDF")):
         raise ResultFileError(f"file = {name!r}: not a NetCDF file")
     try:
-        ds = xr.open_dataset(p, engine="netcdf4", chunks={}, decode_timedelta=False)
+        chunks = {} if dask else None
+        ds = xr.open_dataset(p, engine="netcdf4", chunks=chunks, decode_timedelta=False)
     except Exception as exc:  # netCDF4/HDF5 raise many kinds for a damaged file
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ResultFileError(f"file = {name!r}: not a readable NetCDF file ({first})") from None

@@ -49,8 +49,11 @@ def digest(ds) -> dict[str, str]:
     return out
 
 
-def equilibrium_cases():
-    walls = ["coulomb", "paper", "periodic"]
+def equilibrium_cases(geometry: str = "plane"):
+    """Every wall, coupling, effect set, layout and precision of the plane bin, or of the
+    round one (``axisymmetric``: its wall is one ring, so periodic is not among them)."""
+    plane = geometry == "plane"
+    walls = ["coulomb", "paper"] + (["periodic"] if plane else [])
     couplings = ["coefficient", "conservative"]
     for wall, coupling, (ename, eff), n, precision in itertools.product(
         walls, couplings, EQ_EFFECTS.items(), (3, 40), ("float64", "float32")
@@ -61,8 +64,9 @@ def equilibrium_cases():
         if ename == "fields":
             fields += ["phi_field", "rho_field"] + ([] if wall == "periodic" else ["delta_field"])
         scene = {
-            "name": f"eq_{wall}_{coupling}_{ename}_{n}_{precision}",
+            "name": f"{'eq' if plane else 'round'}_{wall}_{coupling}_{ename}_{n}_{precision}",
             "model": "equilibrium",
+            **({} if plane else {"geometry": geometry}),
             "material": {"phi": 30, "delta": 12},
             "effects": eff,
             "grid": {"dx": 0.05, "depth": 4.0, "precision": precision},
@@ -72,35 +76,6 @@ def equilibrium_cases():
             "output": {"fields": fields, "x": "all", "y_every": 3},
         }
         yield scene
-
-
-def round_cases():
-    """The round bin (``geometry: axisymmetric``): its walls are one ring, so periodic is
-    not among them."""
-    for wall, coupling, (ename, eff), n, precision in itertools.product(
-        ("coulomb", "paper"),
-        ("coefficient", "conservative"),
-        EQ_EFFECTS.items(),
-        (3, 40),
-        ("float64", "float32"),
-    ):
-        if ename == "none" and n > 3:
-            continue
-        fields = [*FIELDS] + (
-            ["phi_field", "rho_field", "delta_field"] if ename == "fields" else []
-        )
-        yield {
-            "name": f"round_{wall}_{coupling}_{ename}_{n}_{precision}",
-            "model": "equilibrium",
-            "geometry": "axisymmetric",
-            "material": {"phi": 30, "delta": 12},
-            "effects": eff,
-            "grid": {"dx": 0.05, "depth": 4.0, "precision": precision},
-            "wall": wall,
-            "coupling": coupling,
-            "ensemble": {"realizations": n, "seed": 11},
-            "output": {"fields": fields, "x": "all", "y_every": 3},
-        }
 
 
 def janssen_cases():
@@ -184,7 +159,9 @@ def sweep_cases():
 
 def main() -> None:
     out = {}
-    for raw in itertools.chain(equilibrium_cases(), round_cases(), janssen_cases()):
+    for raw in itertools.chain(
+        equilibrium_cases(), equilibrium_cases("axisymmetric"), janssen_cases()
+    ):
         out[raw["name"]] = digest(run(validate(raw)))
         print(raw["name"], file=sys.stderr)
     for raw in sweep_cases():

@@ -592,6 +592,20 @@ BLOCK_MAX = 512
 BLOCK_MIN = 32
 
 
+@numba.njit(cache=True, nogil=True)
+def field_states(cor, nx, n_real):
+    """The states of the correlated cell fields of phi and rho (fields.py: two lines of
+    half-node points, the node level and the next; no rows for an effect that is not a
+    field). ``cor`` None: no correlated field, and the fields' code is not compiled (numba
+    prunes a branch on a None argument before typing)."""
+    n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))
+    n_phi = n_rho = 0
+    if cor is not None:
+        n_phi = n_pts if cor.phi else 0
+        n_rho = n_pts if cor.rho else 0
+    return np.zeros((n_phi, n_real)), np.zeros((n_rho, n_real))
+
+
 @numba.njit(cache=True)
 def block_size(n_rows):
     """Realizations per block for rows of n_rows nodes: a power of two."""
@@ -694,13 +708,7 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
     fw_a = np.empty((2, n_real), ft)
     fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
-    n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))  # two lines: the node level and the next
-    n_phi = n_rho = 0
-    if cor is not None:  # None: no correlated field, whose code is then not compiled
-        n_phi = n_pts if cor.phi else 0
-        n_rho = n_pts if cor.rho else 0
-    gphi = np.zeros((n_phi, n_real))
-    grho = np.zeros((n_rho, n_real))
+    gphi, grho = field_states(cor, nx, n_real)
     wrow = np.zeros((5, n_real))
     gw = np.zeros((2, n_real))
     wl = np.full(1, -1, dtype=np.int64)

@@ -41,6 +41,7 @@ from .kernel import (
     _store,
     _wall_flux_row,
     _wall_ratios,
+    field_states,
     outputs_block,
 )
 
@@ -274,13 +275,7 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
     fw_a = np.empty((2, n_real), ft)
     fw_c = np.empty((2, n_real), ft)
     nf = np.zeros(n_real)
-    n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))
-    n_phi = n_rho = 0
-    if cor is not None:  # None: no correlated field, whose code is then not compiled
-        n_phi = n_pts if cor.phi else 0
-        n_rho = n_pts if cor.rho else 0
-    gphi = np.zeros((n_phi, n_real))
-    grho = np.zeros((n_rho, n_real))
+    gphi, grho = field_states(cor, nx, n_real)
     wrow = np.zeros((5, n_real))
     gw = np.zeros((2, n_real))
     wl = np.full(1, -1, dtype=np.int64)

@@ -24,5 +24,5 @@ SPEC = ModelSpec(
     derived=scene.DERIVED,
     fields=scene.FIELDS,
     load=_load,
-    compile_seconds=20,
+    compile_seconds=25,
 )

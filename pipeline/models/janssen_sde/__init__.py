@@ -25,5 +25,5 @@ SPEC = ModelSpec(
     derived=DERIVED,
     fields=("sigma_bar",),
     load=_load,
-    compile_seconds=5,
+    compile_seconds=6,
 )

@@ -24,5 +24,5 @@ SPEC = ModelSpec(
     derived=scene.DERIVED,
     fields=scene.FIELDS,
     load=_load,
-    compile_seconds=8,
+    compile_seconds=12,
 )
