@@ -1,6 +1,6 @@
 """Cost of correlated random fields against the paper's node-wise noise, in the same run.
 
-    python benchmarks/bench_fields.py [--quick]
+    python benchmarks/bench_fields.py [--quick] [--targets native,haswell]
 
 Fully random (internal friction, wall friction, density; zeta 0.1), paper wall, phi 30 /
 delta 15, dx 0.02, 10,000 realizations on two threads: cell updates per second with
@@ -11,13 +11,20 @@ time goes, per point of one level and realization: the normals of the AR(1) recu
 (two half-node points per node), Phi at the points read, against the uniforms of the
 node-wise noise, and the Philox words alone. From these, the bound: how much time the floor
 leaves per node and field for everything but the random words (docs/fields.md, "Cost").
-Writes data/benchmarks/correlated_fields.json.
+Writes data/benchmarks/correlated_fields.json. With ``--targets``, the whole measurement
+runs once per code target, each in a fresh process: ``native`` (what numba picks for this
+CPU) and ``haswell`` (``NUMBA_CPU_NAME=haswell``: AVX2 with FMA, what a Zen 3 or an older
+Xeon runs), one after the other in the same run, into one file keyed by target.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -65,11 +72,38 @@ def per_point(fn, args, points: int, n: int = 50) -> float:
     return (time.perf_counter() - t) / (n * points) * 1e9
 
 
+def by_target(targets: list[str], passed: list[str]) -> None:
+    """The measurement once per target, each in a fresh process, into one file."""
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for target in targets:
+            env = dict(os.environ)
+            env.pop("NUMBA_CPU_NAME", None)
+            if target != "native":
+                env["NUMBA_CPU_NAME"] = target
+            path = Path(tmp) / f"{target}.json"
+            print(f"== target {target}", flush=True)
+            subprocess.run([sys.executable, __file__, *passed, "--out", str(path)], env=env,
+                           check=True)  # fmt: skip
+            out[target] = json.loads(path.read_text())
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(json.dumps({"targets": out}, indent=2))
+    for target, rec in out.items():
+        print(f"{target}: x{rec['cost_ratio']:.2f} float64, x{rec['cost_ratio_float32']:.2f} "
+              f"float32 (floors {FLOORS['float64']}, {FLOORS['float32']})")  # fmt: skip
+    print(f"wrote {OUT}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--targets", help="comma-separated: native, haswell (each in its process)")
+    ap.add_argument("--out", type=Path, default=OUT, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.targets:
+        passed = ["--rounds", str(args.rounds)] + (["--quick"] if args.quick else [])
+        return by_target(args.targets.split(","), passed)
     n_real, depth = (2000, 0.05) if args.quick else (10000, 0.1)
     cases = {
         "node-wise": problem(None, depth),
@@ -151,6 +185,7 @@ def main() -> None:
         "benchmark": "correlated random fields: cost per cell update against node-wise noise",
         "date": datetime.now(UTC).strftime("%Y-%m-%d"),
         "machine": machine_line(),
+        "numba_cpu_name": os.environ.get("NUMBA_CPU_NAME", "native"),
         "problem": "phi 30, delta 15, paper wall, dx 0.02, zeta 0.1 on all three effects, "
         f"{n_real} realizations, 2 threads, {args.rounds} rounds back to back, order "
         "alternated; cost ratios: medians of the rounds' ratios",
@@ -165,9 +200,9 @@ def main() -> None:
         "parts_one_thread": parts,
         "bound_one_thread": bound,
     }
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps(record, indent=2))
-    print(f"wrote {OUT}")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(record, indent=2))
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":
