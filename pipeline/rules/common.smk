@@ -30,6 +30,7 @@ from pipeline import sources, sweeps  # noqa: E402
 from pipeline.errors import SceneError  # noqa: E402
 from pipeline.scene import read_yaml  # noqa: E402
 from pipeline.chunking import MIN_PIECE  # noqa: E402
+from pipeline.jitcache import jit_source_hash  # noqa: E402
 
 CODE_RUN = sources.files("pipeline.ensemble")
 CODE_PRODUCTS = sources.files("pipeline.products")
@@ -120,14 +121,14 @@ def run_threads(scene, effects=None):
 
 
 # The kernels compiled into numba's cache once, before any run or study: the first jobs side
-# by side would each compile the same kernels at the same time. ancient(): a run waits for it
-# but is not rerun because it was remade (the code a run depends on is its own input).
-WARM = "data/warm/kernels.txt"
+# by side would each compile the same kernels at the same time. The file is named by the
+# kernels' source hash (the cache folder's key, pipeline.jitcache), so it is made again when,
+# and only when, the kernels change; ancient(): a run waits for it, and its own code inputs
+# decide whether it reruns.
+WARM = f"data/warm/kernels-{jit_source_hash()[:16]}.txt"
 
 
 rule warm_kernels:
-    input:
-        code=sources.files("pipeline.compiling"),
     output:
         WARM,
     log:
