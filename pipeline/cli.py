@@ -240,6 +240,8 @@ def _disarming(update):
 
 
 def _cmd_run(args: argparse.Namespace, interrupt_armed: bool = False) -> int:
+    from .compiling import announced
+    from .models.registry import spec_of
     from .point import resolve_points
     from .runs import run_all, total_realizations
     from .scene import load_scene
@@ -304,9 +306,6 @@ def _cmd_run(args: argparse.Namespace, interrupt_armed: bool = False) -> int:
         if point.note:
             print(f"binstress: note: {point.note}", file=sys.stderr)
     chunked = any(p.simulates for p in points)
-    from .compiling import announced
-    from .models.registry import spec_of
-
     with (
         output_lock(out),
         _progress_bar(total_realizations(points)) as bar,

@@ -15,9 +15,27 @@ from collections.abc import Callable, Iterator
 
 
 def message(what: str, seconds: float) -> str:
-    """The line: what compiles, and about how long it takes (``seconds`` <= 0: not said)."""
-    about = f", about {seconds:.0f} s" if seconds > 0 else ""
-    return f"binstress: compiling the {what} kernels for this CPU (first run only{about})"
+    """The line: what compiles, and about how long it takes."""
+    return (
+        f"binstress: compiling the {what} kernels for this CPU "
+        f"(first run only, about {seconds:.0f} s)"
+    )
+
+
+@contextlib.contextmanager
+def _on_compile(callback: Callable[[object], None]) -> Iterator[None]:
+    """Within the block, ``callback(dispatcher)`` at the start of every numba compile."""
+    from numba.core import event
+
+    class Listener(event.Listener):
+        def on_start(self, ev: event.Event) -> None:
+            callback(ev.data["dispatcher"])
+
+        def on_end(self, ev: event.Event) -> None:
+            pass
+
+    with event.install_listener("numba:compile", Listener()):
+        yield
 
 
 @contextlib.contextmanager
@@ -33,23 +51,17 @@ def announced(
     if seconds <= 0:
         yield
         return
-    from numba.core import event
-
     say = say or (lambda line: print(line, file=sys.stderr, flush=True))
     once = threading.Lock()
     said = []
 
-    class Announcer(event.Listener):
-        def on_start(self, ev: event.Event) -> None:
-            with once:
-                if not said:
-                    said.append(True)
-                    say(message(what, seconds))
+    def first(_dispatcher) -> None:
+        with once:
+            if not said:
+                said.append(True)
+                say(message(what, seconds))
 
-        def on_end(self, ev: event.Event) -> None:
-            pass
-
-    with event.install_listener("numba:compile", Announcer()):
+    with _on_compile(first):
         yield
 
 
@@ -120,21 +132,11 @@ def warm(model: str, every: bool = False) -> int:
     many kernels were compiled (0: the cache held them all)."""
     import warnings
 
-    from numba.core import event
-
     from .runs import run
     from .scene import validate
 
     compiled = []
-
-    class Counter(event.Listener):
-        def on_start(self, ev: event.Event) -> None:
-            compiled.append(ev.data["dispatcher"])
-
-        def on_end(self, ev: event.Event) -> None:
-            pass
-
-    with event.install_listener("numba:compile", Counter()), warnings.catch_warnings():
+    with _on_compile(compiled.append), warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a tiny scene's resolution notes are not the point
         for raw in _variants(model, every):
             run(validate(raw))

@@ -2,8 +2,8 @@
 
 :mod:`.kernel` (realizations innermost, the SIMD axis), :mod:`.kernel_nodes` (nodes
 innermost, for a few realizations) and :mod:`.kernel_round` (the round bin) each march one
-block, a compiled ``_march_block(prm, cor, grid, streams, a, e, setup, out)`` that takes the
-whole outputs and the block's realizations a <= r < e. This loop, plain Python, hands them
+block, a compiled ``march_block(prm, cor, grid, streams, a, e, setup, outputs)`` that takes
+the whole outputs and the block's realizations a <= r < e. This loop, plain Python, hands them
 their blocks and stops at the first non-finite value.
 
 The loop is not compiled: numba compiles a function together with everything it calls, so
