@@ -12,8 +12,10 @@ vector arithmetic.
 import pytest
 
 
-@pytest.mark.parametrize("layout", ["march_block", "nodes_march_block"])
+@pytest.mark.parametrize("layout", ["march_block", "round_march_block", "nodes_march_block"])
 def test_the_march_loop_holds_no_reference_counting(ir, layout):
+    """Every compiled march: the plane slot and the round bin realizations innermost, and
+    the nodes-innermost layout."""
     # the loop analysis sees the march's loops and the refcounting of set-up and exit
     assert ir[f"{layout}_loop_blocks"] > 20
     assert ir[f"{layout}_refcounts_outside_loops"] > 0
@@ -32,17 +34,24 @@ def test_every_node_loop_of_the_few_realization_layout_vectorizes(ir, loop):
         assert ir[f"nodes{loop}"]["vector_integer_adds"] > 0
 
 
-@pytest.mark.parametrize("row", ["cfl_row", "_corr_b_row", "cap_row"])
+@pytest.mark.parametrize("row", ["cfl_row", "corr_b_row", "cap_row"])
 def test_loops_gated_by_a_count_count_in_vector_integers(ir, row):
     assert ir[row]["vector_integer_adds"] > 0
 
 
 @pytest.mark.parametrize(
     "row",
-    ["cfl_row", "_corr_b_row", "cap_row", "slope2_row", "_corr_c_coef_row", "_pred_coef_row",
-     "_friction_row", "flux_row"],
+    ["cfl_row", "corr_b_row", "cap_row", "slope2_row", "corr_c_coef_row", "pred_coef_row",
+     "friction_row", "flux_row"],
 )  # fmt: skip
 def test_every_row_loop_vectorizes(ir, row):
+    assert ir[row]["vector_double_ops"] > 0
+
+
+@pytest.mark.parametrize(
+    "row", ["pred_coef_round_row", "pred_cons_round_row", "corr_round_row", "edge_round_row"]
+)
+def test_every_round_bin_row_vectorizes(ir, row):
     assert ir[row]["vector_double_ops"] > 0
 
 
@@ -66,8 +75,8 @@ def test_the_float32_field_loops_run_eight_lanes(ir, loop):
 
 @pytest.mark.parametrize(
     "loop",
-    ["cfl_row", "_corr_b_row", "slope2_row", "_corr_c_coef_row", "_pred_coef_row",
-     "_friction_row", "flux_row", "nodes_slopes", "nodes_jacobian", "nodes_predict_coef",
+    ["cfl_row", "corr_b_row", "slope2_row", "corr_c_coef_row", "pred_coef_row",
+     "friction_row", "flux_row", "nodes_slopes", "nodes_jacobian", "nodes_predict_coef",
      "nodes_flux", "nodes_friction", "nodes_correct"],
 )  # fmt: skip
 def test_float32_loops_compute_in_float32(ir, loop):

@@ -1,9 +1,13 @@
-"""The numba kernel of the staggered central scheme, batched over realizations.
+"""The march of the staggered central scheme, realizations innermost, for every geometry.
 
 It is the algorithm of :mod:`pipeline.equilibrium.reference` (read that module's docstring for
 the scheme), written as loops with the realization axis innermost and contiguous so that the
-inner loops vectorize. Working memory is O(nodes x realizations); only the kept levels at the
-kept nodes are written out. Thin by design: no validation, no labels, no I/O; the controller in
+inner loops vectorize. One description marches the plane slot and the round bin: the round
+bin's geometry is the argument ``geo`` (a :class:`Round` of coefficient rows, or None for the
+plane), a compile-time choice (numba prunes a branch on a None argument before typing), so a
+plane run compiles no round code. The row functions are :mod:`.rows` and :mod:`.rows_round`.
+Working memory is O(nodes x realizations); only the kept levels at the kept nodes are written
+out. Thin by design: no validation, no labels, no I/O; the controller in
 :mod:`pipeline.equilibrium.solver` does that.
 """
 
@@ -13,11 +17,11 @@ from typing import NamedTuple
 
 import numba
 import numpy as np
-from numba.extending import overload, register_jitable
 
-from .. import typed  # noqa: F401  (numba typing of lit, tiny)
 from . import fields as fld
 from . import pointwise as pw
+from . import rows
+from . import rows_round as rnd
 from .effects import (
     STREAM_DENSITY,
     STREAM_DENSITY_FIELD,
@@ -26,7 +30,9 @@ from .effects import (
     STREAM_WALL_FRICTION,
     STREAM_WALL_FRICTION_FIELD,
 )
-from .noise import fill_uniform, short_offsets, sin_sincos_offset, sincos_offset_jit
+from .noise import fill_uniform, short_offsets, sincos_offset_jit
+from .rows import Edge, Step
+from .rows_round import RoundEdge
 
 # The stream numbers and the integers passed as constants, as numpy integers: numba types a
 # Python int as a literal, and a literal argument compiles a specialization of its own (so
@@ -39,33 +45,6 @@ S_PHI_FIELD, S_RHO_FIELD, S_DELTA_FIELD = (
     for v in (STREAM_INTERNAL_FRICTION_FIELD, STREAM_DENSITY_FIELD, STREAM_WALL_FRICTION_FIELD)
 )
 ZERO, ONE = np.int64(0), np.int64(1)
-
-_jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
-
-# The pointwise formulas (pointwise.py) compiled into the kernel and inlined. fmin/fmax
-# become the builtin min/max: one vector instruction each where np.minimum/np.maximum
-# would add NaN selects (the kernel detects non-finite states itself).
-for _f in (
-    pw.clamp_shear,
-    pw.cone_root,
-    pw.sigma_xx_q,
-    pw.jacobian_d,
-    pw.max_speed_d,
-    pw.wall_ratio,
-    pw.wall_state,
-    pw.cap_ratio,
-):
-    register_jitable(_f)
-
-
-@overload(pw.fmin, inline="always")
-def _ov_fmin(a, b):
-    return lambda a, b: min(a, b)
-
-
-@overload(pw.fmax, inline="always")
-def _ov_fmax(a, b):
-    return lambda a, b: max(a, b)
 
 
 class Physics(NamedTuple):
@@ -174,6 +153,26 @@ class EdgeWork(NamedTuple):
     fw_c: np.ndarray  # (2, R) flux sigma_xy of the wall states
 
 
+class Round(NamedTuple):
+    """The round bin's geometry as coefficient rows (geometry.kernel_coefficients), the
+    ``aux`` arrays of a PyClaw solver: what the plane slot's are, ones and zeros, is built
+    into the plane rows."""
+
+    corr: np.ndarray  # (2, 8, nx + 1) in the compute type: CellCoefs of each level parity
+    pred: np.ndarray  # (2, 2, nx + 1) in the compute type: (1/x, axis factor) of the predictor
+    wts: np.ndarray  # (2, nx + 1) float64: the load's r-weights
+
+
+class Context(NamedTuple):
+    """What a store of a level reads besides the state (store_level)."""
+
+    prm: Physics
+    cor: Correlation | None
+    grid: Grid
+    st: Streams
+    ring: bool  # a round bin: the wall of a level is one ring (wall_ratios)
+
+
 @numba.njit(inline="always")
 def outputs_block(out, a, e):
     """The realizations a <= r < e of every output (views)."""
@@ -233,7 +232,7 @@ def fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
             fill_uniform(xi[:m], level, r0, S_PHI, k0, k1, 1.0, 0.0)
         sp0, cp0 = np.sin(phi + g2), np.cos(phi + g2)
         for k in range(m):
-            _friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, sp0, cp0)
+            rows.friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, sp0, cp0)
     elif level == 0:
         # constant in depth: filled once, both buffers (they alternate)
         t0 = pw.cap_ratio(s0, s0 * cg + c0 * sg, c0 * cg - s0 * sg)
@@ -258,7 +257,7 @@ def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
 
     A correlated wall field (cor.delta) is a state, ws.gw, at half level ws.wl[0]: it is
     moved on to ``level`` here (the store of a level and the step from it both ask for it).
-    ``ring`` (a round bin, kernel_round.py): the wall of a level is one ring, so the right
+    ``ring`` (a round bin): the wall of a level is one ring, so the right
     wall takes the left wall's draw."""
     rl, rr, xiw, gw, wl = ws
     r0, k0, k1 = st
@@ -299,289 +298,20 @@ def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
         rr[r] = b
 
 
-# contract: fused multiply-adds (rounding differs from the reference at the 1e-16 level only).
-# Row functions take the 2-D arrays and row indices, not views: a view made inside
-# march_block costs an atomic incref/decref pair that LLVM does not prune there
-# (docs/equilibrium.md). Their loops are short on purpose: a loop that mixes a square
-# root or division with much other work can run slower than two loops.
-_row = numba.njit(
-    cache=True, nogil=True, error_model="numpy", inline="never", fastmath={"contract"}
-)
-
-
-@_row
-def _friction_row(s, tc, q, xi, k, s0, c0, h_scale, sp0, cp0):
-    """sin(phi), cap ratio and 1/(1 - sin^2 phi) of phi (1 + zeta xi), for row k.
-
-    The cap ratio sin(phi) cos(phi + g) / (1 - sin(phi) sin(phi + g)) (g = branch 2 gamma)
-    takes sin and cos of phi + g by the same offset from (sp0, cp0) = sin, cos (phi_0 + g)
-    as sin(phi) from (s0, c0): cos(phi) itself is never needed (fewer multiplies than
-    forming phi + g from sin, cos phi)."""
-    short = short_offsets(h_scale)
-    one = pw.lit(1.0, s0)
-    for r in range(s.shape[1]):
-        sk, spk, cpk = sin_sincos_offset(s0, c0, sp0, cp0, h_scale * xi[k, r], short)
-        s[k, r] = sk
-        one_m = one - sk * sk
-        den = one - sk * spk
-        inv = one / (one_m * den)  # one division for both quotients
-        tc[k, r] = sk * cpk * one_m * inv
-        q[k, r] = den * inv
-
-
-@_row
-def wall_flux_row(fa, fc, iw, c, b, s, q, k, r_w, side, br, coef):
-    """The wall state made from row k (pointwise.wall_state) into row iw: its sigma_xy into
-    fc, and into fa its flux sigma_xx at the source's law, or with the coefficient coupling
-    (``coef``) its sigma_yy, from which edge_row takes sigma_xx with the law and capped
-    cone of the cell the flux enters, like every other flux of that update (a wall flux at
-    the source's sin(phi) broke delta = 0 hydrostatics). Done there, where that cell's
-    coefficients are loaded anyway, rather than in a pass of its own after the level's
-    fields (slower: docs/equilibrium.md)."""
-    for r in range(fa.shape[1]):
-        cw, bw = pw.wall_state(c[k, r], b[k, r], s[k, r], q[k, r], r_w[r], side, br)
-        fa[iw, r] = bw if coef else pw.sigma_xx_q(cw, bw, s[k, r], q[k, r], br)
-        fc[iw, r] = cw
-
-
-@_jit
-def minmod(dm, dp):
-    zero = pw.lit(0.0, dm)
-    return max(min(dm, dp), zero) + min(max(dm, dp), zero)
-
-
-@_jit
-def gminmod(dm, dp, theta):
-    a, b, c = theta * dm, pw.lit(0.5, dm) * (dm + dp), theta * dp
-    zero = pw.lit(0.0, dm)
-    return max(min(a, b, c), zero) + min(max(a, b, c), zero)
-
-
-@_row
-def slope_row(out, v, k, km, kp, theta):
-    """Row k of minmod(theta d-, (d- + d+)/2, theta d+), branch-free. For theta = 1 (the
-    minmod limiter) the mean lies between d- and d+ (rounding is monotone), so the
-    two-argument form gives the same numbers with a third of the work."""
-    if theta == 1.0:
-        for r in range(out.shape[1]):
-            out[k, r] = minmod(v[k, r] - v[km, r], v[kp, r] - v[k, r])
-        return
-    for r in range(out.shape[1]):
-        out[k, r] = gminmod(v[k, r] - v[km, r], v[kp, r] - v[k, r], theta)
-
-
-@_row
-def slope2_row(oc, ob, c, b, k, km, kp, theta):
-    """slope_row of both stresses in one pass. Its loops are written here rather than as
-    two slope_row calls: arrays passed on to another function get an atomic incref/decref
-    pair each on every call, which a run of few realizations feels (docs/equilibrium.md)."""
-    if theta == 1.0:
-        for r in range(oc.shape[1]):
-            oc[k, r] = minmod(c[k, r] - c[km, r], c[kp, r] - c[k, r])
-            ob[k, r] = minmod(b[k, r] - b[km, r], b[kp, r] - b[k, r])
-        return
-    for r in range(oc.shape[1]):
-        oc[k, r] = gminmod(c[k, r] - c[km, r], c[kp, r] - c[k, r], theta)
-        ob[k, r] = gminmod(b[k, r] - b[km, r], b[kp, r] - b[k, r], theta)
-
-
-@_row
-def jac_row(ac, ab, c, b, s, q, k, br):
-    """_jac_d of row k into 1-D rows (the predictor uses them at once). A stress-free node
-    only occurs at y = 0, where all slopes vanish and the realized CFL is not taken."""
-    for r in range(ac.shape[0]):
-        ac[r], ab[r] = pw.jacobian_d(c[k, r], b[k, r], s[k, r], q[k, r], br)
-
-
-@_jit
-def cfl_new(m, ac, ab, lam, lam2):
-    """Whether lam rho may exceed m, rho = (|a_c| + sqrt(a_c^2 + 4 a_b)) / 2: rho is the
-    larger root of rho^2 - |a_c| rho - a_b, so m >= lam rho exactly when m (m - lam |a_c|)
-    - lam^2 a_b >= 0 and m >= lam |a_c| / 2 (m is past the vertex). No square root."""
-    return (m * (m - lam * abs(ac)) - lam2 * ab < pw.lit(0.0, m)) | (
-        pw.lit(2.0, m) * m < lam * abs(ac)
-    )
-
-
-@_row
-def cfl_row(cf, ac, ab, lam):
-    """cf[r] = max(cf[r], lam rho) with rho the row's largest characteristic speed, for
-    the realizations where cfl_new says it may be larger: the square roots are taken only
-    for a row where some realization sets a new maximum, which after the first levels is
-    rare (a record of a stationary sequence). Each column's value depends on its own rows
-    only, so that the node-innermost layout (kernel_nodes.py) gives the same."""
-    lam2 = lam * lam
-    new = 0  # an integer count: a float sum would not vectorize (no reassociation)
-    for r in range(cf.shape[0]):
-        new += 1 if cfl_new(cf[r], ac[r], ab[r], lam, lam2) else 0
-    if new == 0:
-        return
-    for r in range(cf.shape[0]):
-        m = cf[r]
-        v = max(m, lam * pw.max_speed_d(ac[r], ab[r]))
-        # "+ 0.0" makes the stored value a new one, so the store is unconditional: LLVM
-        # turns a conditional store into a masked store, which some CPUs microcode
-        cf[r] = (v if cfl_new(m, ac[r], ab[r], lam, lam2) else m) + pw.lit(0.0, m)
-
-
-@_row
-def flux_row(fa, c, b, s, q, k, br):
-    """Row k of sigma_xx on the cone (passive br = +1, active -1)."""
-    for r in range(fa.shape[1]):
-        fa[k, r] = pw.sigma_xx_q(c[k, r], b[k, r], s[k, r], q[k, r], br)
-
-
-@_jit
-def capped_root(c, b, s2, tc):
-    """sqrt(s^2 b^2 - (1 - s^2) c^2) of (c, b) returned onto a node's capped cone first
-    (s2 = s^2, tc its cap ratio): the root term of that node's sigma_xx."""
-    return pw.cone_root(pw.clamp_shear(c, b, tc), b, s2)
-
-
-@_row
-def _corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, cell, br, lam):
-    """_corr_c_row with both fluxes those of the destination node's law and capped cone
-    (coefficient coupling): one pass, the node's coefficients loaded once; cell = (j, il,
-    ir), the destination row and the source rows either side."""
-    j, il, ir = cell
-    one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
-    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
-    for r in range(out.shape[1]):
-        s2 = s[j, r] * s[j, r]
-        a = one + s2
-        bhr, bhl = bh[ir, r], bh[il, r]
-        root_r = capped_root(ch[ir, r], bhr, s2, tc[j, r])
-        root_l = capped_root(ch[il, r], bhl, s2, tc[j, r])
-        diff = (a * (bhr - bhl) + br * two * (root_r - root_l)) * q[j, r]
-        out[j, r] = (
-            half * ((c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r]))
-            - lam * diff
-        )
-
-
-@_row
-def edge_row(c2, b2, c, b, s, q, tc, w, wk, at, step):
-    """Corrector of the cell j beside a wall (side -1 left, +1 right): the interior half
-    from node k's reconstruction, the wall half from the wall flux (wk.fw_a, wk.fw_c)[iw];
-    ``half``: the wall node kw's own half cell enters too (destination on the nodes).
-
-    at = (iw, j, k, kw, side, half); step = (lam_e, dy, shared, br); wk: EdgeWork. c2, b2
-    are the destination level's state, c, b the source's; s, q, tc, w the destination's."""
-    sc, sb, ch, bh, fa, fw_a, fw_c = wk
-    iw, j, k, kw, side, half = at
-    lam_e, dy, shared, br = step
-    h, quarter = pw.lit(0.5, dy), pw.lit(0.25, dy)
-    for r in range(c2.shape[1]):
-        rc = c[k, r] + side * quarter * sc[k, r]
-        rb = b[k, r] + side * quarter * sb[k, r]
-        if half:
-            rc = h * (c[kw, r] + rc)
-            rb = h * (b[kw, r] + rb)
-        if shared:
-            fin = fa[k, r]
-            fwall = fw_a[iw, r]
-        else:
-            cc_ = pw.clamp_shear(ch[k, r], bh[k, r], tc[j, r])
-            fin = pw.sigma_xx_q(cc_, bh[k, r], s[j, r], q[j, r], br)
-            # the wall state's (c, b) is (fw_c, fw_a) here: its flux with this cell's law
-            cw, bw = fw_c[iw, r], fw_a[iw, r]
-            fwall = pw.sigma_xx_q(pw.clamp_shear(cw, bw, tc[j, r]), bw, s[j, r], q[j, r], br)
-        c2[j, r] = rc + side * lam_e * (fin - fwall)
-        b2[j, r] = rb + side * lam_e * (ch[k, r] - fw_c[iw, r]) + dy * w[j, r]
-
-
-@_row
-def _bh_row(bh, b, sc, w, k, lam, dy):
-    half = pw.lit(0.5, lam)
-    for r in range(bh.shape[1]):
-        bh[k, r] = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
-
-
-@_row
-def _pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, k, step):
-    """Predictor of the quasi-linear form, f' = A u' with A the node's Jacobian;
-    step = (lam, dy)."""
-    lam, dy = step
-    half = pw.lit(0.5, lam)
-    for r in range(ch.shape[1]):
-        y = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
-        x = c[k, r] - half * lam * (ac[r] * sc[k, r] + ab[r] * sb[k, r])
-        bh[k, r] = y
-        ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
-
-
-@_row
-def _ch_row(ch, c, sfa, bh, tc, k, lam):
-    half = pw.lit(0.5, lam)
-    for r in range(ch.shape[1]):
-        ch[k, r] = pw.clamp_shear(c[k, r] - half * lam * sfa[k, r], bh[k, r], tc[k, r])
-
-
-@_row
-def _corr_c_row(out, c, sc, fa, j, il, ir, lam):
-    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
-    for r in range(out.shape[1]):
-        out[j, r] = half * ((c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r])) - (
-            lam * (fa[ir, r] - fa[il, r])
-        )
-
-
-@_jit
-def map_flags(x, y, tc):
-    """1 if the return map must move c = x of a cell with b = y (cap ratio tc), plus 1 if
-    either is nan or inf (x - x is 0 for every finite x): integers, since a float count
-    would not vectorize (no reassociation)."""
-    zero = pw.lit(0.0, y)
-    lim = tc * max(y, zero)
-    return (1 if abs(x) > lim else 0) + (1 if (x - x) + (y - y) != zero else 0)
-
-
-@_row
-def _corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy, c2, tc):
-    """The b corrector of row j; returns the number of cells of row j that the return map
-    must move or that are not finite (the test of cap_row, on c2 already corrected)."""
-    flag = 0
-    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
-    for r in range(out.shape[1]):
-        y = (
-            half * ((b[il, r] + quarter * sb[il, r]) + (b[ir, r] - quarter * sb[ir, r]))
-            - lam * (ch[ir, r] - ch[il, r])
-            + dy * w[j, r]
-        )
-        out[j, r] = y
-        flag += map_flags(c2[j, r], y, tc[j, r])
-    return flag
-
-
-@_row
-def cap_row(c, b, tc, j, caps, nf):
-    """Return map of row j onto the capped cone, counting the cells it moved; nf[r] stays
-    0 unless a value of realization r is nan or inf. A first pass only reads: in most
-    rows no cell moves and none is bad, and then nothing is written (stores are the
-    scarce resource here, one per cycle)."""
-    flag = 0
-    for r in range(c.shape[1]):
-        flag += map_flags(c[j, r], b[j, r], tc[j, r])
-    if flag > 0:
-        cap_apply(c, b, tc, j, caps, nf)
-
-
-@_row
-def cap_apply(c, b, tc, j, caps, nf):
-    for r in range(c.shape[1]):
-        x = c[j, r]
-        y = pw.clamp_shear(x, b[j, r], tc[j, r])
-        caps[r] += 1.0 if y != x else 0.0
-        nf[r] += (x - x) + (b[j, r] - b[j, r])
-        c[j, r] = y
-
-
-@_row
-def any_nonzero(v):
-    for r in range(v.shape[0]):
-        if v[r] != 0.0:
-            return True
-    return False
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def fill_line(s, w, tc, q, xi, m, level, st, prm, cor, fst, geo):
+    """fill_level of the m rows of a level. A round bin's random line (geo not None) is
+    drawn and evaluated on its left half and the axis, then mirrored: the numbers of the
+    rows drawn are those of a whole line (counter streams)."""
+    if geo is None:
+        fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst)
+    else:
+        fill_level(s, w, tc, q, xi, (m + 1) // 2, level, st, prm, cor, fst)
+        if prm.zeta_phi > 0.0 or prm.zeta_rho > 0.0:
+            rnd.mirror_rows(s, m)
+            rnd.mirror_rows(w, m)
+            rnd.mirror_rows(tc, m)
+            rnd.mirror_rows(q, m)
 
 
 # Realizations marched together: as many as keep a block's rows within 2^14 cells (in
@@ -615,18 +345,21 @@ def block_size(n_rows):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def march_block(prm, cor, grid, streams, a, e, setup, outputs):
+def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
     """March one block of R realizations (columns) through the staggered scheme.
 
-    The algorithm is :func:`pipeline.equilibrium.reference.march`, step for step: per half
-    step, slopes and the predictor on the source grid, the wall states and their fluxes,
-    the next level's random fields, the corrector on the destination grid (interior rows,
-    then the two beside the walls), the return map, the non-finite check.
+    The algorithm is :func:`pipeline.equilibrium.reference.march` (or, with ``geo``,
+    :func:`.reference_round.march_round`), step for step: per half step, slopes and the
+    predictor on the source grid, the wall states and their fluxes, the next level's random
+    fields, the corrector on the destination grid (interior rows, then the two beside the
+    walls), the return map, the non-finite check.
 
     Arguments
     ---------
     prm : Physics; cor : Correlation, or None without correlated fields; grid : Grid
         The scalars of the problem.
+    geo : Round, or None
+        The round bin's coefficient rows; None: the plane slot.
     streams : Streams; a, e : int
         The block: realizations streams.r0 + r for a <= r < e (column r - a).
     setup : Setup
@@ -711,28 +444,37 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
     wrow = np.zeros((5, n_real))
     gw = np.zeros((2, n_real))
     wl = np.full(1, -1, dtype=np.int64)
+    if geo is None:
+        ring = np.bool_(False)
+    else:
+        ring = np.bool_(True)  # one wall friction a level
+        wts = geo.wts  # taken here: an array read from a tuple in the loop is a new reference
     # bundles of arrays that are never swapped, made once here: a tuple made in the loop
     # below would be refcounting there (tests/test_kernel_guards.py)
     ws = WallState(rl, rr, xiw, gw, wl)
     fst = FieldState(gphi, grho, wrow)
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
-    ctx = (prm, cor, grid, st, np.bool_(False))
+    ctx = Context(prm, cor, grid, st, ring)
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
     # the depth-constant fields are filled once, into both buffers; random ones every level
     fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, cor, fst)
-    fill_level(s, w, tc, q, xi, m_nodes, ZERO, st, prm, cor, fst)
+    fill_line(s, w, tc, q, xi, m_nodes, ZERO, st, prm, cor, fst, geo)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
         store_level(ZERO, ZERO, c, b, s, tc, q, w, out, setup, ws, ctx)
         j_keep = 1
     if diag:
-        load_integral(load, ZERO, b, m_nodes, per, nx)
+        if geo is None:
+            load_integral(load, ZERO, b, m_nodes, per, nx)
+        else:
+            rnd.load_round(load, ZERO, b, wts, ZERO, m_nodes)
 
     on_nodes = np.bool_(True)
     for n in range(n_half):
+        par = ONE - np.int64(on_nodes)  # the source level's parity, without a branch
         m_src = m_nodes if on_nodes else nx
         m_dst = nx if (on_nodes or per) else nx + 1
 
@@ -742,47 +484,59 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
             km = k - 1 if k > 0 else (m_src - 1 if per else k)
             kp = k + 1 if k < m_src - 1 else (0 if per else k)
             if theta > 0.0 and (per or 0 < k < m_src - 1):
-                slope2_row(sc, sb, c, b, k, km, kp, theta)
+                rows.slope2_row(sc, sb, c, b, k, km, kp, theta)
             else:
                 sc[k, :] = 0.0
                 sb[k, :] = 0.0
-            jac_row(ta, tb, c, b, s, q, k, br)
+            rows.jac_row(ta, tb, c, b, s, q, k, br)
             if n > 0:
-                cfl_row(cfl_max, ta, tb, lam)
+                rows.cfl_row(cfl_max, ta, tb, lam)
             if not conservative:
-                _pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, (lam, dy))
+                if geo is None:
+                    rows.pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, (lam, dy))
+                else:
+                    gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
+                    step3 = (lam, dy, br)
+                    rnd.pred_coef_round_row(ch, bh, c, b, s, w, tc, sc, sb, ta, tb, k, step3, gk)
         if conservative:
             for k in range(m_src):
-                flux_row(fa, c, b, s, q, k, br)
+                rows.flux_row(fa, c, b, s, q, k, br)
             for k in range(m_src):
                 km = k - 1 if k > 0 else (m_src - 1 if per else k)
                 kp = k + 1 if k < m_src - 1 else (0 if per else k)
                 if theta > 0.0 and (per or 0 < k < m_src - 1):
-                    slope_row(sfa, fa, k, km, kp, theta)
+                    rows.slope_row(sfa, fa, k, km, kp, theta)
                 else:
                     sfa[k, :] = 0.0
             for k in range(m_src):
-                _bh_row(bh, b, sc, w, k, lam, dy)
-                _ch_row(ch, c, sfa, bh, tc, k, lam)
+                if geo is None:
+                    rows.bh_row(bh, b, sc, w, k, lam, dy)
+                    rows.ch_row(ch, c, sfa, bh, tc, k, lam)
+                else:
+                    gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
+                    step3 = (lam, dy, br)
+                    rnd.pred_cons_round_row(ch, bh, c, b, s, w, tc, sc, sfa, fa, k, step3, gk)
         shared = conservative or zphi == 0.0
         if shared:
             # one flux per predicted cell, used by both dst cells it borders
             for k in range(m_src):
-                flux_row(fa, ch, bh, s, q, k, br)
+                rows.flux_row(fa, ch, bh, s, q, k, br)
 
         if not per:
-            wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, np.bool_(False))
-            coef = not shared
-            wall_flux_row(fw_a, fw_c, ZERO, ch, bh, s, q, ZERO, rl, -one, br, coef)
-            wall_flux_row(fw_a, fw_c, ONE, ch, bh, s, q, m_src - 1, rr, one, br, coef)
+            wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, ring)
+            # the round bin's wall cells take the wall state's flux themselves
+            coef = ring or not shared
+            rows.wall_flux_row(fw_a, fw_c, ZERO, ch, bh, s, q, ZERO, rl, -one, br, coef)
+            rows.wall_flux_row(fw_a, fw_c, ONE, ch, bh, s, q, m_src - 1, rr, one, br, coef)
             if diag:
                 for side in range(2):  # a loop: a slice assignment compiles numpy's error path
                     for r in range(n_real):
                         wall_shear[n, side, r] = fw_c[side, r]
 
-        fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst)
+        fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst, geo)
 
         # corrector: the interior rows, then the two beside the walls
+        step = Step(lam, dy, shared, br)
         for j in range(m_dst):
             if per:
                 il = (j - (0 if on_nodes else 1)) % m_src
@@ -793,26 +547,48 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
                 il, ir = j, j + 1
             else:
                 il, ir = j - 1, j
-            if shared:
-                _corr_c_row(c2, c, sc, fa, j, il, ir, lam)
+            if geo is None:
+                if shared:
+                    rows.corr_c_row(c2, c, sc, fa, j, il, ir, lam)
+                else:
+                    rows.corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, (j, il, ir), br, lam)
+                flag = rows.corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2)
             else:
-                _corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, (j, il, ir), br, lam)
-            if _corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2) > 0:
-                cap_apply(c2, b2, tc2, j, caps, nf)
+                cf = rnd.cell_coefs(geo.corr, par, j)
+                flag = rnd.corr_round_row(
+                    c2, b2, c, b, s, s2, q2, tc2, w2, wk, (j, il, ir), cf, step
+                )
+            if flag > 0:
+                rows.cap_apply(c2, b2, tc2, j, caps, nf)
         if not per:
-            # on nodes the wall node's own half cell enters whole (kw); the calls are
-            # straight-line code, so that no array reference is held across a branch
+            # the calls are straight-line code, so that no array reference is held across a
+            # branch
             jr = m_dst - 1
-            kl, kwl = (ONE, ZERO) if on_nodes else (ZERO, ZERO)
-            kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
-            lam_e = lam if on_nodes else pw.lit(2.0, lam) * lam
-            step = (lam_e, dy, shared, br)
-            left, right = (ZERO, ZERO, kl, kwl, -one, on_nodes), (ONE, jr, kr, kwr, one, on_nodes)
-            edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, left, step)
-            cap_row(c2, b2, tc2, ZERO, caps, nf)
-            edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, right, step)
-            cap_row(c2, b2, tc2, jr, caps, nf)
-        if any_nonzero(nf):
+            if geo is None:
+                # on nodes the wall node's own half cell enters whole (kw)
+                kl, kwl = (ONE, ZERO) if on_nodes else (ZERO, ZERO)
+                kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
+                lam_e = lam if on_nodes else pw.lit(2.0, lam) * lam
+                e_step = Step(lam_e, dy, shared, br)
+                left = Edge(ZERO, ZERO, kl, kwl, -one, on_nodes)
+                right = Edge(ONE, jr, kr, kwr, one, on_nodes)
+                rows.edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, left, e_step)
+                rows.cap_row(c2, b2, tc2, ZERO, caps, nf)
+                rows.edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, right, e_step)
+                rows.cap_row(c2, b2, tc2, jr, caps, nf)
+            else:
+                if on_nodes:
+                    left = RoundEdge(ZERO, ZERO, ZERO, ONE, ONE, ZERO, np.bool_(True))
+                    right = RoundEdge(ONE, jr, nx - 1, nx, nx - 1, nx, np.bool_(False))
+                else:
+                    left = RoundEdge(ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, np.bool_(True))
+                    right = RoundEdge(ONE, jr, nx - 1, nx - 1, nx - 1, nx - 1, np.bool_(False))
+                cf_l, cf_r = rnd.cell_coefs(geo.corr, par, 0), rnd.cell_coefs(geo.corr, par, jr)
+                rnd.edge_round_row(c2, b2, c, b, s, q, s2, q2, tc2, w2, wk, left, cf_l, step)
+                rows.cap_row(c2, b2, tc2, ZERO, caps, nf)
+                rnd.edge_round_row(c2, b2, c, b, s, q, s2, q2, tc2, w2, wk, right, cf_r, step)
+                rows.cap_row(c2, b2, tc2, jr, caps, nf)
+        if rows.any_nonzero(nf):
             # stop at the first non-finite value, saying where
             for j in range(m_dst):
                 for r in range(n_real):
@@ -826,7 +602,12 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
         q, q2 = q2, q
         on_nodes = not on_nodes
         if diag:
-            load_integral(load, n + 1, b, m_dst, per, nx)
+            # a call of its own for each geometry, and no conditional expression among the
+            # arguments: either leaves reference counting in the march loop
+            if geo is None:
+                load_integral(load, n + 1, b, m_dst, per, nx)
+            else:
+                rnd.load_round(load, n + 1, b, wts, ONE - par, m_dst)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
             store_level(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx)
             j_keep += 1
@@ -835,6 +616,8 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def load_integral(load, lev, b, m, per, nx):
+    """The width integral of sigma_yy of level lev of the plane slot (the trapezoid rule on
+    the nodes, the midpoint rule on the cells)."""
     n_real = load.shape[1]
     dx = 1.0 / nx
     for r in range(n_real):
@@ -849,9 +632,8 @@ def load_integral(load, lev, b, m, per, nx):
 def store_level(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     """Store level ``lev`` (the j-th kept) of the state (c, b) with its s, tc, q, w: the
     kept nodes' stresses (the wall nodes' as their wall states) and the random fields, into
-    out (Outputs); ws: the block's WallState; ctx = (Physics, Correlation, Grid, Streams,
-    ring), ring: a round bin's walls (wall_ratios)."""
-    prm, cor, grid, st, ring = ctx
+    out (Outputs); ws: the block's WallState; ctx: Context."""
+    prm, cor, grid, st, ring = ctx.prm, ctx.cor, ctx.grid, ctx.st, ctx.ring
     out_xy, out_yy, out_xx, out_f, out_fw = out.xy, out.yy, out.xx, out.f, out.fw
     x_idx = setup.x_idx
     rl, rr, xiw = ws.rl, ws.rr, ws.xiw

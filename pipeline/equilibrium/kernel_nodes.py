@@ -8,10 +8,10 @@ CFL, predictor, fluxes, friction, corrector, return map) run over a level's node
 vectorize there, and one call per level serves the block's realizations.
 
 Same numbers, bit for bit (``tests/test_layout.py``): every formula is the expression of
-kernel.py's row functions, compiled with the same flags, and the O(1)-per-level work (wall
+rows.py's row functions, compiled with the same flags, and the O(1)-per-level work (wall
 states and fluxes, the two cells beside the walls, stores, the load, the field random
-numbers) calls kernel.py's own functions on the transposed (nodes, R) views of the same
-memory: a scalar rewrite of those, or the node loops inlined into the march, would contract
+numbers) calls the functions of rows.py and kernel.py on the transposed (nodes, R) views of
+the same memory: a scalar rewrite of those, or the node loops inlined into the march, would contract
 other multiply-adds and change the last bits. The solver picks the layout by ensemble size
 (:data:`NODES_UP_TO`; the crossover is in docs/performance-history.md).
 """
@@ -36,32 +36,37 @@ from .kernel import (
     S_RHO,
     S_RHO_FIELD,
     ZERO,
+    Context,
     EdgeWork,
     FieldState,
     Streams,
     WallState,
     advance_field,
+    field_states,
+    load_integral,
+    outputs_block,
+    store_level,
+)
+from .noise import fill_uniform_nodes, short_offsets, sin_sincos_offset, sincos_offset_jit
+from .rows import (
+    Edge,
+    Step,
     any_nonzero,
     cap_row,
     capped_root,
     cfl_new,
     edge_row,
-    field_states,
     gminmod,
-    load_integral,
     map_flags,
     minmod,
-    outputs_block,
-    store_level,
     wall_flux_row,
 )
-from .noise import fill_uniform_nodes, short_offsets, sin_sincos_offset, sincos_offset_jit
 
 # Ensembles of at most this many realizations run here: the crossover of the two layouts on
 # the work-precision problem (docs/performance-history.md, "Few realizations").
 NODES_UP_TO = 20
 
-# the flags of kernel.py's row functions, so that every expression contracts alike
+# the flags of rows.py's row functions, so that every expression contracts alike
 _nodes = numba.njit(
     cache=True, nogil=True, error_model="numpy", inline="never", fastmath={"contract"}
 )
@@ -69,7 +74,7 @@ _nodes = numba.njit(
 
 @_nodes
 def _slopes(sc, sb, c, b, m, per, theta):
-    """Limited slopes of c and b at the m nodes of a level (kernel.slope2_row)."""
+    """Limited slopes of c and b at the m nodes of a level (rows.slope2_row)."""
     zero = pw.lit(0.0, theta)
     for r in range(c.shape[0]):
         if theta <= zero:
@@ -98,7 +103,7 @@ def _slopes(sc, sb, c, b, m, per, theta):
 
 @_nodes
 def _slope(out, v, m, per, theta):
-    """Limited slope of one quantity (kernel.slope_row)."""
+    """Limited slope of one quantity (rows.slope_row)."""
     zero = pw.lit(0.0, theta)
     for r in range(v.shape[0]):
         if theta <= zero:
@@ -129,7 +134,7 @@ def _jacobian(ta, tb, c, b, s, q, m, br):
 
 @_nodes
 def _cfl(cf, ta, tb, m, lam):
-    """kernel.cfl_row of the m rows, in row order, for realization r. A first pass asks
+    """rows.cfl_row of the m rows, in row order, for realization r. A first pass asks
     whether any row may set a new maximum (none, after the first levels, mostly): it reads
     the maximum it started from, and a row that is not new against that is new against no
     later maximum either, so the sequential pass runs only when needed."""
@@ -178,7 +183,7 @@ def _predict_cons(ch, bh, c, b, sc, sfa, w, tc, m, lam, dy):
 
 @_nodes
 def _friction(s, tc, q, xi, m, s0, c0, h_scale, sp0, cp0):
-    """kernel._friction_row of the m rows."""
+    """rows.friction_row of the m rows."""
     one = pw.lit(1.0, s0)
     short = short_offsets(h_scale)
     for r in range(s.shape[0]):
@@ -231,7 +236,7 @@ def fill_level(s, w, tc, q, xi, xi_v, w_v, m, level, fst, phys, cor):
 @_nodes
 def _correct(c2, b2, c, b, s2, q2, tc2, w2, wk, cells, step):
     """The corrector of cells j0 <= j < j1, fed by nodes il = j + off and ir = il + 1
-    (kernel._corr_c_row or _corr_c_coef_row, then _corr_b_row); returns the count of
+    (rows.corr_c_row or corr_c_coef_row, then corr_b_row); returns the count of
     cells the return map must move or that are not finite. The indices are unsigned: a
     signed index that the compiler cannot prove non-negative (j from a range with a
     run-time start, il = j + off) gets numba's negative-index wraparound, a select that
@@ -322,7 +327,7 @@ def _correct_wrapped(c2, b2, c, b, s2, q2, tc2, w2, wk, cell, step):
 
 @_nodes
 def cap_apply(c, b, tc, j0, j1, caps, nf):
-    """kernel.cap_apply of the cells j0 <= j < j1 (integer counts, so that the loop
+    """rows.cap_apply of the cells j0 <= j < j1 (integer counts, so that the loop
     vectorizes)."""
     for r in range(c.shape[0]):
         n = 0
@@ -389,7 +394,7 @@ NODE_BLOCK = 32
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def march_block(prm, cor, grid, streams, a, e, setup, outputs):
     """kernel.march_block's steps, in its order, on (R, nodes) arrays: the node loops run
-    here; the wall cells, stores and load go to kernel.py's row functions through the
+    here; the wall cells, stores and load go to rows.py's row functions through the
     transposed (nodes, R) views (the suffix T), which are those functions' layout."""
     out = outputs_block(outputs, a, e)
     nx, n_half, dy, theta, conservative, wall = grid
@@ -459,7 +464,7 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
     wkT = EdgeWork(scT, sbT, chT, bhT, faT, fw_a, fw_c)
     phys = (prm, trig, st)
-    ctx = (prm, cor, grid, st, np.bool_(False))
+    ctx = Context(prm, cor, grid, st, np.bool_(False))
 
     for r in range(n_real):
         for k in range(m_nodes):
@@ -520,7 +525,7 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
             cell = (jw, il, (il + 1) % m_src)
             flag += _correct_wrapped(c2, b2, c, b, s2, q2, tc2, w2, wk, cell, step)
         # every computed cell through the map: the identity where none is needed, as in
-        # kernel.cap_apply of a row where some realization needs it (the bounds first: array
+        # rows.cap_apply of a row where some realization needs it (the bounds first: array
         # arguments held across a conditional expression cost a refcount pair)
         ja = 0 if per else 1
         jb = m_dst if per else m_dst - 1
@@ -531,11 +536,11 @@ def march_block(prm, cor, grid, streams, a, e, setup, outputs):
             kl, kwl = (ONE, ZERO) if on_nodes else (ZERO, ZERO)
             kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
             lam_e = lam if on_nodes else pw.lit(2.0, lam) * lam
-            edge = (lam_e, dy, shared, br)
-            left = (ZERO, ZERO, kl, kwl, -one, on_nodes)
+            edge = Step(lam_e, dy, shared, br)
+            left = Edge(ZERO, ZERO, kl, kwl, -one, on_nodes)
             edge_row(c2T, b2T, cT, bT, s2T, q2T, tc2T, w2T, wkT, left, edge)
             cap_row(c2T, b2T, tc2T, ZERO, caps, nf)
-            right = (ONE, jr, kr, kwr, one, on_nodes)
+            right = Edge(ONE, jr, kr, kwr, one, on_nodes)
             edge_row(c2T, b2T, cT, bT, s2T, q2T, tc2T, w2T, wkT, right, edge)
             cap_row(c2T, b2T, tc2T, jr, caps, nf)
         if any_nonzero(nf):

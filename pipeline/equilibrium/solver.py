@@ -14,10 +14,10 @@ import numpy as np
 from ..errors import NonFiniteStressError
 from ..streams import split_seed
 from . import geometry as geo
-from . import kernel, kernel_nodes, kernel_round
+from . import kernel, kernel_nodes
 from .effects import CELLS, EFFECTS, OUTPUTS, WALLS
 from .fields import ar1, bridge_coefficients
-from .march import march_nodes, march_realizations, march_round
+from .march import march_nodes, march_realizations
 from .pointwise import WALL_KINDS
 from .problem import BinProblem
 
@@ -148,10 +148,11 @@ def march(
         np.ascontiguousarray(levels, dtype=np.int64),
         np.ascontiguousarray(nodes, dtype=np.int64),
     )
+    round_rows = None  # the plane slot
     if p.round:
         corr, pred, wts = geo.kernel_coefficients(p.nx)
-        setup = kernel_round.SetupRound(
-            *setup, np.ascontiguousarray(corr, ft), np.ascontiguousarray(pred, ft), wts
+        round_rows = kernel.Round(
+            np.ascontiguousarray(corr, ft), np.ascontiguousarray(pred, ft), wts
         )
     outputs = kernel.Outputs(
         out["sigma_xy"], out["sigma_yy"], out["sigma_xx"], out_f, out_fw, caps, caps_w, cfl,
@@ -159,11 +160,12 @@ def march(
     )  # fmt: skip
     run = march_nodes if layout == "nodes" else march_realizations
     if p.round:
-        run = march_round  # one kernel at every ensemble size (kernel_round.py)
+        run = march_realizations  # the round bin has the realization layout only
     cor = correlation(p)
     r_bad, n_bad, j_bad = run(
         prm,
         cor if cor.phi or cor.rho or cor.delta else None,  # None: no field code compiled
+        round_rows,  # None: no round-bin code compiled
         grid,
         kernel.Streams(realizations.start, k0, k1),
         setup,

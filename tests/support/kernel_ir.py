@@ -8,20 +8,21 @@ import re
 
 import numpy as np
 
-from pipeline.equilibrium import fields, kernel, kernel_nodes
+from pipeline.equilibrium import fields, kernel, kernel_nodes, rows, rows_round
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 
 ROWS = (
     "cfl_row",
-    "_corr_b_row",
+    "corr_b_row",
     "cap_row",
     "slope2_row",
-    "_corr_c_coef_row",
-    "_pred_coef_row",
-    "_friction_row",
+    "corr_c_coef_row",
+    "pred_coef_row",
+    "friction_row",
     "flux_row",
 )
+ROUND_ROWS = ("pred_coef_round_row", "pred_cons_round_row", "corr_round_row", "edge_round_row")
 
 
 FIELD_LOOPS = ("normals64", "read64", "advance_rows", "bridge")
@@ -37,11 +38,20 @@ NODE_LOOPS = (
 )
 
 
-def body(name: str, module=kernel, precision: str = "float64") -> str:
+def body(name: str, module=rows, precision: str = "float64", geometry: str = "plane") -> str:
     """The IR of the function ``name`` itself (not its callees, not the Python wrapper),
-    compiled for arrays of ``precision``."""
+    compiled for arrays of ``precision`` (and, for the march, of the plane slot or the
+    round bin: its ``geo`` argument None or a kernel.Round)."""
     f = getattr(module, name)
-    sig = next(s for s in f.signatures if any(f"array({precision}" in str(a) for a in s))
+
+    def fits(sig) -> bool:
+        if not any(f"array({precision}" in str(a) for a in sig):
+            return False
+        if name != "march_block" or module is not kernel:
+            return True
+        return (str(sig[2]) == "none") == (geometry == "plane")
+
+    sig = next(s for s in f.signatures if fits(s))
     txt = f.inspect_llvm(sig)
     funcs = re.split(r"\n(?=define )", txt)
     pat = re.compile(rf"@_ZN\w*?{len(name)}{name}\w*\(")
@@ -128,6 +138,13 @@ def main() -> None:
         layout="realizations",
     )
     march(p, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",), layout="nodes")
+    # the round bin, both couplings (its predictor rows differ between them)
+    for coupling in ("coefficient", "conservative"):
+        rp = build_problem(
+            30, 15, wall="coulomb", dx=0.1, depth=0.5, zeta_phi=0.1, zeta_delta=0.1,
+            zeta_rho=0.1, geometry="axisymmetric", coupling=coupling,
+        )  # fmt: skip
+        march(rp, range(3), 1, np.array([rp.n_half]), np.array([5]), ("sigma_yy",))
     p32 = dataclasses.replace(p, precision="float32")
     for layout in ("realizations", "nodes"):
         march(p32, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",), layout=layout)
@@ -135,8 +152,13 @@ def main() -> None:
     march(corr32, range(3), 1, np.array([corr.n_half]), np.array([5]), ("sigma_yy",))
     refcount = re.compile(r"call \w* ?void @NRT_(incref|decref)")
     facts = {}
-    for key, module in (("march_block", kernel), ("nodes_march_block", kernel_nodes)):
-        bl = blocks(body("march_block", module))
+    marches = (
+        ("march_block", kernel, "plane"),
+        ("round_march_block", kernel, "round"),
+        ("nodes_march_block", kernel_nodes, "plane"),
+    )
+    for key, module, geometry in marches:
+        bl = blocks(body("march_block", module, geometry=geometry))
         loops = loop_blocks(bl)
         facts[f"{key}_blocks"] = len(bl)
         facts[f"{key}_loop_blocks"] = len(loops)
@@ -150,6 +172,9 @@ def main() -> None:
             "vector_double_ops": len(re.findall(r"<\d+ x double>", ir)),
             "vector_integer_adds": len(re.findall(r"add <\d+ x i64>", ir)),
         }
+    for name in ROUND_ROWS:
+        ir = body(name, rows_round)
+        facts[name] = {"vector_double_ops": len(re.findall(r"<\d+ x double>", ir))}
     for name in ROWS:
         ir = body(name)
         facts[name] = {
@@ -159,7 +184,7 @@ def main() -> None:
     # float32 specializations: double arithmetic inside their loops would mean a constant
     # or scalar that promotes (pipeline.precision)
     double = re.compile(r"= (?:fadd|fsub|fmul|fdiv|fpext|fcmp \w+)[^\n]*double")
-    for module, names, prefix in ((kernel, ROWS, ""), (kernel_nodes, NODE_LOOPS, "nodes")):
+    for module, names, prefix in ((rows, ROWS, ""), (kernel_nodes, NODE_LOOPS, "nodes")):
         for name in names:
             bl = blocks(body(name, module, "float32"))
             loops = loop_blocks(bl)

@@ -1,0 +1,209 @@
+"""The row functions of the round (axisymmetric) bin, realizations innermost.
+
+Where the round bin's half step differs from the plane one (read :mod:`.geometry` for the
+equations and the cells, :mod:`.reference_round` for the scheme): the predictor with the
+geometric source g, the corrector with the r-weighted parts, edge radii and hoop source of
+:func:`.geometry.kernel_coefficients` (a :class:`CellCoefs` per cell), and the r-weighted
+load. Every other step is a plane row (:mod:`.rows`); :mod:`.kernel` marches both.
+
+Compiled without FMA contraction: the corrector mixes a cell's left and right neighbours,
+and a fused a b - c d is not the negative of the fused c d - a b, so contraction would break
+the scheme's exact mirror symmetry (c = 0 on the axis bit for bit).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+
+from . import pointwise as pw
+from .rows import map_flags
+
+
+class CellCoefs(NamedTuple):
+    """The corrector's coefficients of one cell (geometry.kernel_coefficients): parts of
+    the left and right source rows (alpha value, beta slope), edge radii rho and hoop
+    weights eta."""
+
+    alpha_l: float
+    beta_l: float
+    alpha_r: float
+    beta_r: float
+    rho_l: float
+    rho_r: float
+    eta_l: float
+    eta_r: float
+
+
+class RoundEdge(NamedTuple):
+    """Where the corrector of a wall cell reads (edge_round_row): parts from rows kl, kr (a
+    missing part has alpha = beta = 0), the wall state iw made at the wall point kw at the
+    outer edge, the predicted row ke at the inner one."""
+
+    iw: int
+    j: int
+    kl: int
+    kr: int
+    ke: int
+    kw: int
+    wall_left: bool
+
+
+_exact = numba.njit(cache=True, nogil=True, error_model="numpy", inline="never")
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def cell_coefs(corr, par, j):
+    """The CellCoefs of cell j of a level of parity par (0 nodes, 1 cells)."""
+    return CellCoefs(
+        corr[par, 0, j], corr[par, 1, j], corr[par, 2, j], corr[par, 3, j],
+        corr[par, 4, j], corr[par, 5, j], corr[par, 6, j], corr[par, 7, j],
+    )  # fmt: skip
+
+
+@_exact
+def pred_coef_round_row(ch, bh, c, b, s, w, tc, sc, sb, ac, ab, k, step, gk):
+    """rows.pred_coef_row with the geometric source g = ((a - s_tt)/x, c/x) of row k;
+    step = (lam, dy, br), gk = (1/x, the factor of c' on the axis). a is homogeneous of
+    degree one in (c, b), so a = a_c c + a_b b (Euler): the Jacobian the predictor has
+    already gives it without a square root."""
+    lam, dy, br = step
+    inv_x, axis = gk
+    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
+    for r in range(ch.shape[1]):
+        ck, bk, sk = c[k, r], b[k, r], s[k, r]
+        a = ac[r] * ck + ab[r] * bk
+        g_c = (a - half * (a + bk) * (one + br * sk)) * inv_x
+        g_b = ck * inv_x + axis * sc[k, r]
+        y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
+        x = ck - half * lam * (ac[r] * sc[k, r] + ab[r] * sb[k, r]) - half * dy * g_c
+        bh[k, r] = y
+        ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
+
+
+@_exact
+def pred_cons_round_row(ch, bh, c, b, s, w, tc, sc, sfa, fa, k, step, gk):
+    """The conservative coupling's predictor (rows.bh_row, ch_row) with g of row k, its a =
+    fa[k] the source state's flux; step and gk as pred_coef_round_row's."""
+    lam, dy, br = step
+    inv_x, axis = gk
+    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
+    for r in range(ch.shape[1]):
+        ck, bk, a = c[k, r], b[k, r], fa[k, r]
+        g_c = (a - half * (a + bk) * (one + br * s[k, r])) * inv_x
+        g_b = ck * inv_x + axis * sc[k, r]
+        y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
+        bh[k, r] = y
+        ch[k, r] = pw.clamp_shear(ck - half * lam * sfa[k, r] - half * dy * g_c, y, tc[k, r])
+
+
+@_exact
+def corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cell, cf, step):
+    """The corrector of interior cell j from source rows il, ir (cell = (j, il, ir)) with
+    the coefficients cf (CellCoefs); step: rows.Step (shared: the fluxes are wk.fa, the
+    source laws; else each is taken with row j's law and capped cone). Returns the count of
+    cells the return map must move or that are not finite (rows.corr_b_row's). c, b, s are
+    the source level's; s2, q2, tc2, w2 the destination's."""
+    sc, sb, ch, bh, fa = wk.sc, wk.sb, wk.ch, wk.bh, wk.fa
+    j, il, ir = cell
+    al, bl, ar, bt = cf.alpha_l, cf.beta_l, cf.alpha_r, cf.beta_r
+    rl, rr, el, er = cf.rho_l, cf.rho_r, cf.eta_l, cf.eta_r
+    shared, br, lam, dy = step.shared, step.br, step.lam, step.dy
+    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
+    if shared:
+        for r in range(c2.shape[1]):
+            fl, fr = fa[il, r], fa[ir, r]
+            tl = half * (fl + bh[il, r]) * (one + br * s[il, r])
+            tr = half * (fr + bh[ir, r]) * (one + br * s[ir, r])
+            c2[j, r] = (
+                (al * c[il, r] + bl * sc[il, r])
+                + (ar * c[ir, r] + bt * sc[ir, r])
+                - lam * (rr * fr - rl * fl)
+                + lam * (el * tl + er * tr)
+            )
+    else:
+        for r in range(c2.shape[1]):
+            sj, qj, tj = s2[j, r], q2[j, r], tc2[j, r]
+            bhl, bhr = bh[il, r], bh[ir, r]
+            fl = pw.sigma_xx_q(pw.clamp_shear(ch[il, r], bhl, tj), bhl, sj, qj, br)
+            fr = pw.sigma_xx_q(pw.clamp_shear(ch[ir, r], bhr, tj), bhr, sj, qj, br)
+            law = one + br * sj
+            c2[j, r] = (
+                (al * c[il, r] + bl * sc[il, r])
+                + (ar * c[ir, r] + bt * sc[ir, r])
+                - lam * (rr * fr - rl * fl)
+                + lam * (el * (half * (fl + bhl) * law) + er * (half * (fr + bhr) * law))
+            )
+    flag = 0
+    for r in range(c2.shape[1]):
+        y = (
+            (al * b[il, r] + bl * sb[il, r])
+            + (ar * b[ir, r] + bt * sb[ir, r])
+            - lam * (rr * ch[ir, r] - rl * ch[il, r])
+            + dy * w2[j, r]
+        )
+        b2[j, r] = y
+        flag += map_flags(c2[j, r], y, tc2[j, r])
+    return flag
+
+
+@_exact
+def edge_round_row(c2, b2, c, b, s, q, s2, q2, tc2, w2, wk, at, cf, step):
+    """The corrector of the cell at.j beside a wall (at: RoundEdge; wk.fw_a holds the wall
+    state's sigma_yy, wk.fw_c its sigma_xy); c, b, s, q of the source level, the rest, cf
+    and step as corr_round_row's."""
+    sc, sb, ch, bh, fa, fw_a, fw_c = wk
+    iw, j, kl, kr, ke, kw = at.iw, at.j, at.kl, at.kr, at.ke, at.kw
+    al, bl, ar, bt = cf.alpha_l, cf.beta_l, cf.alpha_r, cf.beta_r
+    rl, rr, el, er = cf.rho_l, cf.rho_r, cf.eta_l, cf.eta_r
+    shared, br, lam, dy = step.shared, step.br, step.lam, step.dy
+    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
+    for r in range(c2.shape[1]):
+        cw, bw, ci, bi = fw_c[iw, r], fw_a[iw, r], ch[ke, r], bh[ke, r]
+        if shared:
+            fi = fa[ke, r]
+            ti = half * (fi + bi) * (one + br * s[ke, r])
+            fw = pw.sigma_xx_q(cw, bw, s[kw, r], q[kw, r], br)
+            tw = half * (fw + bw) * (one + br * s[kw, r])
+        else:
+            sj, qj, tj = s2[j, r], q2[j, r], tc2[j, r]
+            law = one + br * sj
+            fi = pw.sigma_xx_q(pw.clamp_shear(ci, bi, tj), bi, sj, qj, br)
+            fw = pw.sigma_xx_q(pw.clamp_shear(cw, bw, tj), bw, sj, qj, br)
+            ti = half * (fi + bi) * law
+            tw = half * (fw + bw) * law
+        if at.wall_left:
+            f_l, t_l, k_l, f_r, t_r, k_r = fw, tw, cw, fi, ti, ci
+        else:
+            f_l, t_l, k_l, f_r, t_r, k_r = fi, ti, ci, fw, tw, cw
+        c2[j, r] = (
+            (al * c[kl, r] + bl * sc[kl, r])
+            + (ar * c[kr, r] + bt * sc[kr, r])
+            - lam * (rr * f_r - rl * f_l)
+            + lam * (el * t_l + er * t_r)
+        )
+        b2[j, r] = (
+            (al * b[kl, r] + bl * sb[kl, r])
+            + (ar * b[kr, r] + bt * sb[kr, r])
+            - lam * (rr * k_r - rl * k_l)
+            + dy * w2[j, r]
+        )
+
+
+@_exact
+def mirror_rows(v, m):
+    """Rows m - 1 - k := rows k (k < m / 2): a line of rings."""
+    for k in range(m // 2):
+        for r in range(v.shape[1]):
+            v[m - 1 - k, r] = v[k, r]
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def load_round(load, lev, b, wts, par, m):
+    """The r-weighted content int |x| sigma_yy dx of level lev (par: 0 nodes, 1 cells)."""
+    for r in range(load.shape[1]):
+        tot = 0.0
+        for k in range(m):
+            tot += wts[par, k] * b[k, r]
+        load[lev, r] = tot
