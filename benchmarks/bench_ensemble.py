@@ -46,16 +46,16 @@ class WriteMeter:
             return p
 
         store.write_atomic = timed
-        import pipeline.ensemble as ens
+        import pipeline.io.shards as shards
 
-        ens.write_atomic = timed
+        shards.write_atomic = timed
         return self
 
     def __exit__(self, *exc):
-        import pipeline.ensemble as ens
+        import pipeline.io.shards as shards
 
         store.write_atomic = self._orig
-        ens.write_atomic = self._orig
+        shards.write_atomic = self._orig
 
 
 def peak_children_rss(stop: threading.Event, out: list):

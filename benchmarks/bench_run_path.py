@@ -28,10 +28,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-import pipeline.ensemble as ens
 import pipeline.equilibrium.solver as eq_solver
-from pipeline.blockfile import BlockFile
+import pipeline.io.shards as shards
 from pipeline.cli import main as cli
+from pipeline.io.netcdf import BlockFile
 from pipeline.models.equilibrium.model import problem_from_scene
 from pipeline.scene import validate
 from pipeline.studies.targets import by_target, record_head, write_record
@@ -77,7 +77,7 @@ class Parts:
     def __enter__(self):
         self._saved = []
         self._lock = threading.Lock()
-        self._timed(ens, "write_atomic", "shard_write")
+        self._timed(shards, "write_atomic", "shard_write")
         self._timed(BlockFile, "write", "block_write")
         self._timed(BlockFile, "close", "finish")
         self._timed(eq_solver, "march", "march")  # the model imports it at each call

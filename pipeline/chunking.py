@@ -59,3 +59,30 @@ def auto_chunk(footprint: Footprint, item_bytes: int = 8) -> int:
     ):
         chunk *= 2
     return chunk
+
+
+def split_block(block: range, parts: int) -> list[range]:
+    """``block`` as at most ``parts`` consecutive sub-ranges of near-equal size."""
+    parts = max(1, min(parts, len(block)))
+    q, r = divmod(len(block), parts)
+    out, a = [], block.start
+    for i in range(parts):
+        b = a + q + (i < r)
+        out.append(range(a, b))
+        a = b
+    return out
+
+
+def taper(block: range, piece: int) -> list[range]:
+    """``block`` as consecutive pieces that halve in size down to about ``piece``.
+
+    Half of what is left is one piece while at least four ``piece`` remain; the rest is
+    ``ceil(rest / piece)`` near-equal pieces (:func:`split_block`), at most ``piece`` each.
+    Started largest first, the large pieces keep the kernel at its rate and the small ones
+    even out the threads' ends."""
+    out, start, rest = [], block.start, len(block)
+    while rest >= 4 * piece:
+        half = rest // 2
+        out.append(range(start, start + half))
+        start, rest = start + half, rest - half
+    return out + split_block(range(start, block.stop), -(-rest // piece))

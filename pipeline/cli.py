@@ -336,7 +336,7 @@ def _cmd_run(args: argparse.Namespace, interrupt_armed: bool = False) -> int:
         except KeyboardInterrupt as exc:
             how = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
             if out.suffix == ".zarr":
-                from .zarrstore import store_state
+                from .io.zarrstore import store_state
 
                 kept = f"{store_state(out)['blocks_recorded']} finished block(s) recorded in"
             else:
@@ -564,8 +564,8 @@ def _cost(e, points) -> str:
 def _cmd_show(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from .io.zarrstore import is_binstress_store
     from .store import open_result
-    from .zarrstore import is_binstress_store
 
     path = Path(args.file)
     if path.is_dir() and not is_binstress_store(path):
@@ -609,7 +609,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
 def _show_folder(path: Path) -> int:
     """A shard folder (``run --shards``): complete (its manifest) or what an interrupted run
     left; any other folder is refused."""
-    from .ensemble import shard_folder_state
+    from .io.shards import shard_folder_state
 
     state = shard_folder_state(path)
     if state["complete"]:

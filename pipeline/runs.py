@@ -39,6 +39,31 @@ def run_block(point: RunPoint | Scene, realizations: range) -> xr.Dataset:
     return cf_attributes(point.model.run_block(point.scene, point.prepared, realizations))
 
 
+def compute_block(
+    point: RunPoint,
+    block: range,
+    write: Callable[[range, xr.Dataset], None],
+    parts: list[xr.Dataset] | None = None,
+) -> int:
+    """Compute a block (or assemble it from ``parts``, its consecutive pieces computed
+    apart: the same numbers, since realization r does not depend on the block it runs in),
+    reduce it to moments if the scene asks, and hand it to ``write`` (the sink's); returns
+    the realizations finished."""
+    ds = run_block(point, block) if parts is None else concat_pieces(list(parts))
+    if reduced(point):
+        from .products import chunk_moments  # with scipy: only a moments-only run needs it
+
+        ds = chunk_moments(ds)
+    write(block, ds)
+    return len(block)
+
+
+def reduced(point: RunPoint) -> bool:
+    """Whether the run's blocks are moments (output.reduce: moments), not realizations."""
+    out = getattr(point.scene, "output", None)
+    return out is not None and getattr(out, "reduce", "none") == "moments"
+
+
 def concat_blocks(parts: list[xr.Dataset]) -> xr.Dataset:
     """Blocks of one run, in realization order, as one dataset (attributes of the first)."""
     if len(parts) == 1:
@@ -54,7 +79,7 @@ def concat_blocks(parts: list[xr.Dataset]) -> xr.Dataset:
 
 
 def concat_pieces(parts: list[xr.Dataset]) -> xr.Dataset:
-    """The pieces of one block, computed apart (:func:`pipeline.ensemble.split_block`), as
+    """The pieces of one block, computed apart (:func:`pipeline.chunking.split_block`), as
     that block: :func:`concat_blocks`, each variable whose first dimension is realization
     concatenated by numpy in one copy."""
     if len(parts) == 1:

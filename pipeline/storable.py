@@ -1,5 +1,5 @@
 """What may be stored: a leaf module (numpy, xarray and the errors only), so that the file
-writer (:mod:`pipeline.store`) and the Zarr store (:mod:`pipeline.zarrstore`) both check
+writer (:mod:`pipeline.store`) and the Zarr store (:mod:`pipeline.io.zarrstore`) both check
 with it without importing each other."""
 
 from __future__ import annotations

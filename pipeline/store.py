@@ -74,7 +74,7 @@ def open_result(path: str | Path, max_bytes: int | None = None, dask: bool = Tru
     name = str(path)
     if not p.exists():
         raise ResultFileError(f"file = {name!r}: no such file")
-    from .zarrstore import is_binstress_store, open_store
+    from .io.zarrstore import is_binstress_store, open_store
 
     if p.is_dir() and is_binstress_store(p):
         release = _read_lock(p)
@@ -223,7 +223,7 @@ def _check_store_path(out: Path, force: bool) -> Path:
     name = str(out)
     if out.exists() and not out.is_dir():
         raise OutputPathError(f"--output = {name!r}: exists and is not a folder (a store is one)")
-    from .zarrstore import is_binstress_store
+    from .io.zarrstore import is_binstress_store
 
     if out.is_dir() and not force and not is_binstress_store(out):
         if any(out.iterdir()):
@@ -376,7 +376,7 @@ def encoding_for(
 ) -> dict[str, dict[str, Any]]:
     """zlib-compressed variables (``complevel`` 0: none), chunked along realization as the
     ensemble was; ``realizations``: the size along realization the file will have, if not
-    the dataset's (a :class:`~pipeline.blockfile.BlockFile` is defined from one block)."""
+    the dataset's (a :class:`~pipeline.io.netcdf.BlockFile` is defined from one block)."""
     enc: dict[str, dict[str, Any]] = {}
     for name, var in ds.data_vars.items():
         e: dict[str, Any] = {"zlib": True, "complevel": complevel} if complevel else {"zlib": False}

@@ -23,7 +23,7 @@ from support.cli_cases import (
     write,
 )
 
-import pipeline.ensemble as ens
+import pipeline.executors as executors
 import pipeline.limits as limits
 from pipeline.cli import main
 from pipeline.ensemble import run_ensemble
@@ -274,7 +274,7 @@ def test_an_address_that_answers_wrongly_is_one_line_within_the_timeout(tmp_path
     finally:
         srv.close()
     assert status == 2 and one_line(err) and "not" in err and address in err, err
-    assert took < ens.SCHEDULER_TIMEOUT_S + 3  # the handshake is bounded by the timeout
+    assert took < executors.SCHEDULER_TIMEOUT_S + 3  # the handshake is bounded by the timeout
     assert not (tmp_path / "r.nc").exists()
 
 

@@ -16,10 +16,10 @@ from support.cli_cases import (
     write,
 )
 
-import pipeline.ensemble as ens
+import pipeline.io.shards as shards
 import pipeline.limits as limits
 import pipeline.store as store
-from pipeline.ensemble import shard_dir_for
+from pipeline.io.shards import shard_dir_for
 from pipeline.scene import validate
 
 
@@ -37,7 +37,7 @@ def test_a_full_disk_is_one_line_and_finished_shards_are_kept(tmp_path, capsys, 
             raise OSError(errno.ENOSPC, "No space left on device", str(path))
         return real(ds, path, **kw)
 
-    monkeypatch.setattr(ens, "write_atomic", full)
+    monkeypatch.setattr(shards, "write_atomic", full)
     status, err = cli_err(capsys, "run", str(scene), "--threads", "1", "-o", str(out))
     assert status == 1 and err.count("\n") == 1 and "no space left on device" in err
     assert len(list(shard_dir_for(out).glob("r*.nc"))) == 2
@@ -103,10 +103,10 @@ def test_a_folder_made_unwritable_mid_run_is_one_line_and_a_rerun_is_identical(
             raise PermissionError(errno.EPERM, "Operation not permitted", str(path))
         return real(ds, path, **kw)
 
-    monkeypatch.setattr(ens, "write_atomic", refused)
+    monkeypatch.setattr(shards, "write_atomic", refused)
     status, _, err = cli(capsys, "run", scene, "--threads", 1, "-o", out)
     assert status == 1 and one_line(err) and "cannot write" in err, err
-    monkeypatch.setattr(ens, "write_atomic", real)
+    monkeypatch.setattr(shards, "write_atomic", real)
     assert cli(capsys, "run", scene, "-o", out)[0] == 0
     clean = tmp_path / "clean.nc"
     assert cli(capsys, "run", scene, "-o", clean)[0] == 0

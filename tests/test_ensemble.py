@@ -12,8 +12,10 @@ import pytest
 import xarray as xr
 import yaml
 
-from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for, split_block, taper
+from pipeline.chunking import split_block, taper
+from pipeline.ensemble import run_ensemble, scene_key
 from pipeline.errors import SchedulerError, ShardWarning
+from pipeline.io.shards import shard_dir_for
 from pipeline.point import resolve
 from pipeline.runs import chunks, run, run_block
 from pipeline.scene import apply_overrides, validate
@@ -98,16 +100,17 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
     # on n = 2 threads the last n blocks of a window are computed in pieces tapering to
     # 1/(4 n^2) of their realizations (MIN_PIECE 1 here, to split small blocks); a run of one
     # block is all pieces; one thread never splits. Shards and file: the same.
-    import pipeline.ensemble as ens
+    import pipeline.chunking as chunking
+    import pipeline.runs as runs
 
-    monkeypatch.setattr(ens, "MIN_PIECE", 1)
+    monkeypatch.setattr(chunking, "MIN_PIECE", 1)
     started = []
 
     def counted(scene, block):
         started.append(block)
         return run_block(scene, block)
 
-    monkeypatch.setattr(ens, "run_block", counted)
+    monkeypatch.setattr(runs, "run_block", counted)
     for overrides, tail, sizes in (
         # five blocks of 2: the last two in pieces of ceil(4 / 16) = 1
         (["ensemble.realizations=10", "ensemble.chunk=2"], range(6, 10), [1, 1, 1, 1]),
@@ -136,12 +139,13 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
 
 
 def test_a_run_over_several_windows_is_the_same_file_and_reports_every_block(tmp_path, monkeypatch):
-    import pipeline.ensemble as ens
+    import pipeline.chunking as chunking
+    import pipeline.executors as executors
 
     scene = validate(apply_overrides(EQ, ["ensemble.realizations=11", "ensemble.chunk=2"]))
     one = data(run_ensemble(scene, tmp_path / "one.nc", threads=1))
-    monkeypatch.setattr(ens, "WINDOW_PER_THREAD", 1)  # windows of two blocks: 2, 2, 2
-    monkeypatch.setattr(ens, "MIN_PIECE", 1)
+    monkeypatch.setattr(executors, "WINDOW_PER_THREAD", 1)  # windows of two blocks: 2, 2, 2
+    monkeypatch.setattr(chunking, "MIN_PIECE", 1)
     reported = []
     two = data(run_ensemble(scene, tmp_path / "two.nc", threads=2, progress=reported.append))
     assert sorted(reported) == [1] + [2] * 5  # once a block, pieces or not
@@ -149,20 +153,27 @@ def test_a_run_over_several_windows_is_the_same_file_and_reports_every_block(tmp
 
 
 def test_a_windows_whole_blocks_start_first_then_its_pieces_largest_first(tmp_path, monkeypatch):
-    # dask's own order (dask.order) may start pieces first; _StartOrder sets it. One worker
-    # thread starts tasks exactly in the order the scheduler pops them.
-    import dask
-
-    import pipeline.ensemble as ens
+    # the window's tasks for two threads, started on one: a thread pool starts tasks in
+    # the order they are submitted
+    import pipeline.chunking as chunking
+    from pipeline.executors import Threads
 
     started = []
-    monkeypatch.setattr(ens, "run_block", lambda scene, b: started.append(b) or run_block(scene, b))
-    monkeypatch.setattr(ens, "MIN_PIECE", 2)
+
+    def piece(point, b):
+        started.append(b)
+        return run_block(point, b)
+
+    def whole(point, b, write, parts):
+        if parts is None:
+            started.append(b)
+        return len(b)
+
+    monkeypatch.setattr(chunking, "MIN_PIECE", 2)
     point = resolve(validate(apply_overrides(EQ, ["ensemble.realizations=13", "ensemble.chunk=5"])))
-    batch = [(b, tmp_path / f"{b.start}.nc") for b in chunks(13, 5)]  # 5, 5, 3
-    tasks, order = ens._window_tasks(point, batch, 2, None, None, "k", False, False, 0)
-    with ens._StartOrder(order):
-        dask.compute(*tasks, scheduler="threads", num_workers=1)
+    tasks = Threads(2).window(point, chunks(13, 5), None, whole, piece)  # 5, 5, 3
+    for fn, *args in tasks:
+        fn(*args)
     # the last two blocks (5 + 3) in pieces of MIN_PIECE = 2 (8 / 16 is less): 2 + 2 + 1 and
     # 2 + 1, whole block first, then the pieces largest first
     assert started == [range(0, 5), range(5, 7), range(7, 9), range(10, 12), range(9, 10),
@@ -194,14 +205,14 @@ def test_the_file_written_block_by_block_is_the_file_combined_from_the_shards(
     # and encoding, realization only made unlimited
     import netCDF4
 
-    from pipeline.ensemble import combine_shards
+    from pipeline.io.netcdf import combine_shards
     from pipeline.store import write_atomic
 
     scene = validate(apply_overrides(raw, ["ensemble.realizations=13", "ensemble.chunk=2"]))
     kw = {"float32": stored32, "compress": level, "threads": 2}
     blocks_file = run_ensemble(scene, tmp_path / "blocks.nc", **kw)
     folder = run_ensemble(scene, tmp_path / "s.nc", keep_shards=True, **kw)
-    combined = combine_shards(sorted(folder.glob("r*.nc")), scene)
+    combined = combine_shards(sorted(folder.glob("r*.nc")), resolve(scene))
     write_atomic(combined, tmp_path / "combined.nc", stored32, 2, level)
     combined.close()
     a, b = data(blocks_file), data(tmp_path / "combined.nc")
@@ -281,19 +292,19 @@ def test_a_killed_run_resumes_from_its_finished_shards(tmp_path):
     assert not out.exists()
     # resume in-process, watching which shards get written
     written = []
-    import pipeline.ensemble as ens
+    import pipeline.runs as runs
 
-    real = ens._compute_shard
+    real = runs.compute_block
 
-    def spy(scene, block, path, key, float32, keep=False, **kw):
-        written.append(os.path.basename(path))
-        return real(scene, block, path, key, float32, keep, **kw)
+    def spy(point, block, write, parts=None):
+        written.append(f"r{block.start:09d}-{block.stop:09d}.nc")
+        return real(point, block, write, parts)
 
-    ens._compute_shard = spy
+    runs.compute_block = spy
     try:
         result = data(run_ensemble(validate(raw), out))
     finally:
-        ens._compute_shard = real
+        runs.compute_block = real
     assert not set(written) & set(done), "finished shards were recomputed"
     assert len(written) == 20 - len(done)
     uninterrupted = data(run_ensemble(validate(raw), tmp_path / "u.nc"))

@@ -20,9 +20,10 @@ from support.cli_cases import (
     write,
 )
 
-import pipeline.ensemble as ens
+import pipeline.runs as runs
 import pipeline.store as store
-from pipeline.ensemble import run_ensemble, shard_dir_for
+from pipeline.ensemble import run_ensemble
+from pipeline.io.shards import shard_dir_for
 from pipeline.scene import apply_overrides, validate
 
 
@@ -50,7 +51,7 @@ def test_a_temporary_file_of_a_killed_run_is_cleaned_by_the_next(tmp_path, capsy
 def test_ctrl_c_says_in_one_line_what_was_kept_and_a_rerun_resumes(tmp_path, capsys, monkeypatch):
     scene = write(tmp_path / "s.yaml", EQ_FILES)
     out = tmp_path / "r.nc"
-    real = ens._compute_shard
+    real = runs.compute_block
     done = []
 
     def interrupted(*a, **k):
@@ -59,11 +60,11 @@ def test_ctrl_c_says_in_one_line_what_was_kept_and_a_rerun_resumes(tmp_path, cap
         done.append(1)
         return real(*a, **k)
 
-    monkeypatch.setattr(ens, "_compute_shard", interrupted)
+    monkeypatch.setattr(runs, "compute_block", interrupted)
     status, err = cli_err(capsys, "run", str(scene), "--threads", "1", "-o", str(out))
     assert status == 130 and err.count("\n") == 1
     assert "2 finished chunk(s) kept" in err and "resume" in err
-    monkeypatch.setattr(ens, "_compute_shard", real)
+    monkeypatch.setattr(runs, "compute_block", real)
     assert cli_err(capsys, "run", str(scene), "-o", str(out))[0] == 0
     clean = run_ensemble(validate(EQ_FILES), tmp_path / "clean.nc")
     with xr.open_dataset(out) as a, xr.open_dataset(clean) as b:
@@ -122,7 +123,7 @@ def test_kills_at_random_points_of_shard_writing_and_combine_lose_nothing(tmp_pa
 def test_sigterm_is_one_line_cleans_up_and_the_run_resumes(tmp_path, capsys, monkeypatch):
     scene = write(tmp_path / "s.yaml", SDE)
     out = tmp_path / "r.nc"
-    real, done = ens._compute_shard, []
+    real, done = runs.compute_block, []
 
     def terminated(*a, **k):
         if len(done) == 2:
@@ -134,14 +135,14 @@ def test_sigterm_is_one_line_cleans_up_and_the_run_resumes(tmp_path, capsys, mon
         done.append(1)
         return real(*a, **k)
 
-    monkeypatch.setattr(ens, "_compute_shard", terminated)
+    monkeypatch.setattr(runs, "compute_block", terminated)
     before = signal.getsignal(signal.SIGTERM)
     status, _, err = cli(capsys, "run", scene, "--threads", 1, "-o", out)
     assert status == 143 and one_line(err), err
     assert "terminated (SIGTERM): 2 finished chunk(s) kept" in err
     assert signal.getsignal(signal.SIGTERM) is before  # restored for whoever called main
     assert not list(tmp_path.glob(".r.nc*")), "the temporary file and the lock are removed"
-    monkeypatch.setattr(ens, "_compute_shard", real)
+    monkeypatch.setattr(runs, "compute_block", real)
     assert cli(capsys, "run", scene, "-o", out)[0] == 0
     clean = tmp_path / "clean.nc"
     assert cli(capsys, "run", scene, "-o", clean)[0] == 0

@@ -49,7 +49,14 @@ def test_every_row_loop_vectorizes(ir, row):
 
 
 @pytest.mark.parametrize(
-    "row", ["pred_coef_round_row", "pred_cons_round_row", "corr_round_row", "edge_round_row"]
+    "row",
+    [
+        "pred_coef_round_row",
+        "pred_cons_round_row",
+        "corr_round_row",
+        "edge_c_round_row",
+        "edge_b_round_row",
+    ],
 )
 def test_every_round_bin_row_vectorizes(ir, row):
     assert ir[row]["vector_double_ops"] > 0

@@ -85,7 +85,7 @@ def test_an_interrupt_while_the_command_starts_is_one_line_and_no_traceback(tmp_
 
 @pytest.mark.skipif(BINSTRESS is None, reason="the binstress command is not installed")
 def test_an_interrupted_store_run_counts_the_blocks_its_store_recorded(tmp_path):
-    from pipeline.zarrstore import store_state
+    from pipeline.io.zarrstore import store_state
 
     out = tmp_path / "o.zarr"
     p = subprocess.Popen(

@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.ensemble import run_ensemble, scene_key, shard_dir_for
+from pipeline.ensemble import run_ensemble, scene_key
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import kept_levels, kept_nodes, march
 from pipeline.errors import PrecisionWarning, SceneError
+from pipeline.io.shards import shard_dir_for
 from pipeline.janssen.closed_forms import alpha, stochastic_moments
 from pipeline.janssen.ou import OuProblem, simulate_ou
 from pipeline.janssen.sde import SdeProblem, simulate

@@ -18,8 +18,10 @@ from support.cli_cases import (
 )
 
 import pipeline.ensemble as ens
-from pipeline.ensemble import MANIFEST, run_ensemble, shard_dir_for
+import pipeline.runs as runs
+from pipeline.ensemble import run_ensemble
 from pipeline.errors import ShardWarning
+from pipeline.io.shards import MANIFEST, shard_dir_for, shard_status
 from pipeline.scene import validate
 
 
@@ -59,7 +61,7 @@ def test_a_killed_shard_run_is_reported_incomplete_and_a_finished_one_complete(
 ):
     out = tmp_path / "r.nc"
     scene = write(tmp_path / "s.yaml", SDE)
-    real, done = ens._compute_shard, []
+    real, done = runs.compute_block, []
 
     def killed(*a, **k):
         if len(done) == 2:
@@ -67,14 +69,14 @@ def test_a_killed_shard_run_is_reported_incomplete_and_a_finished_one_complete(
         done.append(1)
         return real(*a, **k)
 
-    monkeypatch.setattr(ens, "_compute_shard", killed)
+    monkeypatch.setattr(runs, "compute_block", killed)
     status = cli(capsys, "run", scene, "--shards", "--threads", 1, "-o", out)[0]
     assert status == 130
     folder = shard_dir_for(out)
     assert not (folder / MANIFEST).exists()
     status, text, _ = cli(capsys, "show", folder)
     assert status == 1 and "INCOMPLETE" in text and "2 shard file(s)" in text
-    monkeypatch.setattr(ens, "_compute_shard", real)
+    monkeypatch.setattr(runs, "compute_block", real)
     assert cli(capsys, "run", scene, "--shards", "-o", out)[0] == 0
     status, text, _ = cli(capsys, "show", folder)
     assert status == 0 and "complete shard folder" in text and "300 realizations" in text
@@ -123,7 +125,7 @@ def test_a_flip_in_the_data_is_caught_by_the_checksum(tmp_path):
     shard = sorted(folder.glob("r*.nc"))[0]
     with netCDF4.Dataset(shard, "a") as nc:  # a well-formed file whose numbers changed
         nc["sigma_yy"][0, 0, 0] = nc["sigma_yy"][0, 0, 0] + 1e-3
-    assert ens.shard_status(shard, ens.scene_key(scene), range(0, 6)) == "damaged"
+    assert shard_status(shard, ens.scene_key(scene), range(0, 6)) == "damaged"
     with pytest.warns(ShardWarning, match="failing their checksum"):
         out = run_ensemble(scene, tmp_path / "r.nc")
     with xr.open_dataset(out) as ds:
@@ -158,7 +160,7 @@ def test_float32_shards_are_not_merged_into_a_float64_result(tmp_path):
 def test_a_crash_in_the_final_step_leaves_a_resumable_run_and_no_partial_file(
     tmp_path, monkeypatch
 ):
-    from pipeline.blockfile import BlockFile
+    from pipeline.io.netcdf import BlockFile
 
     scene = validate(EQ_FILES)
     real = BlockFile.close

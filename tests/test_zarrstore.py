@@ -18,7 +18,7 @@ import xarray as xr
 import yaml
 
 import pipeline.ensemble as ens
-import pipeline.zarrstore as zs
+import pipeline.io.zarrstore as zs
 from pipeline.cli import main
 from pipeline.errors import ShardWarning
 
@@ -131,7 +131,7 @@ def test_a_chunk_file_that_fails_to_write_leaves_no_file(tmp_path, monkeypatch):
     """A chunk file is whole or absent: a full disk half way leaves nothing behind."""
     import builtins
 
-    from pipeline import zarrstore
+    from pipeline.io import zarrstore
 
     real_open = builtins.open
 

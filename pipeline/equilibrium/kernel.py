@@ -497,7 +497,7 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
                 else:
                     gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
                     step3 = (lam, dy, br)
-                    rnd.pred_coef_round_row(ch, bh, c, b, s, w, tc, sc, sb, ta, tb, k, step3, gk)
+                    rnd.pred_coef_round_row(wk, c, b, s, w, tc, ta, tb, k, step3, gk)
         if conservative:
             for k in range(m_src):
                 rows.flux_row(fa, c, b, s, q, k, br)
@@ -515,7 +515,7 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
                 else:
                     gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
                     step3 = (lam, dy, br)
-                    rnd.pred_cons_round_row(ch, bh, c, b, s, w, tc, sc, sfa, fa, k, step3, gk)
+                    rnd.pred_cons_round_row(wk, c, b, s, w, tc, sfa, k, step3, gk)
         shared = conservative or zphi == 0.0
         if shared:
             # one flux per predicted cell, used by both dst cells it borders
@@ -554,10 +554,8 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
                     rows.corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, (j, il, ir), br, lam)
                 flag = rows.corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2)
             else:
-                cf = rnd.cell_coefs(geo.corr, par, j)
-                flag = rnd.corr_round_row(
-                    c2, b2, c, b, s, s2, q2, tc2, w2, wk, (j, il, ir), cf, step
-                )
+                cf = rnd.cell_coefs(geo.corr, par, j, il, ir)
+                flag = rnd.corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step)
             if flag > 0:
                 rows.cap_apply(c2, b2, tc2, j, caps, nf)
         if not per:
@@ -583,10 +581,13 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
                 else:
                     left = RoundEdge(ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, np.bool_(True))
                     right = RoundEdge(ONE, jr, nx - 1, nx - 1, nx - 1, nx - 1, np.bool_(False))
-                cf_l, cf_r = rnd.cell_coefs(geo.corr, par, 0), rnd.cell_coefs(geo.corr, par, jr)
-                rnd.edge_round_row(c2, b2, c, b, s, q, s2, q2, tc2, w2, wk, left, cf_l, step)
+                cf_l = rnd.cell_coefs(geo.corr, par, ZERO, ZERO, ZERO)
+                cf_r = rnd.cell_coefs(geo.corr, par, jr, ZERO, ZERO)
+                rnd.edge_c_round_row(c2, c, s, q, s2, q2, tc2, wk, left, cf_l, step)
+                rnd.edge_b_round_row(b2, b, w2, wk, left, cf_l, step)
                 rows.cap_row(c2, b2, tc2, ZERO, caps, nf)
-                rnd.edge_round_row(c2, b2, c, b, s, q, s2, q2, tc2, w2, wk, right, cf_r, step)
+                rnd.edge_c_round_row(c2, c, s, q, s2, q2, tc2, wk, right, cf_r, step)
+                rnd.edge_b_round_row(b2, b, w2, wk, right, cf_r, step)
                 rows.cap_row(c2, b2, tc2, jr, caps, nf)
         if rows.any_nonzero(nf):
             # stop at the first non-finite value, saying where

@@ -22,10 +22,13 @@ from .rows import map_flags
 
 
 class CellCoefs(NamedTuple):
-    """The corrector's coefficients of one cell (geometry.kernel_coefficients): parts of
-    the left and right source rows (alpha value, beta slope), edge radii rho and hoop
-    weights eta."""
+    """One cell of the corrector: the destination row j and its source rows il, ir, and its
+    coefficients (geometry.kernel_coefficients): parts of the left and right source rows
+    (alpha value, beta slope), edge radii rho and hoop weights eta."""
 
+    j: int
+    il: int
+    ir: int
     alpha_l: float
     beta_l: float
     alpha_r: float
@@ -54,20 +57,23 @@ _exact = numba.njit(cache=True, nogil=True, error_model="numpy", inline="never")
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def cell_coefs(corr, par, j):
-    """The CellCoefs of cell j of a level of parity par (0 nodes, 1 cells)."""
+def cell_coefs(corr, par, j, il, ir):
+    """The CellCoefs of cell j (from rows il, ir) of a level of parity par (0 nodes, 1
+    cells)."""
     return CellCoefs(
-        corr[par, 0, j], corr[par, 1, j], corr[par, 2, j], corr[par, 3, j],
+        j, il, ir, corr[par, 0, j], corr[par, 1, j], corr[par, 2, j], corr[par, 3, j],
         corr[par, 4, j], corr[par, 5, j], corr[par, 6, j], corr[par, 7, j],
     )  # fmt: skip
 
 
 @_exact
-def pred_coef_round_row(ch, bh, c, b, s, w, tc, sc, sb, ac, ab, k, step, gk):
+def pred_coef_round_row(wk, c, b, s, w, tc, ac, ab, k, step, gk):
     """rows.pred_coef_row with the geometric source g = ((a - s_tt)/x, c/x) of row k;
     step = (lam, dy, br), gk = (1/x, the factor of c' on the axis). a is homogeneous of
     degree one in (c, b), so a = a_c c + a_b b (Euler): the Jacobian the predictor has
-    already gives it without a square root."""
+    already gives it without a square root. wk: kernel.EdgeWork (its slopes and predicted
+    rows)."""
+    sc, sb, ch, bh = wk.sc, wk.sb, wk.ch, wk.bh
     lam, dy, br = step
     inv_x, axis = gk
     half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
@@ -83,9 +89,10 @@ def pred_coef_round_row(ch, bh, c, b, s, w, tc, sc, sb, ac, ab, k, step, gk):
 
 
 @_exact
-def pred_cons_round_row(ch, bh, c, b, s, w, tc, sc, sfa, fa, k, step, gk):
+def pred_cons_round_row(wk, c, b, s, w, tc, sfa, k, step, gk):
     """The conservative coupling's predictor (rows.bh_row, ch_row) with g of row k, its a =
-    fa[k] the source state's flux; step and gk as pred_coef_round_row's."""
+    fa[k] the source state's flux (wk.fa); wk, step and gk as pred_coef_round_row's."""
+    sc, ch, bh, fa = wk.sc, wk.ch, wk.bh, wk.fa
     lam, dy, br = step
     inv_x, axis = gk
     half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
@@ -99,14 +106,14 @@ def pred_cons_round_row(ch, bh, c, b, s, w, tc, sc, sfa, fa, k, step, gk):
 
 
 @_exact
-def corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cell, cf, step):
-    """The corrector of interior cell j from source rows il, ir (cell = (j, il, ir)) with
-    the coefficients cf (CellCoefs); step: rows.Step (shared: the fluxes are wk.fa, the
+def corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step):
+    """The corrector of interior cell cf.j from source rows cf.il, cf.ir with the
+    coefficients cf (CellCoefs); step: rows.Step (shared: the fluxes are wk.fa, the
     source laws; else each is taken with row j's law and capped cone). Returns the count of
     cells the return map must move or that are not finite (rows.corr_b_row's). c, b, s are
     the source level's; s2, q2, tc2, w2 the destination's."""
     sc, sb, ch, bh, fa = wk.sc, wk.sb, wk.ch, wk.bh, wk.fa
-    j, il, ir = cell
+    j, il, ir = cf.j, cf.il, cf.ir
     al, bl, ar, bt = cf.alpha_l, cf.beta_l, cf.alpha_r, cf.beta_r
     rl, rr, el, er = cf.rho_l, cf.rho_r, cf.eta_l, cf.eta_r
     shared, br, lam, dy = step.shared, step.br, step.lam, step.dy
@@ -149,15 +156,15 @@ def corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cell, cf, step):
 
 
 @_exact
-def edge_round_row(c2, b2, c, b, s, q, s2, q2, tc2, w2, wk, at, cf, step):
-    """The corrector of the cell at.j beside a wall (at: RoundEdge; wk.fw_a holds the wall
-    state's sigma_yy, wk.fw_c its sigma_xy); c, b, s, q of the source level, the rest, cf
-    and step as corr_round_row's."""
-    sc, sb, ch, bh, fa, fw_a, fw_c = wk
+def edge_c_round_row(c2, c, s, q, s2, q2, tc2, wk, at, cf, step):
+    """The sigma_xy corrector of the cell at.j beside a wall (at: RoundEdge; wk.fw_a holds
+    the wall state's sigma_yy, wk.fw_c its sigma_xy); c, s, q of the source level, s2, q2,
+    tc2 of the destination, cf and step as corr_round_row's."""
+    sc, ch, bh, fa, fw_a, fw_c = wk.sc, wk.ch, wk.bh, wk.fa, wk.fw_a, wk.fw_c
     iw, j, kl, kr, ke, kw = at.iw, at.j, at.kl, at.kr, at.ke, at.kw
     al, bl, ar, bt = cf.alpha_l, cf.beta_l, cf.alpha_r, cf.beta_r
     rl, rr, el, er = cf.rho_l, cf.rho_r, cf.eta_l, cf.eta_r
-    shared, br, lam, dy = step.shared, step.br, step.lam, step.dy
+    shared, br, lam = step.shared, step.br, step.lam
     half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
     for r in range(c2.shape[1]):
         cw, bw, ci, bi = fw_c[iw, r], fw_a[iw, r], ch[ke, r], bh[ke, r]
@@ -174,15 +181,31 @@ def edge_round_row(c2, b2, c, b, s, q, s2, q2, tc2, w2, wk, at, cf, step):
             ti = half * (fi + bi) * law
             tw = half * (fw + bw) * law
         if at.wall_left:
-            f_l, t_l, k_l, f_r, t_r, k_r = fw, tw, cw, fi, ti, ci
+            f_l, t_l, f_r, t_r = fw, tw, fi, ti
         else:
-            f_l, t_l, k_l, f_r, t_r, k_r = fi, ti, ci, fw, tw, cw
+            f_l, t_l, f_r, t_r = fi, ti, fw, tw
         c2[j, r] = (
             (al * c[kl, r] + bl * sc[kl, r])
             + (ar * c[kr, r] + bt * sc[kr, r])
             - lam * (rr * f_r - rl * f_l)
             + lam * (el * t_l + er * t_r)
         )
+
+
+@_exact
+def edge_b_round_row(b2, b, w2, wk, at, cf, step):
+    """The sigma_yy corrector of the cell at.j beside a wall (edge_c_round_row's)."""
+    sb, ch, fw_c = wk.sb, wk.ch, wk.fw_c
+    iw, j, kl, kr, ke = at.iw, at.j, at.kl, at.kr, at.ke
+    al, bl, ar, bt = cf.alpha_l, cf.beta_l, cf.alpha_r, cf.beta_r
+    rl, rr = cf.rho_l, cf.rho_r
+    lam, dy = step.lam, step.dy
+    for r in range(b2.shape[1]):
+        cw, ci = fw_c[iw, r], ch[ke, r]
+        if at.wall_left:
+            k_l, k_r = cw, ci
+        else:
+            k_l, k_r = ci, cw
         b2[j, r] = (
             (al * b[kl, r] + bl * sb[kl, r])
             + (ar * b[kr, r] + bt * sb[kr, r])

@@ -22,7 +22,13 @@ ROWS = (
     "friction_row",
     "flux_row",
 )
-ROUND_ROWS = ("pred_coef_round_row", "pred_cons_round_row", "corr_round_row", "edge_round_row")
+ROUND_ROWS = (
+    "pred_coef_round_row",
+    "pred_cons_round_row",
+    "corr_round_row",
+    "edge_c_round_row",
+    "edge_b_round_row",
+)
 
 
 FIELD_LOOPS = ("normals64", "read64", "advance_rows", "bridge")

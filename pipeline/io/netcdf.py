@@ -1,4 +1,10 @@
-"""A run's result file, written block by block while the ensemble is still computing.
+"""The NetCDF result of a run: a file written block by block while the ensemble computes.
+
+:class:`NetCDFSink` is the sink (the protocol of :mod:`pipeline.io.sinks`) of a ``.nc`` output: its
+shard folder (:mod:`.shards`) is the run's resume record, and the result file is a
+:class:`BlockFile` that each task writes its block into right after the block's shard; a
+run whose blocks are moments (``output.reduce: moments``, a few numbers each) combines them
+at its end instead.
 
 Why: writing each chunk's shard and then, at the run's end, concatenating every block and
 writing the whole result again runs on one thread with the others idle (docs/performance-history.md
@@ -28,7 +34,10 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
-from .store import HDF5_WRITE_LOCK, prepared_for_writing, temporary_path
+from ..point import RunPoint
+from ..runs import concat_blocks, reduced
+from ..store import HDF5_WRITE_LOCK, prepared_for_writing, temporary_path, write_atomic
+from .shards import ShardFolder, shard_path
 
 #: attributes a block carries for its shard only
 SHARD_ATTRS = ("shard_key", "shard_start", "shard_stop", "data_crc32")
@@ -165,3 +174,93 @@ def _same(a, b) -> bool:
         return bool(np.all(np.asarray(a) == np.asarray(b))) and np.shape(a) == np.shape(b)
     except (TypeError, ValueError):
         return False
+
+
+def combine_shards(paths: list[Path], point: RunPoint) -> xr.Dataset:
+    """The finished result from a run's shards: realizations concatenated (or moments
+    combined), then finished by the model, so totals cover every chunk whatever the output
+    mode; the provenance is the run's, not a shard's.
+
+    Shards of realizations stay lazy (one dask chunk per shard), so writing the combined
+    file streams shard by shard instead of holding the whole ensemble; the caller writes it
+    and then closes the shards (``ds.close()``)."""
+
+    def part(p: Path, lazy: bool) -> xr.Dataset:
+        if lazy:
+            return xr.open_dataset(p, engine="netcdf4", chunks={})
+        with xr.open_dataset(p, engine="netcdf4") as ds:
+            return ds.load()
+
+    if reduced(point):
+        from ..products import combine_moments, finish_moments
+
+        ds = finish_moments(combine_moments([part(p, False) for p in paths]))
+        ds.attrs.pop("moment_count", None)
+    else:
+        parts = [part(p, True) for p in paths]
+        ds = concat_blocks(parts)
+        if len(parts) > 1:  # one part is the dataset itself, which closes its own file
+            ds.set_close(lambda: [p.close() for p in parts])
+    for k in SHARD_ATTRS:
+        ds.attrs.pop(k, None)
+    return point.model.finish(point.scene, ds, True)
+
+
+class NetCDFSink:
+    """The result file ``out`` of the run of ``point``, with its shard folder as the resume
+    record (the sink protocol of :mod:`pipeline.io.sinks`)."""
+
+    def __init__(self, out: Path, point: RunPoint, key: str, *, float32: bool = False,
+                 complevel: int = 0):  # fmt: skip
+        self.out, self.point = out, point
+        self.float32, self.complevel = float32, complevel
+        self.shards = ShardFolder(out, point, key, float32=float32, kept=False)
+        self.file = None
+        if not reduced(point):
+            self.file = BlockFile(out, point.realizations, float32=float32,
+                                  realization_chunk=point.chunk, complevel=complevel)  # fmt: skip
+
+    def todo(self, progress: Callable[[int], None] | None = None):
+        return self.shards.todo(progress)
+
+    def writer(self, threads: int | None) -> Callable[[range, xr.Dataset], None]:
+        """On this process's threads: the shard, then the block into the file; on a
+        cluster: the shard only (the file is this process's: :meth:`landed`)."""
+        if threads is None or self.file is None:
+            return self.shards.write
+        shard, file = self.shards.write, self.file
+
+        def write(block: range, ds: xr.Dataset) -> None:
+            shard(block, ds)
+            file.write(block, ds)
+
+        return write
+
+    def landed(self, block: range) -> None:
+        """A cluster's block: into the file from its shard."""
+        if self.file is not None:
+            self.file.write_shard(block, shard_path(self.shards.folder, block))
+
+    def close(self, finish: Callable[[xr.Dataset], xr.Dataset]) -> Path:
+        if self.file is not None:
+            for block, path in self.shards.found:  # finished by an earlier, interrupted run
+                self.file.write_shard(block, path)
+            self.file.close(finish)
+        else:
+            combined = combine_shards(self.shards.paths(), self.point)
+            try:
+                write_atomic(combined, self.out, float32=self.float32,
+                             realization_chunk=self.point.chunk,
+                             complevel=self.complevel)  # fmt: skip
+            finally:
+                combined.close()
+        self.shards.remove()
+        return self.out
+
+    def discard(self) -> None:
+        if self.file is not None:
+            self.file.discard()
+        self.shards.discard()
+
+    def report(self) -> None:
+        self.shards.report()

@@ -42,9 +42,9 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .errors import OutputPathError
-from .storable import check_storable
-from .units import cf_attributes
+from ..errors import OutputPathError, ShardWarning
+from ..storable import check_storable
+from ..units import cf_attributes
 
 SUFFIX = ".zarr"
 META = "binstress"  # the store's own group
@@ -334,7 +334,62 @@ class ZarrSink:
                 g.attrs.update({**plan, "complete": False, "defined": False})
         else:
             _group(self.path, "r+").attrs["complete"] = False
+        self._found = found
         return found
+
+    # --- the sink protocol (pipeline.io) ------------------------------------------------
+
+    def todo(self, progress: Callable[[int], None] | None = None) -> Iterator[range]:
+        """The blocks not recorded valid, in order (the valid ones counted to
+        ``progress``); a damaged block's record is cleared, and it is written again."""
+        self._damaged: list[str] = []
+        for a in range(0, self.n_real, self.chunk):
+            block = range(a, min(a + self.chunk, self.n_real))
+            status = self.status(block)
+            if status == "valid":
+                if progress is not None:
+                    progress(len(block))
+                continue
+            if status == "damaged":
+                self._damaged.append(f"r{block.start}-{block.stop}")
+            yield block
+
+    def writer(self, threads: int | None) -> Callable[[range, xr.Dataset], None]:
+        """What a task calls with its block: :meth:`write`, through a writer thread of this
+        process when the tasks are its ``threads`` (None: a cluster's worker, which writes
+        the block itself)."""
+        if threads is not None:
+            self.start_writer(depth=threads)
+        return self.write
+
+    def landed(self, block: range) -> None:
+        """Nothing to do: the task wrote the block and its record."""
+
+    def discard(self) -> None:
+        """An interrupt: what was handed over is written still (the error that ended the
+        run, if any, is the one to report); the recorded blocks are the resume record."""
+        with contextlib.suppress(Exception):
+            self.stop_writer()
+
+    def report(self) -> None:
+        """Warn of what the store held that this run did not reuse."""
+        found, damaged = getattr(self, "_found", []), getattr(self, "_damaged", [])
+        if found:
+            warnings.warn(
+                f"{str(self.path)!r}: emptied the store, which held {'; '.join(found)}; "
+                "every block is computed for this run",
+                ShardWarning,
+                stacklevel=3,
+            )
+        if damaged:
+            more = ", ..." if len(damaged) > 5 else ""
+            warnings.warn(
+                f"{str(self.path)!r}: {len(damaged)} block(s) failing their checksum: "
+                f"written again ({', '.join(damaged[:5])}{more})",
+                ShardWarning,
+                stacklevel=3,
+            )
+        self._found, self._damaged = [], []
 
     def _index(self, block: range) -> int:
         return block.start // self.chunk
@@ -543,9 +598,10 @@ class ZarrSink:
     def close(self, finish: Callable[[xr.Dataset], xr.Dataset]) -> Path:
         """Set the attributes ``finish`` (the model's, on the whole result) adds or
         changes, consolidate the metadata and mark the store complete; every block must
-        be recorded."""
+        be recorded. Waits for the writer thread first, and raises what it met."""
         import zarr
 
+        self.stop_writer()
         missing = int(np.count_nonzero(_group(self.path)["crc32"][:] == 0))
         if missing:
             raise RuntimeError(f"{self.path}: {missing} block(s) not written")
