@@ -24,14 +24,14 @@ def test_the_march_loop_holds_no_reference_counting(ir, layout):
 
 @pytest.mark.parametrize(
     "loop",
-    ["_slopes", "_jacobian", "_predict_coef", "_flux", "_friction", "_correct", "cap_apply"],
+    ["slopes", "jacobian", "predict_coef", "flux", "friction", "correct", "cap_apply"],
 )
 def test_every_node_loop_of_the_few_realization_layout_vectorizes(ir, loop):
     """kernel_nodes.py exists to make the loops over a level's nodes vector loops; its
     corrector count is an integer for the same reason as the row counts."""
-    assert ir[f"nodes{loop}"]["vector_double_ops"] > 0
-    if loop == "_correct":
-        assert ir[f"nodes{loop}"]["vector_integer_adds"] > 0
+    assert ir[f"nodes_{loop}"]["vector_double_ops"] > 0
+    if loop == "correct":
+        assert ir[f"nodes_{loop}"]["vector_integer_adds"] > 0
 
 
 @pytest.mark.parametrize("row", ["cfl_row", "corr_b_row", "cap_row"])

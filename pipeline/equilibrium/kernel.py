@@ -1,14 +1,20 @@
-"""The march of the staggered central scheme, realizations innermost, for every geometry.
+"""The march of the staggered central scheme, for every geometry and layout.
 
 It is the algorithm of :mod:`pipeline.equilibrium.reference` (read that module's docstring for
-the scheme), written as loops with the realization axis innermost and contiguous so that the
-inner loops vectorize. One description marches the plane slot and the round bin: the round
-bin's geometry is the argument ``geo`` (a :class:`Round` of coefficient rows, or None for the
-plane), a compile-time choice (numba prunes a branch on a None argument before typing), so a
-plane run compiles no round code. The row functions are :mod:`.rows` and :mod:`.rows_round`.
-Working memory is O(nodes x realizations); only the kept levels at the kept nodes are written
-out. Thin by design: no validation, no labels, no I/O; the controller in
-:mod:`pipeline.equilibrium.solver` does that.
+the scheme), written once, :func:`march_block`, and compiled per geometry and layout from
+compile-time arguments (numba prunes a branch on a None argument before typing, so a run
+compiles only its own):
+
+- ``geo``: the round bin's geometry as coefficient rows (a :class:`Round`), or None for the
+  plane slot, whose are built into the plane rows;
+- ``by_rows``, ``by_nodes``, one of them None: realizations innermost (:data:`ROWS`: the
+  rows of :mod:`.rows` and :mod:`.rows_round`, whose loops run over a block's realizations
+  and vectorize there), or nodes innermost for a few realizations
+  (:data:`.kernel_nodes.NODES`: its level functions, whose loops run over a level's nodes).
+
+The random effects of a level are :mod:`.draws`. Working memory is O(nodes x
+realizations); only the kept levels at the kept nodes are written out. Thin by design: no
+validation, no labels, no I/O; the controller in :mod:`pipeline.equilibrium.solver` does that.
 """
 
 from __future__ import annotations
@@ -18,33 +24,13 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from . import fields as fld
+from . import kernel_nodes as nodes
 from . import pointwise as pw
 from . import rows
 from . import rows_round as rnd
-from .effects import (
-    STREAM_DENSITY,
-    STREAM_DENSITY_FIELD,
-    STREAM_INTERNAL_FRICTION,
-    STREAM_INTERNAL_FRICTION_FIELD,
-    STREAM_WALL_FRICTION,
-    STREAM_WALL_FRICTION_FIELD,
-)
-from .noise import fill_uniform, short_offsets, sincos_offset_jit
+from .draws import ONE, ZERO, field_states, fill_level, fill_line, wall_ratios
 from .rows import Edge, Step
 from .rows_round import RoundEdge
-
-# The stream numbers and the integers passed as constants, as numpy integers: numba types a
-# Python int as a literal, and a literal argument compiles a specialization of its own (so
-# does a default left out: the kernels pass every argument).
-S_PHI, S_RHO, S_DELTA = (
-    np.int64(v) for v in (STREAM_INTERNAL_FRICTION, STREAM_DENSITY, STREAM_WALL_FRICTION)
-)
-S_PHI_FIELD, S_RHO_FIELD, S_DELTA_FIELD = (
-    np.int64(v)
-    for v in (STREAM_INTERNAL_FRICTION_FIELD, STREAM_DENSITY_FIELD, STREAM_WALL_FRICTION_FIELD)
-)
-ZERO, ONE = np.int64(0), np.int64(1)
 
 
 class Physics(NamedTuple):
@@ -153,6 +139,12 @@ class EdgeWork(NamedTuple):
     fw_c: np.ndarray  # (2, R) flux sigma_xy of the wall states
 
 
+class RowsLayout(NamedTuple):
+    """The realizations-innermost layout, as the march's ``by_rows``."""
+
+    block_cells: int  # a block's realizations x nodes at most (block_size)
+
+
 class Round(NamedTuple):
     """The round bin's geometry as coefficient rows (geometry.kernel_coefficients), the
     ``aux`` arrays of a PyClaw solver: what the plane slot's are, ones and zeros, is built
@@ -190,149 +182,12 @@ def outputs_block(out, a, e):
     )
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
-    """The field state G to half level ``level``; returns the first row of the line to read.
-
-    G holds two lines of half-node points, rows [0, n) and [n, 2 n): node level 2j lives in
-    line j % 2, so no line is ever copied. Level 0 is drawn afresh (so a repeat is harmless);
-    an odd level 2j + 1 draws node level 2j + 2 into the other line, then its m cell centres
-    by the bridge into line j % 2 (whose node values are not read again); an even level's
-    line was drawn before. Any level but 0 is called once, in order. coef = (x, y, b, c):
-    Correlation's pairs of the field; normals in the type of ``like``."""
-    ax, ay, ab, ac = coef
-    n = G.shape[0] // 2
-    line = n * ((level // 2) % 2)
-    if level == 0:
-        G[:] = 0.0
-        fld.advance_rows(G, wrow, ZERO, ZERO, ZERO, r0, stream, k0, k1, ax, (0.0, 1.0), like)
-    elif level % 2 == 1:
-        fld.advance_rows(G, wrow, line, n - line, level + 1, r0, stream, k0, k1, ax, ay, like)
-        fld.bridge(G, wrow, level, r0, stream, k0, k1, m, ab, ac, line, like)
-    return line
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
-    """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level
-    (st: Streams of the block; prm: Physics; cor: Correlation or None, with fst the fields'
-    states)."""
-    r0, k0, k1 = st
-    gphi, grho, wrow = fst
-    phi, zphi, zrho, g2 = prm.phi, prm.zeta_phi, prm.zeta_rho, prm.g2
-    s0, c0 = np.sin(phi), np.cos(phi)
-    cg, sg = np.cos(g2), np.sin(g2)
-    parity = level % 2
-    if zphi > 0.0:
-        if cor is not None and cor.phi:
-            coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
-            line = advance_field(gphi, wrow, level, r0, S_PHI_FIELD, k0, k1, coef, m, xi)
-            fld.read(xi, gphi, line + parity, m, 1.0, 0.0)
-        else:
-            fill_uniform(xi[:m], level, r0, S_PHI, k0, k1, 1.0, 0.0)
-        sp0, cp0 = np.sin(phi + g2), np.cos(phi + g2)
-        for k in range(m):
-            rows.friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, sp0, cp0)
-    elif level == 0:
-        # constant in depth: filled once, both buffers (they alternate)
-        t0 = pw.cap_ratio(s0, s0 * cg + c0 * sg, c0 * cg - s0 * sg)
-        s[:] = s0
-        tc[:] = t0
-        q[:] = 1.0 / (1.0 - s0 * s0)
-    if zrho > 0.0:
-        if cor is not None and cor.rho:
-            coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
-            line = advance_field(grho, wrow, level, r0, S_RHO_FIELD, k0, k1, coef, m, w)
-            fld.read(w, grho, line + parity, m, zrho, 1.0)
-        else:
-            fill_uniform(w[:m], level, r0, S_RHO, k0, k1, zrho, 1.0)
-    elif level == 0:
-        w[:] = 1.0
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
-    """Wall shear ratios of the wall nodes kl, kr (rows of s, tc) into ws.rl, ws.rr, capped,
-    counting caps.
-
-    A correlated wall field (cor.delta) is a state, ws.gw, at half level ws.wl[0]: it is
-    moved on to ``level`` here (the store of a level and the step from it both ask for it).
-    ``ring`` (a round bin): the wall of a level is one ring, so the right
-    wall takes the left wall's draw."""
-    rl, rr, xiw, gw, wl = ws
-    r0, k0, k1 = st
-    delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
-    n_real = rl.shape[0]
-    sd0, cd0 = np.sin(delta), np.cos(delta)
-    if zdel > 0.0:
-        if cor is not None and cor.delta:
-            ay = cor.delta_y
-            if wl[0] < 0:
-                fld.advance_walls(gw, ZERO, r0, S_DELTA_FIELD, k0, k1, 0.0, 1.0, xiw)
-                wl[0] = 0
-            while wl[0] < level:
-                wl[0] += 1
-                fld.advance_walls(gw, wl[0], r0, S_DELTA_FIELD, k0, k1, ay[0], ay[1], xiw)
-            fld.read_walls(xiw, gw)
-        else:
-            fill_uniform(xiw, level, r0, S_DELTA, k0, k1, 1.0, 0.0)
-        if ring:
-            for r in range(n_real):
-                xiw[1, r] = xiw[0, r]
-    short = short_offsets(delta * zdel)
-    for r in range(n_real):
-        if zdel > 0.0:
-            sdl, cdl = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[0, r], short)
-            sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r], short)
-        else:
-            sdl, cdl, sdr, cdr = sd0, cd0, sd0, cd0
-        a = pw.wall_ratio(s[kl, r], sdl, cdl, wall, br)
-        b = pw.wall_ratio(s[kr, r], sdr, cdr, wall, br)
-        if a > tc[kl, r]:
-            a = tc[kl, r]
-            caps_w[r] += 1.0
-        if b > tc[kr, r]:
-            b = tc[kr, r]
-            caps_w[r] += 1.0
-        rl[r] = a
-        rr[r] = b
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def fill_line(s, w, tc, q, xi, m, level, st, prm, cor, fst, geo):
-    """fill_level of the m rows of a level. A round bin's random line (geo not None) is
-    drawn and evaluated on its left half and the axis, then mirrored: the numbers of the
-    rows drawn are those of a whole line (counter streams)."""
-    if geo is None:
-        fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst)
-    else:
-        fill_level(s, w, tc, q, xi, (m + 1) // 2, level, st, prm, cor, fst)
-        if prm.zeta_phi > 0.0 or prm.zeta_rho > 0.0:
-            rnd.mirror_rows(s, m)
-            rnd.mirror_rows(w, m)
-            rnd.mirror_rows(tc, m)
-            rnd.mirror_rows(q, m)
-
-
 # Realizations marched together: as many as keep a block's rows within 2^14 cells (in
 # cache), at most 512; the sizes compared are in docs/performance-history.md.
 BLOCK_CELLS = 1 << 14
 BLOCK_MAX = 512
 BLOCK_MIN = 32
-
-
-@numba.njit(cache=True, nogil=True)
-def field_states(cor, nx, n_real):
-    """The states of the correlated cell fields of phi and rho (fields.py: two lines of
-    half-node points, the node level and the next; no rows for an effect that is not a
-    field). ``cor`` None: no correlated field, and the fields' code is not compiled (numba
-    prunes a branch on a None argument before typing)."""
-    n_pts = 2 * (4 * ((2 * nx + 1 + 3) // 4))
-    n_phi = n_rho = 0
-    if cor is not None:
-        n_phi = n_pts if cor.phi else 0
-        n_rho = n_pts if cor.rho else 0
-    return np.zeros((n_phi, n_real)), np.zeros((n_rho, n_real))
+ROWS = RowsLayout(BLOCK_CELLS)
 
 
 @numba.njit(cache=True)
@@ -344,8 +199,19 @@ def block_size(n_rows):
     return b
 
 
+@numba.njit(cache=True, nogil=True)
+def work_rows(by_rows, by_nodes, m, n_real, like):
+    """An (m, R) working array in the type of ``like``: realizations innermost (C order) or
+    nodes innermost (Fortran order: a (R, m) array's memory). One layout is None."""
+    if by_rows is not None:
+        return np.empty((m, n_real), like.dtype)
+    if by_nodes is not None:
+        return np.empty((n_real, m), like.dtype).T
+    raise ValueError("no layout")
+
+
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
+def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, outputs):
     """March one block of R realizations (columns) through the staggered scheme.
 
     The algorithm is :func:`pipeline.equilibrium.reference.march` (or, with ``geo``,
@@ -360,6 +226,14 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
         The scalars of the problem.
     geo : Round, or None
         The round bin's coefficient rows; None: the plane slot.
+    by_rows : RowsLayout, or None; by_nodes : kernel_nodes.NodesLayout, or None
+        The layout, exactly one given: realizations innermost (the rows of .rows, whose
+        loops run over a block's realizations), or nodes innermost (the level functions of
+        .kernel_nodes, whose loops run over a level's nodes, for a few realizations; the
+        plane slot only). Two arguments, each tested against None, so that numba prunes the
+        other layout's code in both specializations (it prunes a branch only on an argument
+        that is None). Every array is indexed [node, realization] in both; only its memory
+        order differs.
     streams : Streams; a, e : int
         The block: realizations streams.r0 + r for a <= r < e (column r - a).
     setup : Setup
@@ -375,10 +249,11 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
     s2, w2, tc2, q2   the same of the destination level (swapped each half step)
     sc, sb        limited slopes of c and b; sfa: of sigma_xx (conservative coupling)
     ch, bh        predicted (half-step) c and b; fa: sigma_xx of the predicted state
-    ta, tb        Jacobian entries (a_c, a_b) of the row being predicted (1-D)
+    ta, tb        Jacobian entries (a_c, a_b): of the row being predicted (1-D, realizations
+                  innermost), of the level (nodes innermost)
     xi, xiw       uniforms of a level's nodes and of its two wall nodes
     gphi, grho, gw   states of correlated fields (half-node points; the two walls)
-    rl, rr        wall shear ratios r_w of the left and right wall (1-D)
+    rl, rr        wall shear ratios r_w of the left and right wall (the rows of rw)
     fw_a, fw_c    flux (sigma_xx, sigma_xy) of the wall states; row 0 left, 1 right
     nf            per realization: nonzero once a value is nan or inf
 
@@ -411,30 +286,41 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
     lam = dy * pw.lit(nx, dy)
     diag = load.shape[0] > 0
     mmax = nx + 1
-    c = np.zeros((mmax, n_real), ft)
-    b = np.zeros((mmax, n_real), ft)
-    s = np.empty((mmax, n_real), ft)
-    w = np.empty((mmax, n_real), ft)
-    tc = np.empty((mmax, n_real), ft)
-    c2 = np.empty((mmax, n_real), ft)
-    b2 = np.empty((mmax, n_real), ft)
-    s2 = np.empty((mmax, n_real), ft)
-    w2 = np.empty((mmax, n_real), ft)
-    tc2 = np.empty((mmax, n_real), ft)
-    sc = np.zeros((mmax, n_real), ft)
-    sb = np.zeros((mmax, n_real), ft)
-    ch = np.empty((mmax, n_real), ft)
-    bh = np.empty((mmax, n_real), ft)
-    fa = np.empty((mmax, n_real), ft)
-    sfa = np.empty((mmax, n_real), ft)
-    ta = np.empty(n_real, ft)
-    tb = np.empty(n_real, ft)
-    q = np.empty((mmax, n_real), ft)
-    q2 = np.empty((mmax, n_real), ft)
-    xi = np.empty((mmax, n_real), ft)
+    c = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    b = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    s = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    w = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    tc = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    q = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    c2 = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    b2 = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    s2 = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    w2 = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    tc2 = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    q2 = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    sc = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    sb = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    ch = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    bh = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    fa = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    sfa = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    xi = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+    for v in (c, b, sc, sb):
+        v[:] = 0.0
+    if by_rows is not None:
+        ta = np.empty(n_real, ft)
+        tb = np.empty(n_real, ft)
+    if by_nodes is not None:
+        ta = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+        tb = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
+        phi, g2 = prm.phi, prm.g2
+        trig = (np.sin(phi), np.cos(phi), np.cos(g2), np.sin(g2), np.sin(phi + g2),
+                np.cos(phi + g2))  # fmt: skip
+        trig_w = (np.sin(prm.delta), np.cos(prm.delta))
+        phys = (prm, trig, st)
     xiw = np.zeros((2, n_real), ft)
-    rl = np.empty(n_real, ft)
-    rr = np.empty(n_real, ft)
+    rw = np.empty((2, n_real), ft)
+    rl, rr = rw[0], rw[1]
     # wall fluxes, row 0 the left wall, 1 the right: one array each, indexed, since an array
     # chosen by a condition is a new reference (an atomic incref/decref pair per call)
     fw_a = np.empty((2, n_real), ft)
@@ -460,8 +346,12 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
     # the depth-constant fields are filled once, into both buffers; random ones every level
-    fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, cor, fst)
-    fill_line(s, w, tc, q, xi, m_nodes, ZERO, st, prm, cor, fst, geo)
+    if by_rows is not None:
+        fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, cor, fst)
+        fill_line(s, w, tc, q, xi, m_nodes, ZERO, st, prm, cor, fst, geo)
+    if by_nodes is not None:
+        nodes.fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, fst, phys, cor)
+        nodes.fill_level(s, w, tc, q, xi, m_nodes, ZERO, fst, phys, cor)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
         store_level(ZERO, ZERO, c, b, s, tc, q, w, out, setup, ws, ctx)
@@ -478,52 +368,71 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
         m_src = m_nodes if on_nodes else nx
         m_dst = nx if (on_nodes or per) else nx + 1
 
-        # slopes, realized CFL, predictor: one short loop per row and quantity, so that
-        # each loop touches few arrays and LLVM vectorizes it
-        for k in range(m_src):
-            km = k - 1 if k > 0 else (m_src - 1 if per else k)
-            kp = k + 1 if k < m_src - 1 else (0 if per else k)
-            if theta > 0.0 and (per or 0 < k < m_src - 1):
-                rows.slope2_row(sc, sb, c, b, k, km, kp, theta)
-            else:
-                sc[k, :] = 0.0
-                sb[k, :] = 0.0
-            rows.jac_row(ta, tb, c, b, s, q, k, br)
-            if n > 0:
-                rows.cfl_row(cfl_max, ta, tb, lam)
-            if not conservative:
-                if geo is None:
-                    rows.pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, (lam, dy))
-                else:
-                    gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
-                    step3 = (lam, dy, br)
-                    rnd.pred_coef_round_row(wk, c, b, s, w, tc, ta, tb, k, step3, gk)
-        if conservative:
-            for k in range(m_src):
-                rows.flux_row(fa, c, b, s, q, k, br)
+        # slopes, realized CFL, predictor: realizations innermost, one short loop per row
+        # and quantity, so that each loop touches few arrays and LLVM vectorizes it
+        if by_rows is not None:
             for k in range(m_src):
                 km = k - 1 if k > 0 else (m_src - 1 if per else k)
                 kp = k + 1 if k < m_src - 1 else (0 if per else k)
                 if theta > 0.0 and (per or 0 < k < m_src - 1):
-                    rows.slope_row(sfa, fa, k, km, kp, theta)
+                    rows.slope2_row(sc, sb, c, b, k, km, kp, theta)
                 else:
-                    sfa[k, :] = 0.0
-            for k in range(m_src):
-                if geo is None:
-                    rows.bh_row(bh, b, sc, w, k, lam, dy)
-                    rows.ch_row(ch, c, sfa, bh, tc, k, lam)
-                else:
-                    gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
-                    step3 = (lam, dy, br)
-                    rnd.pred_cons_round_row(wk, c, b, s, w, tc, sfa, k, step3, gk)
+                    sc[k, :] = 0.0
+                    sb[k, :] = 0.0
+                rows.jac_row(ta, tb, c, b, s, q, k, br)
+                if n > 0:
+                    rows.cfl_row(cfl_max, ta, tb, lam)
+                if not conservative:
+                    if geo is None:
+                        rows.pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, (lam, dy))
+                    else:
+                        gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
+                        step3 = (lam, dy, br)
+                        rnd.pred_coef_round_row(wk, c, b, s, w, tc, ta, tb, k, step3, gk)
+            if conservative:
+                for k in range(m_src):
+                    rows.flux_row(fa, c, b, s, q, k, br)
+                for k in range(m_src):
+                    km = k - 1 if k > 0 else (m_src - 1 if per else k)
+                    kp = k + 1 if k < m_src - 1 else (0 if per else k)
+                    if theta > 0.0 and (per or 0 < k < m_src - 1):
+                        rows.slope_row(sfa, fa, k, km, kp, theta)
+                    else:
+                        sfa[k, :] = 0.0
+                for k in range(m_src):
+                    if geo is None:
+                        rows.bh_row(bh, b, sc, w, k, lam, dy)
+                        rows.ch_row(ch, c, sfa, bh, tc, k, lam)
+                    else:
+                        gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
+                        step3 = (lam, dy, br)
+                        rnd.pred_cons_round_row(wk, c, b, s, w, tc, sfa, k, step3, gk)
+        if by_nodes is not None:
+            # nodes innermost: one call a level and quantity, its loop over the nodes
+            nodes.slopes(sc, sb, c, b, m_src, per, theta)
+            nodes.jacobian(ta, tb, c, b, s, q, m_src, br)
+            if n > 0:
+                nodes.cfl(cfl_max, ta, tb, m_src, lam)
+            if not conservative:
+                nodes.predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m_src, (lam, dy))
+            else:
+                nodes.flux(fa, c, b, s, q, m_src, br)
+                nodes.slope(sfa, fa, m_src, per, theta)
+                nodes.predict_cons(ch, bh, c, b, sc, sfa, w, tc, m_src, lam, dy)
         shared = conservative or zphi == 0.0
         if shared:
             # one flux per predicted cell, used by both dst cells it borders
-            for k in range(m_src):
-                rows.flux_row(fa, ch, bh, s, q, k, br)
+            if by_rows is not None:
+                for k in range(m_src):
+                    rows.flux_row(fa, ch, bh, s, q, k, br)
+            if by_nodes is not None:
+                nodes.flux(fa, ch, bh, s, q, m_src, br)
 
         if not per:
-            wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, ring)
+            if by_rows is not None:
+                wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, ring)
+            if by_nodes is not None:
+                nodes.walls(rw, ws, n, s, tc, m_src - 1, st, prm, wall, caps_w, cor, trig_w)
             # the round bin's wall cells take the wall state's flux themselves
             coef = ring or not shared
             rows.wall_flux_row(fw_a, fw_c, ZERO, ch, bh, s, q, ZERO, rl, -one, br, coef)
@@ -533,31 +442,57 @@ def march_block(prm, cor, geo, grid, streams, a, e, setup, outputs):
                     for r in range(n_real):
                         wall_shear[n, side, r] = fw_c[side, r]
 
-        fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst, geo)
+        if by_rows is not None:
+            fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst, geo)
+        if by_nodes is not None:
+            nodes.fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, fst, phys, cor)
 
         # corrector: the interior rows, then the two beside the walls
         step = Step(lam, dy, shared, br)
-        for j in range(m_dst):
-            if per:
-                il = (j - (0 if on_nodes else 1)) % m_src
-                ir = (il + 1) % m_src
-            elif j == 0 or j == m_dst - 1:
-                continue
-            elif on_nodes:
-                il, ir = j, j + 1
-            else:
-                il, ir = j - 1, j
-            if geo is None:
-                if shared:
-                    rows.corr_c_row(c2, c, sc, fa, j, il, ir, lam)
+        if by_rows is not None:
+            for j in range(m_dst):
+                if per:
+                    il = (j - (0 if on_nodes else 1)) % m_src
+                    ir = (il + 1) % m_src
+                elif j == 0 or j == m_dst - 1:
+                    continue
+                elif on_nodes:
+                    il, ir = j, j + 1
                 else:
-                    rows.corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, (j, il, ir), br, lam)
-                flag = rows.corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2)
+                    il, ir = j - 1, j
+                if geo is None:
+                    if shared:
+                        rows.corr_c_row(c2, c, sc, fa, j, il, ir, lam)
+                    else:
+                        cell = (j, il, ir)
+                        rows.corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, cell, br, lam)
+                    flag = rows.corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2)
+                else:
+                    cf = rnd.cell_coefs(geo.corr, par, j, il, ir)
+                    flag = rnd.corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step)
+                if flag > 0:
+                    rows.cap_apply(c2, b2, tc2, j, caps, nf)
+        if by_nodes is not None:
+            # interior cells (the rows' il, ir), unsigned (kernel_nodes.correct says why)
+            off = 0 if on_nodes else -1
+            if per:
+                j0 = 0 if on_nodes else 1
+                j1 = m_dst - 1 if on_nodes else m_dst
             else:
-                cf = rnd.cell_coefs(geo.corr, par, j, il, ir)
-                flag = rnd.corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step)
+                j0, j1 = 1, m_dst - 1
+            flag = nodes.correct(c2, b2, c, b, s2, q2, tc2, w2, wk, (j0, j1, off), step)
+            if per:
+                jw = m_dst - 1 if on_nodes else 0
+                il = (jw + off) % m_src
+                cell = (jw, il, (il + 1) % m_src)
+                flag += nodes.correct_wrapped(c2, b2, c, b, s2, q2, tc2, w2, wk, cell, step)
+            # every computed cell through the map: the identity where none is needed, as in
+            # rows.cap_apply of a row where some realization needs it (the bounds first:
+            # array arguments held across a conditional expression cost a refcount pair)
+            ja = 0 if per else 1
+            jb = m_dst if per else m_dst - 1
             if flag > 0:
-                rows.cap_apply(c2, b2, tc2, j, caps, nf)
+                nodes.cap_apply(c2, b2, tc2, ja, jb, caps, nf)
         if not per:
             # the calls are straight-line code, so that no array reference is held across a
             # branch

@@ -55,21 +55,21 @@ def fill_uniform(out, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
 
 @numba.njit(nogil=True, cache=True)
 def fill_uniform_nodes(out, m, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
-    """:func:`fill_uniform` into out[r, :m] of realization r0 + r (out: (R, nodes), the
+    """:func:`fill_uniform` into out[:m, r] of realization r0 + r (out: (R, nodes), the
     nodes-innermost kernel): the same blocks of four nodes, so the same numbers."""
     full = m - m % 4
-    for r in range(out.shape[0]):
+    for r in range(out.shape[1]):
         for kb in range(0, full, 4):
             x0, x1, x2, x3 = philox4x32(kb // 4, level, r0 + r, stream, k0, k1)
-            out[r, kb] = offset + scale * centered_uniform(x0)
-            out[r, kb + 1] = offset + scale * centered_uniform(x1)
-            out[r, kb + 2] = offset + scale * centered_uniform(x2)
-            out[r, kb + 3] = offset + scale * centered_uniform(x3)
+            out[kb, r] = offset + scale * centered_uniform(x0)
+            out[kb + 1, r] = offset + scale * centered_uniform(x1)
+            out[kb + 2, r] = offset + scale * centered_uniform(x2)
+            out[kb + 3, r] = offset + scale * centered_uniform(x3)
         if full < m:
             x0, x1, x2, x3 = philox4x32(full // 4, level, r0 + r, stream, k0, k1)
             lanes = (x0, x1, x2, x3)
             for i in range(m - full):
-                out[r, full + i] = offset + scale * centered_uniform(lanes[i])
+                out[full + i, r] = offset + scale * centered_uniform(lanes[i])
 
 
 def offset_polys(h):

@@ -34,20 +34,23 @@ ROUND_ROWS = (
 FIELD_LOOPS = ("normals64", "read64", "advance_rows", "bridge")
 FIELD_LOOPS32 = ("normals32", "read32")
 NODE_LOOPS = (
-    "_slopes",
-    "_jacobian",
-    "_predict_coef",
-    "_flux",
-    "_friction",
-    "_correct",
+    "slopes",
+    "jacobian",
+    "predict_coef",
+    "flux",
+    "friction",
+    "correct",
     "cap_apply",
 )
 
 
-def body(name: str, module=rows, precision: str = "float64", geometry: str = "plane") -> str:
+def body(
+    name: str, module=rows, precision: str = "float64", geometry: str = "plane", layout="rows"
+) -> str:
     """The IR of the function ``name`` itself (not its callees, not the Python wrapper),
     compiled for arrays of ``precision`` (and, for the march, of the plane slot or the
-    round bin: its ``geo`` argument None or a kernel.Round)."""
+    round bin, its ``geo`` None or a kernel.Round, and of the layout, its ``by_nodes`` None
+    or kernel_nodes.NODES)."""
     f = getattr(module, name)
 
     def fits(sig) -> bool:
@@ -55,7 +58,8 @@ def body(name: str, module=rows, precision: str = "float64", geometry: str = "pl
             return False
         if name != "march_block" or module is not kernel:
             return True
-        return (str(sig[2]) == "none") == (geometry == "plane")
+        plane, rows_layout = str(sig[2]) == "none", str(sig[4]) == "none"
+        return plane == (geometry == "plane") and rows_layout == (layout == "rows")
 
     sig = next(s for s in f.signatures if fits(s))
     txt = f.inspect_llvm(sig)
@@ -159,12 +163,12 @@ def main() -> None:
     refcount = re.compile(r"call \w* ?void @NRT_(incref|decref)")
     facts = {}
     marches = (
-        ("march_block", kernel, "plane"),
-        ("round_march_block", kernel, "round"),
-        ("nodes_march_block", kernel_nodes, "plane"),
+        ("march_block", "plane", "rows"),
+        ("round_march_block", "round", "rows"),
+        ("nodes_march_block", "plane", "nodes"),
     )
-    for key, module, geometry in marches:
-        bl = blocks(body("march_block", module, geometry=geometry))
+    for key, geometry, layout in marches:
+        bl = blocks(body("march_block", kernel, geometry=geometry, layout=layout))
         loops = loop_blocks(bl)
         facts[f"{key}_blocks"] = len(bl)
         facts[f"{key}_loop_blocks"] = len(loops)
@@ -174,7 +178,7 @@ def main() -> None:
         )
     for name in NODE_LOOPS:
         ir = body(name, kernel_nodes)
-        facts[f"nodes{name}"] = {
+        facts[f"nodes_{name}"] = {
             "vector_double_ops": len(re.findall(r"<\d+ x double>", ir)),
             "vector_integer_adds": len(re.findall(r"add <\d+ x i64>", ir)),
         }
@@ -190,7 +194,7 @@ def main() -> None:
     # float32 specializations: double arithmetic inside their loops would mean a constant
     # or scalar that promotes (pipeline.precision)
     double = re.compile(r"= (?:fadd|fsub|fmul|fdiv|fpext|fcmp \w+)[^\n]*double")
-    for module, names, prefix in ((rows, ROWS, ""), (kernel_nodes, NODE_LOOPS, "nodes")):
+    for module, names, prefix in ((rows, ROWS, ""), (kernel_nodes, NODE_LOOPS, "nodes_")):
         for name in names:
             bl = blocks(body(name, module, "float32"))
             loops = loop_blocks(bl)
