@@ -12,10 +12,13 @@ vector arithmetic.
 import pytest
 
 
-@pytest.mark.parametrize("layout", ["march_block", "round_march_block", "nodes_march_block"])
+@pytest.mark.parametrize(
+    "layout",
+    ["march_block", "round_march_block", "nodes_march_block", "round_nodes_march_block"],
+)
 def test_the_march_loop_holds_no_reference_counting(ir, layout):
-    """Every compiled march: the plane slot and the round bin realizations innermost, and
-    the nodes-innermost layout."""
+    """Every compiled march: the plane slot and the round bin, realizations innermost and
+    nodes innermost."""
     # the loop analysis sees the march's loops and the refcounting of set-up and exit
     assert ir[f"{layout}_loop_blocks"] > 20
     assert ir[f"{layout}_refcounts_outside_loops"] > 0
@@ -24,8 +27,9 @@ def test_the_march_loop_holds_no_reference_counting(ir, layout):
 
 @pytest.mark.parametrize(
     "loop",
-    ["slopes", "jacobian", "predict_coef", "flux", "friction", "correct", "cap_apply"],
-)
+    ["slopes", "jacobian", "predict_coef", "flux", "friction", "correct", "cap_apply",
+     "predict_coef_round", "predict_cons_round", "correct_c_round", "correct_b_round"],
+)  # fmt: skip
 def test_every_node_loop_of_the_few_realization_layout_vectorizes(ir, loop):
     """kernel_nodes.py exists to make the loops over a level's nodes vector loops; its
     corrector count is an integer for the same reason as the row counts."""

@@ -166,12 +166,21 @@ def test_the_kernel_is_the_numpy_reference(coupling, effects):
     assert np.abs(k["load"] - r.load).max() < tol
 
 
-def test_both_layouts_and_any_chunking_give_the_same_numbers():
-    p = round_problem(zeta_phi=0.2, zeta_delta=0.2)
+@pytest.mark.parametrize("coupling", ["coefficient", "conservative"])
+@pytest.mark.parametrize(
+    "effects",
+    [{}, {"zeta_phi": 0.2, "zeta_delta": 0.2}, {"zeta_rho": 0.2, "zeta_phi": 0.1},
+     {"zeta_phi": 0.2, "ell_phi": (0.1, 0.1), "zeta_delta": 0.2, "ell_delta": 0.2}],
+    ids=["none", "friction", "density", "fields"],
+)  # fmt: skip
+def test_both_layouts_and_any_chunking_give_the_same_numbers(coupling, effects):
+    """The nodes-innermost layout (a few realizations) is the same march with level
+    functions of its own: every output and counter bit for bit the realization layout's."""
+    p = round_problem(coupling=coupling, **effects)
     a = kernel(p, n_real=6, layout="nodes")
     b = kernel(p, n_real=6, layout="realizations")
-    for f in ALL:
-        np.testing.assert_array_equal(a[f], b[f])
+    for f in (*ALL, "caps", "wall_caps", "cfl_max", "load", "wall_shear"):
+        np.testing.assert_array_equal(a[f], b[f], err_msg=f)
     lv, nd = solver.kept_levels(p), solver.kept_nodes(p)
     part = solver.march(p, range(3, 6), 3, lv, nd, ALL)
     for f in ALL:

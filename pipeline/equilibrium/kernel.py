@@ -5,8 +5,8 @@ the scheme), written once, :func:`march_block`, and compiled per geometry and la
 compile-time arguments (numba prunes a branch on a None argument before typing, so a run
 compiles only its own):
 
-- ``geo``: the round bin's geometry as coefficient rows (a :class:`Round`), or None for the
-  plane slot, whose are built into the plane rows;
+- ``plane``, ``geo``, one of them None: the plane slot (:data:`PLANE`), or the round bin's
+  geometry as coefficient rows (a :class:`Round`; the plane's are built into its rows);
 - ``by_rows``, ``by_nodes``, one of them None: realizations innermost (:data:`ROWS`: the
   rows of :mod:`.rows` and :mod:`.rows_round`, whose loops run over a block's realizations
   and vectorize there), or nodes innermost for a few realizations
@@ -145,6 +145,16 @@ class RowsLayout(NamedTuple):
     block_cells: int  # a block's realizations x nodes at most (block_size)
 
 
+class Plane(NamedTuple):
+    """The plane slot, as the march's ``plane``: its coefficient rows are ones and zeros,
+    built into the plane rows."""
+
+    width: float  # the bin's width [D]
+
+
+PLANE = Plane(1.0)
+
+
 class Round(NamedTuple):
     """The round bin's geometry as coefficient rows (geometry.kernel_coefficients), the
     ``aux`` arrays of a PyClaw solver: what the plane slot's are, ones and zeros, is built
@@ -211,7 +221,7 @@ def work_rows(by_rows, by_nodes, m, n_real, like):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, outputs):
+def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, setup, outputs):
     """March one block of R realizations (columns) through the staggered scheme.
 
     The algorithm is :func:`pipeline.equilibrium.reference.march` (or, with ``geo``,
@@ -224,16 +234,16 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
     ---------
     prm : Physics; cor : Correlation, or None without correlated fields; grid : Grid
         The scalars of the problem.
-    geo : Round, or None
-        The round bin's coefficient rows; None: the plane slot.
+    plane : Plane, or None; geo : Round, or None
+        The geometry, exactly one given: the plane slot, or the round bin's coefficient
+        rows. Two arguments for the reason ``by_rows`` and ``by_nodes`` are two.
     by_rows : RowsLayout, or None; by_nodes : kernel_nodes.NodesLayout, or None
         The layout, exactly one given: realizations innermost (the rows of .rows, whose
         loops run over a block's realizations), or nodes innermost (the level functions of
-        .kernel_nodes, whose loops run over a level's nodes, for a few realizations; the
-        plane slot only). Two arguments, each tested against None, so that numba prunes the
-        other layout's code in both specializations (it prunes a branch only on an argument
-        that is None). Every array is indexed [node, realization] in both; only its memory
-        order differs.
+        .kernel_nodes, whose loops run over a level's nodes, for a few realizations). Two
+        arguments, each tested against None, so that numba prunes the other layout's code
+        in both specializations (it prunes a branch only on an argument that is None).
+        Every array is indexed [node, realization] in both; only its memory order differs.
     streams : Streams; a, e : int
         The block: realizations streams.r0 + r for a <= r < e (column r - a).
     setup : Setup
@@ -330,11 +340,12 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
     wrow = np.zeros((5, n_real))
     gw = np.zeros((2, n_real))
     wl = np.full(1, -1, dtype=np.int64)
-    if geo is None:
+    if plane is not None:
         ring = np.bool_(False)
-    else:
+    if geo is not None:
         ring = np.bool_(True)  # one wall friction a level
-        wts = geo.wts  # taken here: an array read from a tuple in the loop is a new reference
+        # taken here: an array read from a tuple in the loop is a new reference
+        wts, pred, corr = geo.wts, geo.pred, geo.corr
     # bundles of arrays that are never swapped, made once here: a tuple made in the loop
     # below would be refcounting there (tests/test_kernel_guards.py)
     ws = WallState(rl, rr, xiw, gw, wl)
@@ -351,15 +362,15 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
         fill_line(s, w, tc, q, xi, m_nodes, ZERO, st, prm, cor, fst, geo)
     if by_nodes is not None:
         nodes.fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, fst, phys, cor)
-        nodes.fill_level(s, w, tc, q, xi, m_nodes, ZERO, fst, phys, cor)
+        nodes.fill_line(s, w, tc, q, xi, m_nodes, ZERO, fst, phys, cor, geo)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
         store_level(ZERO, ZERO, c, b, s, tc, q, w, out, setup, ws, ctx)
         j_keep = 1
     if diag:
-        if geo is None:
+        if plane is not None:
             load_integral(load, ZERO, b, m_nodes, per, nx)
-        else:
+        if geo is not None:
             rnd.load_round(load, ZERO, b, wts, ZERO, m_nodes)
 
     on_nodes = np.bool_(True)
@@ -383,9 +394,9 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
                 if n > 0:
                     rows.cfl_row(cfl_max, ta, tb, lam)
                 if not conservative:
-                    if geo is None:
+                    if plane is not None:
                         rows.pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, (lam, dy))
-                    else:
+                    if geo is not None:
                         gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
                         step3 = (lam, dy, br)
                         rnd.pred_coef_round_row(wk, c, b, s, w, tc, ta, tb, k, step3, gk)
@@ -400,10 +411,10 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
                     else:
                         sfa[k, :] = 0.0
                 for k in range(m_src):
-                    if geo is None:
+                    if plane is not None:
                         rows.bh_row(bh, b, sc, w, k, lam, dy)
                         rows.ch_row(ch, c, sfa, bh, tc, k, lam)
-                    else:
+                    if geo is not None:
                         gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
                         step3 = (lam, dy, br)
                         rnd.pred_cons_round_row(wk, c, b, s, w, tc, sfa, k, step3, gk)
@@ -414,11 +425,19 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
             if n > 0:
                 nodes.cfl(cfl_max, ta, tb, m_src, lam)
             if not conservative:
-                nodes.predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m_src, (lam, dy))
+                if plane is not None:
+                    nodes.predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m_src, (lam, dy))
+                if geo is not None:
+                    step3 = (lam, dy, br)
+                    nodes.predict_coef_round(wk, c, b, s, w, tc, ta, tb, pred, par, m_src, step3)
             else:
                 nodes.flux(fa, c, b, s, q, m_src, br)
                 nodes.slope(sfa, fa, m_src, per, theta)
-                nodes.predict_cons(ch, bh, c, b, sc, sfa, w, tc, m_src, lam, dy)
+                if plane is not None:
+                    nodes.predict_cons(ch, bh, c, b, sc, sfa, w, tc, m_src, lam, dy)
+                if geo is not None:
+                    step3 = (lam, dy, br)
+                    nodes.predict_cons_round(wk, c, b, s, w, tc, sfa, pred, par, m_src, step3)
         shared = conservative or zphi == 0.0
         if shared:
             # one flux per predicted cell, used by both dst cells it borders
@@ -432,7 +451,10 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
             if by_rows is not None:
                 wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, ring)
             if by_nodes is not None:
-                nodes.walls(rw, ws, n, s, tc, m_src - 1, st, prm, wall, caps_w, cor, trig_w)
+                if plane is not None:
+                    nodes.walls(rw, ws, n, s, tc, m_src - 1, st, prm, wall, caps_w, cor, trig_w)
+                if geo is not None:  # one ring: the rows' own, on this layout's arrays
+                    wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, ring)
             # the round bin's wall cells take the wall state's flux themselves
             coef = ring or not shared
             rows.wall_flux_row(fw_a, fw_c, ZERO, ch, bh, s, q, ZERO, rl, -one, br, coef)
@@ -445,7 +467,7 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
         if by_rows is not None:
             fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst, geo)
         if by_nodes is not None:
-            nodes.fill_level(s2, w2, tc2, q2, xi, m_dst, n + 1, fst, phys, cor)
+            nodes.fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, fst, phys, cor, geo)
 
         # corrector: the interior rows, then the two beside the walls
         step = Step(lam, dy, shared, br)
@@ -460,14 +482,14 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
                     il, ir = j, j + 1
                 else:
                     il, ir = j - 1, j
-                if geo is None:
+                if plane is not None:
                     if shared:
                         rows.corr_c_row(c2, c, sc, fa, j, il, ir, lam)
                     else:
                         cell = (j, il, ir)
                         rows.corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, cell, br, lam)
                     flag = rows.corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2)
-                else:
+                if geo is not None:
                     cf = rnd.cell_coefs(geo.corr, par, j, il, ir)
                     flag = rnd.corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step)
                 if flag > 0:
@@ -480,7 +502,12 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
                 j1 = m_dst - 1 if on_nodes else m_dst
             else:
                 j0, j1 = 1, m_dst - 1
-            flag = nodes.correct(c2, b2, c, b, s2, q2, tc2, w2, wk, (j0, j1, off), step)
+            if plane is not None:
+                flag = nodes.correct(c2, b2, c, b, s2, q2, tc2, w2, wk, (j0, j1, off), step)
+            if geo is not None:
+                cells = nodes.Cells(j0, j1, off, par)
+                nodes.correct_c_round(c2, c, s, s2, q2, tc2, wk, cells, step, corr)
+                flag = nodes.correct_b_round(b2, b, c2, tc2, w2, wk, cells, step, corr)
             if per:
                 jw = m_dst - 1 if on_nodes else 0
                 il = (jw + off) % m_src
@@ -497,7 +524,7 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
             # the calls are straight-line code, so that no array reference is held across a
             # branch
             jr = m_dst - 1
-            if geo is None:
+            if plane is not None:
                 # on nodes the wall node's own half cell enters whole (kw)
                 kl, kwl = (ONE, ZERO) if on_nodes else (ZERO, ZERO)
                 kr, kwr = (nx - 1, nx) if on_nodes else (nx - 1, nx - 1)
@@ -509,7 +536,7 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
                 rows.cap_row(c2, b2, tc2, ZERO, caps, nf)
                 rows.edge_row(c2, b2, c, b, s2, q2, tc2, w2, wk, right, e_step)
                 rows.cap_row(c2, b2, tc2, jr, caps, nf)
-            else:
+            if geo is not None:
                 if on_nodes:
                     left = RoundEdge(ZERO, ZERO, ZERO, ONE, ONE, ZERO, np.bool_(True))
                     right = RoundEdge(ONE, jr, nx - 1, nx, nx - 1, nx, np.bool_(False))
@@ -540,9 +567,9 @@ def march_block(prm, cor, geo, by_rows, by_nodes, grid, streams, a, e, setup, ou
         if diag:
             # a call of its own for each geometry, and no conditional expression among the
             # arguments: either leaves reference counting in the march loop
-            if geo is None:
+            if plane is not None:
                 load_integral(load, n + 1, b, m_dst, per, nx)
-            else:
+            if geo is not None:
                 rnd.load_round(load, n + 1, b, wts, ONE - par, m_dst)
         if on_nodes and j_keep < keep.shape[0] and keep[j_keep] == n + 1:
             store_level(j_keep, n + 1, c, b, s, tc, q, w, out, setup, ws, ctx)

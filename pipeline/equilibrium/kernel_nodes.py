@@ -30,6 +30,7 @@ from ..streams import (
 )
 from . import fields as fld
 from . import pointwise as pw
+from . import rows_round as rnd
 from .draws import (
     S_DELTA,
     S_DELTA_FIELD,
@@ -364,6 +365,140 @@ def walls(rw, ws, level, s, tc, kr, st, prm, wall, caps_w, cor, trig):
             caps_w[r] += 1.0
         rw[0, r] = a
         rw[1, r] = b
+
+
+# the round bin's level functions: compiled without contraction, like rows_round.py's rows
+# (its mirror symmetry, c = 0 on the axis, holds bit for bit only so)
+_nodes_exact = numba.njit(cache=True, nogil=True, error_model="numpy", inline="never")
+
+
+class Cells(NamedTuple):
+    """The interior cells j0 <= j < j1 of a level, fed by nodes il = j + off, ir = il + 1,
+    and the parity of the level they are fed from (0 nodes, 1 cells)."""
+
+    j0: int
+    j1: int
+    off: int
+    par: int
+
+
+@_nodes_exact
+def predict_coef_round(wk, c, b, s, w, tc, ta, tb, pred, par, m, step):
+    """rows_round.pred_coef_round_row of the m rows of a level (pred: kernel.Round.pred,
+    par: the level's parity; step = (lam, dy, br))."""
+    sc, sb, ch, bh = wk.sc, wk.sb, wk.ch, wk.bh
+    lam, dy, br = step
+    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
+    for r in range(c.shape[1]):
+        for k in range(m):
+            inv_x, axis = pred[par, 0, k], pred[par, 1, k]
+            ck, bk, sk = c[k, r], b[k, r], s[k, r]
+            a = ta[k, r] * ck + tb[k, r] * bk
+            g_c = (a - half * (a + bk) * (one + br * sk)) * inv_x
+            g_b = ck * inv_x + axis * sc[k, r]
+            y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
+            x = ck - half * lam * (ta[k, r] * sc[k, r] + tb[k, r] * sb[k, r]) - half * dy * g_c
+            bh[k, r] = y
+            ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
+
+
+@_nodes_exact
+def predict_cons_round(wk, c, b, s, w, tc, sfa, pred, par, m, step):
+    """rows_round.pred_cons_round_row of the m rows of a level (as predict_coef_round)."""
+    sc, ch, bh, fa = wk.sc, wk.ch, wk.bh, wk.fa
+    lam, dy, br = step
+    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
+    for r in range(c.shape[1]):
+        for k in range(m):
+            inv_x, axis = pred[par, 0, k], pred[par, 1, k]
+            ck, bk, a = c[k, r], b[k, r], fa[k, r]
+            g_c = (a - half * (a + bk) * (one + br * s[k, r])) * inv_x
+            g_b = ck * inv_x + axis * sc[k, r]
+            y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
+            bh[k, r] = y
+            x = ck - half * lam * sfa[k, r] - half * dy * g_c
+            ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
+
+
+@_nodes_exact
+def correct_c_round(c2, c, s, s2, q2, tc2, wk, cells, step, corr):
+    """The sigma_xy part of rows_round.corr_round_row for the interior cells ``cells``
+    (corr: kernel.Round.corr; indices unsigned, as correct's)."""
+    sc, ch, bh, fa = wk.sc, wk.ch, wk.bh, wk.fa
+    shared, br, lam = step.shared, step.br, step.lam
+    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
+    p = cells.par
+    for r in range(c.shape[1]):
+        for jj in range(cells.j0, cells.j1):
+            j = np.uint64(jj)
+            il = np.uint64(jj + cells.off)
+            ir = il + np.uint64(1)
+            al, bl, ar, bt = corr[p, 0, j], corr[p, 1, j], corr[p, 2, j], corr[p, 3, j]
+            rl, rr, el, er = corr[p, 4, j], corr[p, 5, j], corr[p, 6, j], corr[p, 7, j]
+            if shared:
+                fl, fr = fa[il, r], fa[ir, r]
+                tl = half * (fl + bh[il, r]) * (one + br * s[il, r])
+                tr = half * (fr + bh[ir, r]) * (one + br * s[ir, r])
+                c2[j, r] = (
+                    (al * c[il, r] + bl * sc[il, r])
+                    + (ar * c[ir, r] + bt * sc[ir, r])
+                    - lam * (rr * fr - rl * fl)
+                    + lam * (el * tl + er * tr)
+                )
+            else:
+                sj, qj, tj = s2[j, r], q2[j, r], tc2[j, r]
+                bhl, bhr = bh[il, r], bh[ir, r]
+                fl = pw.sigma_xx_q(pw.clamp_shear(ch[il, r], bhl, tj), bhl, sj, qj, br)
+                fr = pw.sigma_xx_q(pw.clamp_shear(ch[ir, r], bhr, tj), bhr, sj, qj, br)
+                law = one + br * sj
+                c2[j, r] = (
+                    (al * c[il, r] + bl * sc[il, r])
+                    + (ar * c[ir, r] + bt * sc[ir, r])
+                    - lam * (rr * fr - rl * fl)
+                    + lam * (el * (half * (fl + bhl) * law) + er * (half * (fr + bhr) * law))
+                )
+
+
+@_nodes_exact
+def correct_b_round(b2, b, c2, tc2, w2, wk, cells, step, corr):
+    """The sigma_yy part of rows_round.corr_round_row for ``cells``, after correct_c_round;
+    returns the count of cells the return map must move or that are not finite."""
+    sb, ch = wk.sb, wk.ch
+    lam, dy = step.lam, step.dy
+    p = cells.par
+    flag = 0
+    for r in range(b.shape[1]):
+        for jj in range(cells.j0, cells.j1):
+            j = np.uint64(jj)
+            il = np.uint64(jj + cells.off)
+            ir = il + np.uint64(1)
+            al, bl, ar, bt = corr[p, 0, j], corr[p, 1, j], corr[p, 2, j], corr[p, 3, j]
+            rl, rr = corr[p, 4, j], corr[p, 5, j]
+            y = (
+                (al * b[il, r] + bl * sb[il, r])
+                + (ar * b[ir, r] + bt * sb[ir, r])
+                - lam * (rr * ch[ir, r] - rl * ch[il, r])
+                + dy * w2[j, r]
+            )
+            b2[j, r] = y
+            flag += map_flags(c2[j, r], y, tc2[j, r])
+    return flag
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def fill_line(s, w, tc, q, xi, m, level, fst, phys, cor, geo):
+    """draws.fill_line in this layout: fill_level of the m rows of a level, a round bin's
+    random line (geo not None) drawn on its left half and the axis, then mirrored."""
+    if geo is None:
+        fill_level(s, w, tc, q, xi, m, level, fst, phys, cor)
+    else:
+        prm = phys[0]
+        fill_level(s, w, tc, q, xi, (m + 1) // 2, level, fst, phys, cor)
+        if prm.zeta_phi > 0.0 or prm.zeta_rho > 0.0:
+            rnd.mirror_rows(s, m)
+            rnd.mirror_rows(w, m)
+            rnd.mirror_rows(tc, m)
+            rnd.mirror_rows(q, m)
 
 
 class NodesLayout(NamedTuple):

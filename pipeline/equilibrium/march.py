@@ -1,8 +1,8 @@
 """The one outer loop of every kernel: a march split into blocks of realizations.
 
 :func:`.kernel.march_block` marches one block in either layout (realizations innermost, the
-SIMD axis, for the plane slot and the round bin; nodes innermost, for a few realizations of
-the plane slot), taking the whole outputs and the block's realizations a <= r < e. This
+SIMD axis; nodes innermost, for a few realizations; the plane slot and the round bin in
+both), taking the whole outputs and the block's realizations a <= r < e. This
 loop, plain Python, hands it its blocks and stops at the first non-finite value.
 
 The loop is not compiled: numba compiles a function together with everything it calls, so
@@ -39,15 +39,15 @@ def march_realizations(prm, cor, geo, grid, streams, setup, out):
     ``geo`` a kernel.Round, or None for the plane slot."""
     block = kernel.block_size(grid.nx + 1)
     n_real = out.caps.shape[0]
-    args = (prm, cor, geo, kernel.ROWS, None, grid, streams, setup, out)
+    plane = kernel.PLANE if geo is None else None
+    args = (prm, cor, plane, geo, kernel.ROWS, None, grid, streams, setup, out)
     return _blocks(kernel.march_block, block, n_real, *args)
 
 
 def march_nodes(prm, cor, geo, grid, streams, setup, out):
-    """The nodes layout (:mod:`.kernel_nodes`, the plane slot only): blocks of
-    kernel_nodes.NODES.block."""
-    if geo is not None:
-        raise ValueError("the nodes layout marches the plane slot only")
+    """The nodes layout (:mod:`.kernel_nodes`): blocks of kernel_nodes.NODES.block;
+    ``geo`` as march_realizations'."""
     n_real = out.caps.shape[0]
-    args = (prm, cor, None, None, kernel_nodes.NODES, grid, streams, setup, out)
+    plane = kernel.PLANE if geo is None else None
+    args = (prm, cor, plane, geo, None, kernel_nodes.NODES, grid, streams, setup, out)
     return _blocks(kernel.march_block, kernel_nodes.NODES.block, n_real, *args)

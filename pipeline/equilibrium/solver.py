@@ -159,8 +159,6 @@ def march(
         load, shear,
     )  # fmt: skip
     run = march_nodes if layout == "nodes" else march_realizations
-    if p.round:
-        run = march_realizations  # the round bin has the realization layout only
     cor = correlation(p)
     r_bad, n_bad, j_bad = run(
         prm,

@@ -40,6 +40,10 @@ NODE_LOOPS = (
     "flux",
     "friction",
     "correct",
+    "predict_coef_round",
+    "predict_cons_round",
+    "correct_c_round",
+    "correct_b_round",
     "cap_apply",
 )
 
@@ -58,7 +62,7 @@ def body(
             return False
         if name != "march_block" or module is not kernel:
             return True
-        plane, rows_layout = str(sig[2]) == "none", str(sig[4]) == "none"
+        plane, rows_layout = str(sig[3]) == "none", str(sig[5]) == "none"
         return plane == (geometry == "plane") and rows_layout == (layout == "rows")
 
     sig = next(s for s in f.signatures if fits(s))
@@ -154,7 +158,9 @@ def main() -> None:
             30, 15, wall="coulomb", dx=0.1, depth=0.5, zeta_phi=0.1, zeta_delta=0.1,
             zeta_rho=0.1, geometry="axisymmetric", coupling=coupling,
         )  # fmt: skip
-        march(rp, range(3), 1, np.array([rp.n_half]), np.array([5]), ("sigma_yy",))
+        for layout in ("realizations", "nodes"):
+            march(rp, range(3), 1, np.array([rp.n_half]), np.array([5]), ("sigma_yy",),
+                  layout=layout)  # fmt: skip
     p32 = dataclasses.replace(p, precision="float32")
     for layout in ("realizations", "nodes"):
         march(p32, range(3), 1, np.array([p.n_half]), np.array([5]), ("sigma_yy",), layout=layout)
@@ -166,6 +172,7 @@ def main() -> None:
         ("march_block", "plane", "rows"),
         ("round_march_block", "round", "rows"),
         ("nodes_march_block", "plane", "nodes"),
+        ("round_nodes_march_block", "round", "nodes"),
     )
     for key, geometry, layout in marches:
         bl = blocks(body("march_block", kernel, geometry=geometry, layout=layout))
@@ -194,7 +201,8 @@ def main() -> None:
     # float32 specializations: double arithmetic inside their loops would mean a constant
     # or scalar that promotes (pipeline.precision)
     double = re.compile(r"= (?:fadd|fsub|fmul|fdiv|fpext|fcmp \w+)[^\n]*double")
-    for module, names, prefix in ((rows, ROWS, ""), (kernel_nodes, NODE_LOOPS, "nodes_")):
+    plane_loops = tuple(n for n in NODE_LOOPS if not n.endswith("_round"))
+    for module, names, prefix in ((rows, ROWS, ""), (kernel_nodes, plane_loops, "nodes_")):
         for name in names:
             bl = blocks(body(name, module, "float32"))
             loops = loop_blocks(bl)
