@@ -7,7 +7,7 @@ minutes each.
 
 Nothing here is asserted; it runs small problems of the Janssen ensembles and the q-model in
 both precisions (and the equilibrium kernels too with ``--all``). Not the round bin's
-kernel: compiling it compiles kernel.py's shared rows into the cache, which the IR guard
+march: compiling it compiles the shared rows (rows.py) into the cache, which the IR guard
 must compile itself to read their IR (it fails on cached code); the one worker that runs
 tests/test_round.py compiles it while the other runs the rest.
 """
@@ -32,7 +32,8 @@ def equilibrium(precision: str) -> None:
 
 
 def round_bin(precision: str) -> None:
-    """The round bin's kernel (kernel_round.py): one compile a precision."""
+    """The round bin's march (kernel.march_block with a kernel.Round): one compile a
+    precision."""
     from pipeline.equilibrium.problem import build_problem
     from pipeline.equilibrium.solver import march
 
