@@ -6,9 +6,9 @@ phi 30 / delta 15, Coulomb wall, random internal and wall friction (zeta 0.1), d
 10,000 realizations on two threads, coefficient and conservative couplings: cell updates per
 second of the plane kernel and of the round one (kernel.march_block with a kernel.Round),
 back to back in each of 5 rounds; the ratio of a round (plane over round rate) is the cost of
-a round cell update, reported as the median over rounds with its range (issue #27 asks for at most 1.25). The
-same grid in both (the round bin is marched on its whole diameter). Writes
-data/benchmarks/round.json.
+a round cell update, reported as the median over rounds with its range (issue #27 asks for
+at most 1.25). The same grid in both (the round bin is marched on its whole diameter).
+Writes data/benchmarks/round.json.
 """
 
 from __future__ import annotations
