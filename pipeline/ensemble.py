@@ -92,8 +92,6 @@ def run_sweep(
     combined file, with the swept parameters as dimensions, is ``out``. ``points``: the
     scene's run points, if already resolved.
     """
-    from .runs import combine_points
-
     out = Path(out)
     folder = out.with_name(out.name + ".points")
     points = resolve_points(scene) if points is None else points
@@ -107,7 +105,7 @@ def run_sweep(
     else:
         results = [xr.open_dataset(path, engine="netcdf4", chunks={}) for path in paths]
     try:
-        combined = combine_points(scene, points, results)
+        combined = runs.combine_points(scene, points, results)
         chunk = max(p.chunk for p in points)
         if suffix == ".zarr":
             write_store(combined, out, key=scene_key(scene, kwargs.get("float32", False)),

@@ -156,11 +156,7 @@ def fill_line(s, w, tc, q, xi, m, level, st, prm, cor, fst, geo):
         fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst)
     else:
         fill_level(s, w, tc, q, xi, (m + 1) // 2, level, st, prm, cor, fst)
-        if prm.zeta_phi > 0.0 or prm.zeta_rho > 0.0:
-            rnd.mirror_rows(s, m)
-            rnd.mirror_rows(w, m)
-            rnd.mirror_rows(tc, m)
-            rnd.mirror_rows(q, m)
+        rnd.mirror_line(s, w, tc, q, m, prm)
 
 
 @numba.njit(cache=True, nogil=True)

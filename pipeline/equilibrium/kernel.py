@@ -397,7 +397,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                     if plane is not None:
                         rows.pred_coef_row(ch, bh, c, b, sc, sb, ta, tb, w, tc, k, (lam, dy))
                     if geo is not None:
-                        gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
+                        gk = (pred[par, 0, k], pred[par, 1, k])
                         step3 = (lam, dy, br)
                         rnd.pred_coef_round_row(wk, c, b, s, w, tc, ta, tb, k, step3, gk)
             if conservative:
@@ -415,7 +415,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                         rows.bh_row(bh, b, sc, w, k, lam, dy)
                         rows.ch_row(ch, c, sfa, bh, tc, k, lam)
                     if geo is not None:
-                        gk = (geo.pred[par, 0, k], geo.pred[par, 1, k])
+                        gk = (pred[par, 0, k], pred[par, 1, k])
                         step3 = (lam, dy, br)
                         rnd.pred_cons_round_row(wk, c, b, s, w, tc, sfa, k, step3, gk)
         if by_nodes is not None:
@@ -490,7 +490,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                         rows.corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, cell, br, lam)
                     flag = rows.corr_b_row(b2, b, sb, ch, w2, j, il, ir, lam, dy, c2, tc2)
                 if geo is not None:
-                    cf = rnd.cell_coefs(geo.corr, par, j, il, ir)
+                    cf = rnd.cell_coefs(corr, par, j, il, ir)
                     flag = rnd.corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step)
                 if flag > 0:
                     rows.cap_apply(c2, b2, tc2, j, caps, nf)
@@ -543,8 +543,8 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                 else:
                     left = RoundEdge(ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, np.bool_(True))
                     right = RoundEdge(ONE, jr, nx - 1, nx - 1, nx - 1, nx - 1, np.bool_(False))
-                cf_l = rnd.cell_coefs(geo.corr, par, ZERO, ZERO, ZERO)
-                cf_r = rnd.cell_coefs(geo.corr, par, jr, ZERO, ZERO)
+                cf_l = rnd.cell_coefs(corr, par, ZERO, ZERO, ZERO)
+                cf_r = rnd.cell_coefs(corr, par, jr, ZERO, ZERO)
                 rnd.edge_c_round_row(c2, c, s, q, s2, q2, tc2, wk, left, cf_l, step)
                 rnd.edge_b_round_row(b2, b, w2, wk, left, cf_l, step)
                 rows.cap_row(c2, b2, tc2, ZERO, caps, nf)

@@ -492,13 +492,8 @@ def fill_line(s, w, tc, q, xi, m, level, fst, phys, cor, geo):
     if geo is None:
         fill_level(s, w, tc, q, xi, m, level, fst, phys, cor)
     else:
-        prm = phys[0]
         fill_level(s, w, tc, q, xi, (m + 1) // 2, level, fst, phys, cor)
-        if prm.zeta_phi > 0.0 or prm.zeta_rho > 0.0:
-            rnd.mirror_rows(s, m)
-            rnd.mirror_rows(w, m)
-            rnd.mirror_rows(tc, m)
-            rnd.mirror_rows(q, m)
+        rnd.mirror_line(s, w, tc, q, m, phys[0])
 
 
 class NodesLayout(NamedTuple):

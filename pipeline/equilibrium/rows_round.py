@@ -223,6 +223,18 @@ def mirror_rows(v, m):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
+def mirror_line(s, w, tc, q, m, prm):
+    """A level's random cell rows (sin phi, density factor, cap ratio, 1/(1 - s^2)) drawn on
+    the left half and the axis, mirrored onto the right half; a line of no random effect is
+    filled whole and left alone."""
+    if prm.zeta_phi > 0.0 or prm.zeta_rho > 0.0:
+        mirror_rows(s, m)
+        mirror_rows(w, m)
+        mirror_rows(tc, m)
+        mirror_rows(q, m)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def load_round(load, lev, b, wts, par, m):
     """The r-weighted content int |x| sigma_yy dx of level lev (par: 0 nodes, 1 cells)."""
     for r in range(load.shape[1]):
