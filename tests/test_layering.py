@@ -153,12 +153,17 @@ def test_no_jitted_function_takes_more_than_twelve_parameters():
 
     from numba.core.registry import CPUDispatcher
 
+    from pipeline.inner import REGISTERED
+
     seen = 0
     for name in sources.modules():
         module = importlib.import_module(name)
         for f in vars(module).values():
             if isinstance(f, CPUDispatcher) and f.py_func.__module__ == name:
-                seen += 1
-                n = len(inspect.signature(f.py_func).parameters)
-                assert n <= 12, f"{name}.{f.py_func.__name__} takes {n} parameters"
+                f = f.py_func
+            elif not (any(f is g for g in REGISTERED) and f.__module__ == name):
+                continue
+            seen += 1
+            n = len(inspect.signature(f).parameters)
+            assert n <= 12, f"{name}.{f.__name__} takes {n} parameters"
     assert seen > 40

@@ -9,9 +9,9 @@ realization), so that realization r is the same numbers in any block or layout.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from ..inner import inner
 from . import fields as fld
 from . import pointwise as pw
 from . import rows
@@ -39,7 +39,7 @@ S_PHI_FIELD, S_RHO_FIELD, S_DELTA_FIELD = (
 ZERO, ONE = np.int64(0), np.int64(1)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
     """The field state G to half level ``level``; returns the first row of the line to read.
 
@@ -61,7 +61,7 @@ def advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
     return line
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
     """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level
     (st: Streams of the block; prm: Physics; cor: Correlation or None, with fst the fields'
@@ -99,7 +99,7 @@ def fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
         w[:] = 1.0
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
     """Wall shear ratios of the wall nodes kl, kr (rows of s, tc) into ws.rl, ws.rr, capped,
     counting caps.
@@ -147,7 +147,7 @@ def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
         rr[r] = b
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def fill_line(s, w, tc, q, xi, m, level, st, prm, cor, fst, geo):
     """fill_level of the m rows of a level. A round bin's random line (geo not None) is
     drawn and evaluated on its left half and the axis, then mirrored: the numbers of the
@@ -159,7 +159,7 @@ def fill_line(s, w, tc, q, xi, m, level, st, prm, cor, fst, geo):
         rnd.mirror_line(s, w, tc, q, m, prm)
 
 
-@numba.njit(cache=True, nogil=True)
+@inner()
 def field_states(cor, nx, n_real):
     """The states of the correlated cell fields of phi and rho (fields.py: two lines of
     half-node points, the node level and the next; no rows for an effect that is not a

@@ -48,6 +48,7 @@ import numba
 import numpy as np
 from numba.extending import overload
 
+from ..inner import inner
 from ..streams import centered_uniform, philox4x32
 from ..typed import float_type
 from ..vecmath import (
@@ -67,7 +68,7 @@ from ..vecmath import (
 )
 
 _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
-_loop = numba.njit(cache=True, nogil=True, error_model="numpy")
+_loop = inner(error_model="numpy")
 
 
 # Phi(g) - 1/2 is computed to 1e-8 absolute (docs/accuracy.md, "Elementary functions": it

@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from ..inner import inner
 from . import kernel_nodes as nodes
 from . import pointwise as pw
 from . import rows
@@ -209,7 +210,7 @@ def block_size(n_rows):
     return b
 
 
-@numba.njit(cache=True, nogil=True)
+@inner()
 def work_rows(by_rows, by_nodes, m, n_real, like):
     """An (m, R) working array in the type of ``like``: realizations innermost (C order) or
     nodes innermost (Fortran order: a (R, m) array's memory). One layout is None."""
@@ -577,7 +578,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
     return -1, -1, -1
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def load_integral(load, lev, b, m, per, nx):
     """The width integral of sigma_yy of level lev of the plane slot (the trapezoid rule on
     the nodes, the midpoint rule on the cells)."""
@@ -591,7 +592,7 @@ def load_integral(load, lev, b, m, per, nx):
         load[lev, r] = tot * dx
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def store_level(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     """Store level ``lev`` (the j-th kept) of the state (c, b) with its s, tc, q, w: the
     kept nodes' stresses (the wall nodes' as their wall states) and the random fields, into

@@ -21,9 +21,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
+from ..inner import inner
 from ..streams import (
     centered_uniform,
     philox4x32,
@@ -49,9 +49,7 @@ from .rows import capped_root, cfl_new, gminmod, map_flags, minmod
 NODES_UP_TO = 20
 
 # the flags of rows.py's row functions, so that every expression contracts alike
-_nodes = numba.njit(
-    cache=True, nogil=True, error_model="numpy", inline="never", fastmath={"contract"}
-)
+_nodes = inner(error_model="numpy", fastmath={"contract"})
 
 
 @_nodes
@@ -179,7 +177,7 @@ def friction(s, tc, q, xi, m, s0, c0, h_scale, sp0, cp0):
             q[k, r] = den * inv
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def fill_level(s, w, tc, q, xi, m, level, fst, phys, cor):
     """draws.fill_level for realizations st.r0, st.r0 + 1, ... (fst: kernel.FieldState;
     phys = (Physics, trig, Streams of the block), trig: sin, cos of phi, of g and of phi + g,
@@ -324,7 +322,7 @@ def cap_apply(c, b, tc, j0, j1, caps, nf):
         nf[r] += float(bad)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def walls(rw, ws, level, s, tc, kr, st, prm, wall, caps_w, cor, trig):
     """kernel.wall_ratios for realizations st.r0, st.r0 + 1, ..., into rw = (left, right)
     rows (ws: the block's kernel.WallState, whose rl, rr are rw's rows); trig = (sin, cos)
@@ -369,7 +367,7 @@ def walls(rw, ws, level, s, tc, kr, st, prm, wall, caps_w, cor, trig):
 
 # the round bin's level functions: compiled without contraction, like rows_round.py's rows
 # (its mirror symmetry, c = 0 on the axis, holds bit for bit only so)
-_nodes_exact = numba.njit(cache=True, nogil=True, error_model="numpy", inline="never")
+_nodes_exact = inner(error_model="numpy")
 
 
 class Cells(NamedTuple):
@@ -485,7 +483,7 @@ def correct_b_round(b2, b, c2, tc2, w2, wk, cells, step, corr):
     return flag
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def fill_line(s, w, tc, q, xi, m, level, fst, phys, cor, geo):
     """draws.fill_line in this layout: fill_level of the m rows of a level, a round bin's
     random line (geo not None) drawn on its left half and the axis, then mirrored."""

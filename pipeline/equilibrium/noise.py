@@ -17,11 +17,12 @@ import numba
 import numpy as np
 
 from .. import typed  # noqa: F401  (numba typing of lit)
+from ..inner import inner
 from ..streams import centered_uniform, philox4x32
 from .pointwise import lit
 
 
-@numba.njit(nogil=True, cache=True, inline="never")
+@inner()
 def _philox_rows(out, k, block, level, r0, stream, k0, k1, scale, offset):
     # rows k .. k+3 from one block each, no reads: a loop LLVM vectorizes
     for r in range(out.shape[1]):
@@ -32,7 +33,7 @@ def _philox_rows(out, k, block, level, r0, stream, k0, k1, scale, offset):
         out[k + 3, r] = offset + scale * centered_uniform(x3)
 
 
-@numba.njit(nogil=True, cache=True)
+@inner()
 def fill_uniform(out, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
     """out[k, r] = offset + scale xi of node k, level ``level``, realization r0 + r.
 
@@ -53,7 +54,7 @@ def fill_uniform(out, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
                 out[k, r] = lanes[k - full, r]
 
 
-@numba.njit(nogil=True, cache=True)
+@inner()
 def fill_uniform_nodes(out, m, level, r0, stream, k0, k1, scale=1.0, offset=0.0):
     """:func:`fill_uniform` into out[:m, r] of realization r0 + r (out: (R, nodes), the
     nodes-innermost kernel): the same blocks of four nodes, so the same numbers."""
@@ -172,5 +173,9 @@ def uniform_field(
 ) -> np.ndarray:
     """xi for every node of one level, shape (n_nodes, n_real)."""
     out = np.empty((n_nodes, n_real))
-    fill_uniform(out, level, r0, stream, *seed_key)
+    _fill_uniform(out, level, r0, stream, *seed_key, 1.0, 0.0)
     return out
+
+
+# fill_uniform called from Python (the numpy references): a dispatcher of its own
+_fill_uniform = numba.njit(nogil=True, cache=True)(fill_uniform)

@@ -15,6 +15,7 @@ import numba
 from numba.extending import overload, register_jitable
 
 from .. import typed  # noqa: F401  (numba typing of lit, tiny)
+from ..inner import inner
 from . import pointwise as pw
 from .noise import short_offsets, sin_sincos_offset
 
@@ -73,9 +74,7 @@ def _ov_fmax(a, b):
 # march_block costs an atomic incref/decref pair that LLVM does not prune there
 # (docs/equilibrium.md). Their loops are short on purpose: a loop that mixes a square
 # root or division with much other work can run slower than two loops.
-_row = numba.njit(
-    cache=True, nogil=True, error_model="numpy", inline="never", fastmath={"contract"}
-)
+_row = inner(error_model="numpy", fastmath={"contract"})
 
 
 @_row

@@ -15,8 +15,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import numba
-
+from ..inner import inner
 from . import pointwise as pw
 from .rows import map_flags
 
@@ -53,10 +52,10 @@ class RoundEdge(NamedTuple):
     wall_left: bool
 
 
-_exact = numba.njit(cache=True, nogil=True, error_model="numpy", inline="never")
+_exact = inner(error_model="numpy")
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def cell_coefs(corr, par, j, il, ir):
     """The CellCoefs of cell j (from rows il, ir) of a level of parity par (0 nodes, 1
     cells)."""
@@ -222,7 +221,7 @@ def mirror_rows(v, m):
             v[m - 1 - k, r] = v[k, r]
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def mirror_line(s, w, tc, q, m, prm):
     """A level's random cell rows (sin phi, density factor, cap ratio, 1/(1 - s^2)) drawn on
     the left half and the axis, mirrored onto the right half; a line of no random effect is
@@ -234,7 +233,7 @@ def mirror_line(s, w, tc, q, m, prm):
         mirror_rows(q, m)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@inner(error_model="numpy")
 def load_round(load, lev, b, wts, par, m):
     """The r-weighted content int |x| sigma_yy dx of level lev (par: 0 nodes, 1 cells)."""
     for r in range(load.shape[1]):

@@ -49,31 +49,42 @@ NODE_LOOPS = (
 
 
 def body(
-    name: str, module=rows, precision: str = "float64", geometry: str = "plane", layout="rows"
+    name: str,
+    module=rows,
+    precision: str = "float64",
+    geometry: str | None = None,
+    layout: str | None = "rows",
 ) -> str:
-    """The IR of the function ``name`` itself (not its callees, not the Python wrapper),
-    compiled for arrays of ``precision`` (and, for the march, of the plane slot or the
-    round bin, its ``geo`` None or a kernel.Round, and of the layout, its ``by_nodes`` None
-    or kernel_nodes.NODES)."""
-    f = getattr(module, name)
+    """The IR of the function ``name`` of ``module`` itself (not its callees, not a
+    wrapper) as it is linked into a compiled march (kernel.march_block) of arrays of
+    ``precision``, of the
+    layout ``layout`` (its ``by_nodes`` None or kernel_nodes.NODES), if given, and of the
+    geometry (its ``geo`` None or a kernel.Round). The inner functions (pipeline.inner)
+    exist only there: this is the code that runs."""
+    f = kernel.march_block
 
     def fits(sig) -> bool:
         if not any(f"array({precision}" in str(a) for a in sig):
             return False
-        if name != "march_block" or module is not kernel:
-            return True
         plane, rows_layout = str(sig[3]) == "none", str(sig[5]) == "none"
-        return plane == (geometry == "plane") and rows_layout == (layout == "rows")
+        if geometry is not None and plane != (geometry == "plane"):
+            return False
+        return layout is None or rows_layout == (layout == "rows")
 
-    sig = next(s for s in f.signatures if fits(s))
-    txt = f.inspect_llvm(sig)
-    funcs = re.split(r"\n(?=define )", txt)
-    pat = re.compile(rf"@_ZN\w*?{len(name)}{name}\w*\(")
-    return "\n".join(
-        fn
-        for fn in funcs
-        if fn.startswith("define") and pat.search(fn.split("\n", 1)[0]) and "cpython" not in fn
-    )
+    mod = module.__name__.rsplit(".", 1)[-1]
+    pat = re.compile(rf"@_ZN\w*?{len(mod)}{mod}{len(name)}{name}\w*\(")
+    for sig in (s for s in f.signatures if fits(s)):
+        funcs = re.split(r"\n(?=define )", f.inspect_llvm(sig))
+        found = [
+            fn
+            for fn in funcs
+            if fn.startswith("define")
+            and pat.search(fn.split("\n", 1)[0])
+            and "cpython" not in fn.split("\n", 1)[0]
+        ]
+        if found:
+            return "\n".join(found)
+    raise LookupError(f"no march of {precision}, {geometry}, {layout} defines {name}")
 
 
 def blocks(ir: str) -> dict[str, tuple[str, list[str]]]:
@@ -184,13 +195,13 @@ def main() -> None:
             len(refcount.findall(t)) for b, (t, _) in bl.items() if b not in loops
         )
     for name in NODE_LOOPS:
-        ir = body(name, kernel_nodes)
+        ir = body(name, kernel_nodes, layout="nodes")
         facts[f"nodes_{name}"] = {
             "vector_double_ops": len(re.findall(r"<\d+ x double>", ir)),
             "vector_integer_adds": len(re.findall(r"add <\d+ x i64>", ir)),
         }
     for name in ROUND_ROWS:
-        ir = body(name, rows_round)
+        ir = body(name, rows_round, geometry="round")
         facts[name] = {"vector_double_ops": len(re.findall(r"<\d+ x double>", ir))}
     for name in ROWS:
         ir = body(name)
@@ -202,9 +213,12 @@ def main() -> None:
     # or scalar that promotes (pipeline.precision)
     double = re.compile(r"= (?:fadd|fsub|fmul|fdiv|fpext|fcmp \w+)[^\n]*double")
     plane_loops = tuple(n for n in NODE_LOOPS if not n.endswith("_round"))
-    for module, names, prefix in ((rows, ROWS, ""), (kernel_nodes, plane_loops, "nodes_")):
+    for module, names, prefix, layout in (
+        (rows, ROWS, "", "rows"),
+        (kernel_nodes, plane_loops, "nodes_", "nodes"),
+    ):
         for name in names:
-            bl = blocks(body(name, module, "float32"))
+            bl = blocks(body(name, module, "float32", layout=layout))
             loops = loop_blocks(bl)
             facts[f"float32{prefix}{name}"] = {
                 "vector_float_ops": sum(len(re.findall(r"<\d+ x float>", bl[b][0])) for b in loops),
@@ -213,13 +227,13 @@ def main() -> None:
     # libm as a plain call (erf) or as the LLVM intrinsic numba emits (llvm.log.f64)
     libm = re.compile(r"call [^@]*@(?:llvm\.)?(log|exp|sin|cos|sincos|erf|erfc|pow)(?:\.\w+)?\(")
     for name in FIELD_LOOPS:
-        ir = body(name, fields)
+        ir = body(name, fields, layout=None)
         facts[name] = {
             "vector_fma": len(re.findall(r"@llvm\.fma\.v\d+f64", ir)),
             "libm_calls": len(libm.findall(ir)),
         }
     for name in FIELD_LOOPS32:
-        ir = body(name, fields, "float32")
+        ir = body(name, fields, "float32", layout=None)
         facts[name] = {
             "vector_fma": len(re.findall(r"@llvm\.fma\.v\d+f32", ir)),
             "eight_float_lanes": len(re.findall(r"<(?:8|16) x float>", ir)),
