@@ -28,10 +28,7 @@ def inner(**options) -> Callable[[Callable], Callable]:
     ``options`` (``error_model``, ``fastmath``; ``inline``: numba's, "never" by default)."""
 
     def wrap(fn: Callable) -> Callable:
-        if options:
-            register_jitable(**options)(fn)
-        else:  # register_jitable() without options is not a decorator factory
-            register_jitable(fn)
+        register_jitable(**options, no_cfunc_wrapper=True)(fn)
         REGISTERED.append(fn)
         return fn
 
