@@ -24,6 +24,7 @@ import psutil
 
 import pipeline.store as store
 from pipeline.ensemble import run_ensemble
+from pipeline.point import resolve
 from pipeline.provenance import machine_line
 from pipeline.scene import load_scene
 
@@ -82,7 +83,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         with WriteMeter() as meter:
             t = time.perf_counter()
-            run_ensemble(scene, Path(tmp) / "threads.nc")
+            run_ensemble(resolve(scene), Path(tmp) / "threads.nc")
             el = time.perf_counter() - t
         rows["threads"] = {
             "seconds": el,
@@ -98,7 +99,7 @@ def main() -> None:
         mon = threading.Thread(target=peak_children_rss, args=(stop, peak))
         mon.start()
         t = time.perf_counter()
-        run_ensemble(scene, Path(tmp) / "cluster.nc", workers=2)
+        run_ensemble(resolve(scene), Path(tmp) / "cluster.nc", workers=2)
         el = time.perf_counter() - t
         stop.set()
         mon.join()

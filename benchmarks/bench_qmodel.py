@@ -97,7 +97,10 @@ def main() -> None:
         point = resolve(validate(scene(case)))
         point.prepared  # noqa: B018
         run_block(point, range(8))  # compiled
-        best = min(two_threads(lambda rr, p=point: run_block(p, rr), R) for _ in range(args.rounds))
+        best = min(
+            two_threads(lambda rr, p=point: run_block(resolve(p), rr), R)
+            for _ in range(args.rounds)
+        )
         rate = L * D * R / best
         rows.append({"case": name, "site_updates_per_s": rate, "seconds": best})
         print(f"{name:38s} {rate:9.3g} site updates/s  ({best:.2f} s)")

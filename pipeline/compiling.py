@@ -132,12 +132,12 @@ def warm(model: str, every: bool = False) -> int:
     many kernels were compiled (0: the cache held them all)."""
     import warnings
 
-    from .runs import run
+    from .runs import run_all
     from .scene import validate
 
     compiled = []
     with _on_compile(compiled.append), warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a tiny scene's resolution notes are not the point
         for raw in _variants(model, every):
-            run(validate(raw))
+            run_all(validate(raw))
     return len(compiled)

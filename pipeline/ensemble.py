@@ -20,7 +20,7 @@ from . import runs
 from .executors import open_executor
 from .io.sinks import open_sink
 from .io.zarrstore import is_store_path
-from .point import RunPoint, as_point, resolve_points
+from .point import RunPoint, require_point, resolve_points
 from .precision import compute_precision
 from .scene import Scene, scene_yaml
 from .sources import source_hash
@@ -44,7 +44,7 @@ def scene_key(scene: Scene, float32: bool = False) -> str:
 
 
 def run_ensemble(
-    point: RunPoint | Scene,
+    point: RunPoint,
     out: str | Path,
     *,
     workers: int | None = None,
@@ -64,7 +64,7 @@ def run_ensemble(
     the zlib level of what is kept (0: none, the default: on float64 stresses zlib saves
     about a quarter of the size at 8x the write time, docs/performance-history.md).
     """
-    point = as_point(point)
+    require_point(point, "run_ensemble")
     executor = open_executor(workers, scheduler, threads)  # a bad address fails first
     try:
         point.prepared  # made once here, not by the first tasks at the same time  # noqa: B018

@@ -125,8 +125,13 @@ def _check_same_depths(points: list[RunPoint]) -> None:
             )
 
 
-def as_point(scene_or_point: Scene | RunPoint) -> RunPoint:
-    """A run point, resolving a scene point handed in by a library caller."""
-    if isinstance(scene_or_point, RunPoint):
-        return scene_or_point
-    return resolve(scene_or_point)
+def require_point(value: object, who: str) -> RunPoint:
+    """``value`` if it is a run point, else a TypeError naming ``who`` and the way to one:
+    below the command only resolved points flow (a scene is resolved once, here)."""
+    if not isinstance(value, RunPoint):
+        raise TypeError(
+            f"{who} takes a RunPoint, not {type(value).__name__}: "
+            "pipeline.point.resolve(scene) makes one of a scene point "
+            "(pipeline.runs.run_all runs a scene, sweeps included)"
+        )
+    return value

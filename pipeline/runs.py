@@ -16,7 +16,7 @@ import xarray as xr
 
 from .errors import SceneError
 from .models.registry import spec_of
-from .point import RunPoint, as_point, resolve_points
+from .point import RunPoint, require_point, resolve_points
 from .scene import Scene, scene_yaml, sweep_axes
 from .units import cf_attributes
 
@@ -33,9 +33,9 @@ def chunks(n: int, size: int) -> list[range]:
     return list(blocks(range(n), size))
 
 
-def run_block(point: RunPoint | Scene, realizations: range) -> xr.Dataset:
+def run_block(point: RunPoint, realizations: range) -> xr.Dataset:
     """One block of a point's realizations, labelled (what an ensemble task computes)."""
-    point = as_point(point)
+    require_point(point, "run_block")
     return cf_attributes(point.model.run_block(point.scene, point.prepared, realizations))
 
 
@@ -93,14 +93,10 @@ def concat_pieces(parts: list[xr.Dataset]) -> xr.Dataset:
     return ds[list(first.data_vars)]
 
 
-def run(point: RunPoint | Scene, progress: Callable[[int], None] | None = None) -> xr.Dataset:
-    """Run one point (no sweep) in this process and return its finished result."""
-    point = as_point(point)
-    model, scene = point.model, point.scene
-    if not model.simulates:
-        return cf_attributes(
-            model.finish(scene, model.run_block(scene, point.prepared, range(1)), True)
-        )
+def run(point: RunPoint, progress: Callable[[int], None] | None = None) -> xr.Dataset:
+    """Run one point (no sweep) in this process and return its finished result. A closed
+    form is a run of one block (its point has one realization)."""
+    model, scene = require_point(point, "run").model, point.scene
     parts = []
     for block in blocks(range(point.realizations), point.chunk):
         parts.append(model.run_block(scene, point.prepared, block))

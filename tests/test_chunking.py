@@ -130,6 +130,6 @@ def test_a_chunk_that_is_neither_a_count_nor_auto_is_refused(bad):
 
 
 def test_the_auto_chunk_changes_no_number():
-    auto = run(validate(SDE))  # one block of 12
-    five = run(validate(apply_overrides(SDE, ["ensemble.chunk=5"])))
+    auto = run(resolve(validate(SDE)))  # one block of 12
+    five = run(resolve(validate(apply_overrides(SDE, ["ensemble.chunk=5"]))))
     np.testing.assert_array_equal(auto.sigma_bar.values, five.sigma_bar.values)

@@ -27,6 +27,7 @@ import pipeline.executors as executors
 import pipeline.limits as limits
 from pipeline.cli import main
 from pipeline.ensemble import run_ensemble
+from pipeline.point import resolve
 from pipeline.scene import validate
 
 LAUGHS = "\n".join(
@@ -204,7 +205,7 @@ def test_the_output_size_limit_is_checked_before_any_work(tmp_path, capsys, monk
 def test_the_estimate_matches_what_a_run_writes(tmp_path):
     scene = validate(EQ_FILES)
     est = limits.estimate(scene)
-    out = run_ensemble(scene, tmp_path / "r.nc")
+    out = run_ensemble(resolve(scene), tmp_path / "r.nc")
     with xr.open_dataset(out) as ds:
         stored = ds.sigma_yy.size * 8
     assert stored <= est.output_bytes <= stored + 24 * 24 + 64

@@ -9,6 +9,7 @@ from pipeline.equilibrium.problem import build_problem
 from pipeline.janssen.sde import STREAM_DENSITY_NOISE, STREAM_FRICTION_NOISE
 from pipeline.models.equilibrium.scene import EquilibriumEffects, EquilibriumOutput
 from pipeline.models.registry import SPECS
+from pipeline.point import resolve
 from pipeline.products import _FIELDS
 from pipeline.runs import run
 from pipeline.scene import validate
@@ -47,7 +48,7 @@ def test_a_result_labels_every_effects_field_from_the_table():
         "ensemble": {"realizations": 2, "seed": 1},
         "output": {"fields": ["sigma_yy", *OUTPUTS]},
     }
-    ds = run(validate(raw))
+    ds = run(resolve(validate(raw)))
     for e in EFFECTS:
         var = ds[e.output]
         assert var.attrs["units"] == e.units and var.attrs["long_name"] == e.long_name

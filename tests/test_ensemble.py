@@ -49,9 +49,11 @@ def data(path):
 @pytest.mark.parametrize("raw,var", [(SDE, "sigma_bar"), (EQ, "sigma_yy")])
 @pytest.mark.parametrize("chunk", [1, 7])
 def test_result_is_identical_whatever_the_chunk_size(tmp_path, raw, var, chunk):
-    whole = run_ensemble(validate(apply_overrides(raw, ["ensemble.chunk=100"])), tmp_path / "a.nc")
+    whole = run_ensemble(
+        resolve(validate(apply_overrides(raw, ["ensemble.chunk=100"]))), tmp_path / "a.nc"
+    )
     part = run_ensemble(
-        validate(apply_overrides(raw, [f"ensemble.chunk={chunk}"])), tmp_path / "b.nc"
+        resolve(validate(apply_overrides(raw, [f"ensemble.chunk={chunk}"]))), tmp_path / "b.nc"
     )
     xr.testing.assert_identical(data(whole)[var], data(part)[var])
     assert not shard_dir_for(tmp_path / "b.nc").exists()
@@ -59,9 +61,9 @@ def test_result_is_identical_whatever_the_chunk_size(tmp_path, raw, var, chunk):
 
 def test_result_is_identical_on_one_and_two_worker_processes(tmp_path):
     scene = validate(apply_overrides(EQ, ["ensemble.chunk=3"]))
-    one = run_ensemble(scene, tmp_path / "one.nc", workers=1)
-    two = run_ensemble(scene, tmp_path / "two.nc", workers=2)
-    threads = run_ensemble(scene, tmp_path / "threads.nc")
+    one = run_ensemble(resolve(scene), tmp_path / "one.nc", workers=1)
+    two = run_ensemble(resolve(scene), tmp_path / "two.nc", workers=2)
+    threads = run_ensemble(resolve(scene), tmp_path / "threads.nc")
     xr.testing.assert_identical(data(one).sigma_yy, data(two).sigma_yy)
     xr.testing.assert_identical(data(one).sigma_yy, data(threads).sigma_yy)
 
@@ -108,7 +110,7 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
 
     def counted(scene, block):
         started.append(block)
-        return run_block(scene, block)
+        return run_block(resolve(scene), block)
 
     monkeypatch.setattr(runs, "run_block", counted)
     for overrides, tail, sizes in (
@@ -119,10 +121,10 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
     ):
         scene = validate(apply_overrides(raw, overrides))
         started.clear()
-        one = run_ensemble(scene, tmp_path / "one.nc", threads=1, keep_shards=True)
+        one = run_ensemble(resolve(scene), tmp_path / "one.nc", threads=1, keep_shards=True)
         assert sorted(started, key=lambda b: b.start) == chunks(tail.stop, scene.ensemble.chunk)
         started.clear()
-        two = run_ensemble(scene, tmp_path / "two.nc", threads=2, keep_shards=True)
+        two = run_ensemble(resolve(scene), tmp_path / "two.nc", threads=2, keep_shards=True)
         split = sorted((b for b in started if b.start >= tail.start), key=lambda b: b.start)
         assert [len(b) for b in split] == sizes and [r for b in split for r in b] == list(tail)
         names = sorted(p.name for p in one.glob("*.nc"))
@@ -133,8 +135,8 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
             xr.testing.assert_identical(a, b)  # data_crc32 included
         for folder in (one, two):
             shutil.rmtree(folder)  # its shards and the manifest of the finished run
-        a = run_ensemble(scene, tmp_path / "one.nc", threads=1)
-        b = run_ensemble(scene, tmp_path / "two.nc", threads=2)
+        a = run_ensemble(resolve(scene), tmp_path / "one.nc", threads=1)
+        b = run_ensemble(resolve(scene), tmp_path / "two.nc", threads=2)
         xr.testing.assert_identical(data(a).drop_attrs(), data(b).drop_attrs())
 
 
@@ -143,11 +145,13 @@ def test_a_run_over_several_windows_is_the_same_file_and_reports_every_block(tmp
     import pipeline.executors as executors
 
     scene = validate(apply_overrides(EQ, ["ensemble.realizations=11", "ensemble.chunk=2"]))
-    one = data(run_ensemble(scene, tmp_path / "one.nc", threads=1))
+    one = data(run_ensemble(resolve(scene), tmp_path / "one.nc", threads=1))
     monkeypatch.setattr(executors, "WINDOW_PER_THREAD", 1)  # windows of two blocks: 2, 2, 2
     monkeypatch.setattr(chunking, "MIN_PIECE", 1)
     reported = []
-    two = data(run_ensemble(scene, tmp_path / "two.nc", threads=2, progress=reported.append))
+    two = data(
+        run_ensemble(resolve(scene), tmp_path / "two.nc", threads=2, progress=reported.append)
+    )
     assert sorted(reported) == [1] + [2] * 5  # once a block, pieces or not
     xr.testing.assert_identical(one.drop_attrs(), two.drop_attrs())
 
@@ -182,8 +186,8 @@ def test_a_windows_whole_blocks_start_first_then_its_pieces_largest_first(tmp_pa
 
 def test_every_attribute_round_trips_and_matches_the_in_memory_run(tmp_path):
     scene = validate(EQ)
-    path = run_ensemble(scene, tmp_path / "r.nc")
-    mem = run(scene)
+    path = run_ensemble(resolve(scene), tmp_path / "r.nc")
+    mem = run(resolve(scene))
     ds = data(path)
     for k, v in mem.attrs.items():
         if k == "history":
@@ -210,8 +214,8 @@ def test_the_file_written_block_by_block_is_the_file_combined_from_the_shards(
 
     scene = validate(apply_overrides(raw, ["ensemble.realizations=13", "ensemble.chunk=2"]))
     kw = {"float32": stored32, "compress": level, "threads": 2}
-    blocks_file = run_ensemble(scene, tmp_path / "blocks.nc", **kw)
-    folder = run_ensemble(scene, tmp_path / "s.nc", keep_shards=True, **kw)
+    blocks_file = run_ensemble(resolve(scene), tmp_path / "blocks.nc", **kw)
+    folder = run_ensemble(resolve(scene), tmp_path / "s.nc", keep_shards=True, **kw)
     combined = combine_shards(sorted(folder.glob("r*.nc")), resolve(scene))
     write_atomic(combined, tmp_path / "combined.nc", stored32, 2, level)
     combined.close()
@@ -235,8 +239,8 @@ def test_results_are_uncompressed_unless_asked(tmp_path):
     import netCDF4
 
     scene = validate(EQ)
-    plain = run_ensemble(scene, tmp_path / "plain.nc")
-    packed = run_ensemble(scene, tmp_path / "packed.nc", compress=4)
+    plain = run_ensemble(resolve(scene), tmp_path / "plain.nc")
+    packed = run_ensemble(resolve(scene), tmp_path / "packed.nc", compress=4)
     with netCDF4.Dataset(plain) as a, netCDF4.Dataset(packed) as b:
         assert not a["sigma_yy"].filters()["zlib"]
         assert b["sigma_yy"].filters()["zlib"] and b["sigma_yy"].filters()["complevel"] == 4
@@ -245,7 +249,7 @@ def test_results_are_uncompressed_unless_asked(tmp_path):
 
 def test_truncated_and_foreign_shards_are_recomputed_not_merged(tmp_path):
     scene = validate(EQ)
-    clean = data(run_ensemble(scene, tmp_path / "clean.nc"))
+    clean = data(run_ensemble(resolve(scene), tmp_path / "clean.nc"))
     out = tmp_path / "r.nc"
     folder = shard_dir_for(out)
     folder.mkdir()
@@ -253,11 +257,11 @@ def test_truncated_and_foreign_shards_are_recomputed_not_merged(tmp_path):
     (folder / "r000000000-000000005.nc").write_bytes(b"CDF\x01 truncated")
     # a complete, valid NetCDF made by another scene, under the next expected name
     other = validate(apply_overrides(EQ, ["ensemble.seed=99"]))
-    foreign = run_block(other, range(5, 10))
+    foreign = run_block(resolve(other), range(5, 10))
     foreign.attrs.update(shard_key=scene_key(other), shard_start=5, shard_stop=10)
     foreign.to_netcdf(folder / "r000000005-000000010.nc")
     with pytest.warns(ShardWarning) as said:
-        result = data(run_ensemble(scene, out))
+        result = data(run_ensemble(resolve(scene), out))
     text = " ".join(str(w.message) for w in said)
     assert "made by another scene, seed, precision or code" in text
     assert "unreadable or failing their checksum" in text
@@ -266,10 +270,10 @@ def test_truncated_and_foreign_shards_are_recomputed_not_merged(tmp_path):
 
 def test_shard_folder_opens_as_one_dataset(tmp_path):
     scene = validate(EQ)
-    folder = run_ensemble(scene, tmp_path / "r.nc", keep_shards=True)
+    folder = run_ensemble(resolve(scene), tmp_path / "r.nc", keep_shards=True)
     with xr.open_mfdataset(str(folder / "*.nc"), combine="by_coords") as ds:
         assert ds.sizes["realization"] == 12
-        np.testing.assert_array_equal(ds.sigma_yy.values, run(scene).sigma_yy.values)
+        np.testing.assert_array_equal(ds.sigma_yy.values, run(resolve(scene)).sigma_yy.values)
 
 
 def test_a_killed_run_resumes_from_its_finished_shards(tmp_path):
@@ -302,19 +306,19 @@ def test_a_killed_run_resumes_from_its_finished_shards(tmp_path):
 
     runs.compute_block = spy
     try:
-        result = data(run_ensemble(validate(raw), out))
+        result = data(run_ensemble(resolve(validate(raw)), out))
     finally:
         runs.compute_block = real
     assert not set(written) & set(done), "finished shards were recomputed"
     assert len(written) == 20 - len(done)
-    uninterrupted = data(run_ensemble(validate(raw), tmp_path / "u.nc"))
+    uninterrupted = data(run_ensemble(resolve(validate(raw)), tmp_path / "u.nc"))
     xr.testing.assert_identical(result.sigma_yy, uninterrupted.sigma_yy)
 
 
 def test_a_bad_scheduler_address_fails_fast_and_leaves_nothing(tmp_path):
     t = time.time()
     with pytest.raises(SchedulerError, match=r"--scheduler 'tcp://127\.0\.0\.1:9': no Dask"):
-        run_ensemble(validate(EQ), tmp_path / "r.nc", scheduler="tcp://127.0.0.1:9")
+        run_ensemble(resolve(validate(EQ)), tmp_path / "r.nc", scheduler="tcp://127.0.0.1:9")
     assert time.time() - t < 30
     assert list(tmp_path.iterdir()) == []
 
@@ -333,7 +337,9 @@ def test_a_sweep_writes_one_file_per_point_and_one_queryable_dataset(tmp_path):
     assert len(list((tmp_path / "sweep.nc.points").glob("*.nc"))) == 4
     ds = data(out)
     one = run(
-        validate(apply_overrides(raw, ["sweep=null", "material.phi=30", "material.delta=15"]))
+        resolve(
+            validate(apply_overrides(raw, ["sweep=null", "material.phi=30", "material.delta=15"]))
+        )
     )
     got = ds.sigma_yy.sel(phi=30, delta=15).sel(x=0, method="nearest")
     assert not ds.sigma_yy.isnull().any()
@@ -343,10 +349,10 @@ def test_a_sweep_writes_one_file_per_point_and_one_queryable_dataset(tmp_path):
 @pytest.mark.parametrize("raw,var", [(SDE, "sigma_bar"), (EQ, "sigma_yy")])
 def test_a_moments_only_scene_reduces_inside_the_tasks(tmp_path, raw, var):
     """Chunks keep only count/mean/m2: the combined mean and std equal the full ensemble's."""
-    full = run(validate(raw))
+    full = run(resolve(validate(raw)))
     red = data(
         run_ensemble(
-            validate(apply_overrides(raw, ["output.reduce=moments", "ensemble.chunk=7"])),
+            resolve(validate(apply_overrides(raw, ["output.reduce=moments", "ensemble.chunk=7"]))),
             tmp_path / "m.nc",
         )
     )
@@ -358,3 +364,15 @@ def test_a_moments_only_scene_reduces_inside_the_tasks(tmp_path, raw, var):
         red[f"{var}_std"], full[var].std("realization", ddof=1), rtol=1e-9, atol=1e-14
     )
     assert red.attrs["realizations"] == full.sizes["realization"]
+
+
+def test_below_the_command_only_a_resolved_point_is_taken(tmp_path):
+    """A scene is resolved once (pipeline.point.resolve); the controllers refuse a scene
+    with a TypeError that names the way to a point, before any work."""
+    scene = validate(SDE)
+    out = tmp_path / "r.nc"
+    for call in (lambda: run(scene), lambda: run_block(scene, range(2)),
+                 lambda: run_ensemble(scene, out)):  # fmt: skip
+        with pytest.raises(TypeError, match=r"takes a RunPoint, not \w+Scene: .*resolve\(scene\)"):
+            call()
+    assert list(tmp_path.iterdir()) == []

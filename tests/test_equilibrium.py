@@ -10,6 +10,7 @@ from pipeline.equilibrium import reference
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 from pipeline.errors import NonFiniteStressError
+from pipeline.point import resolve
 from pipeline.runs import run as solve
 from pipeline.scene import apply_overrides, validate
 
@@ -251,8 +252,8 @@ SCENE = {
 
 @pytest.mark.parametrize("chunk", [1, 4])
 def test_realizations_do_not_depend_on_the_chunking(chunk):
-    whole = solve(validate(SCENE))
-    other = solve(validate(apply_overrides(SCENE, [f"ensemble.chunk={chunk}"])))
+    whole = solve(resolve(validate(SCENE)))
+    other = solve(resolve(validate(apply_overrides(SCENE, [f"ensemble.chunk={chunk}"]))))
     for f in ALL:
         xr.testing.assert_identical(whole[f], other[f])
 
@@ -273,11 +274,14 @@ def test_realizations_do_not_depend_on_the_kernel_block_they_fall_in():
 
 
 def test_realizations_do_not_depend_on_the_outputs_kept():
-    full = solve(validate(apply_overrides(SCENE, ["output.y_every=1"])))
+    full = solve(resolve(validate(apply_overrides(SCENE, ["output.y_every=1"]))))
     few = solve(
-        validate(
-            apply_overrides(
-                SCENE, ["output.x=[0.0, 0.5]", "output.fields=[sigma_yy]", "output.y=[1.0, 2.0]"]
+        resolve(
+            validate(
+                apply_overrides(
+                    SCENE,
+                    ["output.x=[0.0, 0.5]", "output.fields=[sigma_yy]", "output.y=[1.0, 2.0]"],
+                )
             )
         )
     )
@@ -287,11 +291,15 @@ def test_realizations_do_not_depend_on_the_outputs_kept():
 
 
 def test_an_effect_listed_with_zero_strength_draws_nothing():
-    base = solve(validate(apply_overrides(SCENE, ["effects={internal_friction: {zeta: 0.1}}"])))
+    base = solve(
+        resolve(validate(apply_overrides(SCENE, ["effects={internal_friction: {zeta: 0.1}}"])))
+    )
     plus = solve(
-        validate(
-            apply_overrides(
-                SCENE, ["effects={internal_friction: {zeta: 0.1}, density: {zeta: 0.0}}"]
+        resolve(
+            validate(
+                apply_overrides(
+                    SCENE, ["effects={internal_friction: {zeta: 0.1}, density: {zeta: 0.0}}"]
+                )
             )
         )
     )
@@ -299,12 +307,12 @@ def test_an_effect_listed_with_zero_strength_draws_nothing():
 
 
 def test_a_deterministic_scene_runs_one_realization():
-    ds = solve(validate(apply_overrides(SCENE, ["effects={}"])))
+    ds = solve(resolve(validate(apply_overrides(SCENE, ["effects={}"]))))
     assert ds.sizes["realization"] == 1
 
 
 def test_result_is_labelled_and_records_the_treatment():
-    ds = solve(validate(SCENE))
+    ds = solve(resolve(validate(SCENE)))
     assert ds.sigma_yy.dims == ("realization", "y", "x")
     assert ds.x.values[0] == -0.5 and ds.x.values[-1] == 0.5
     for key in (

@@ -20,6 +20,7 @@ from pipeline.equilibrium import reference
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 from pipeline.errors import ResolutionWarning
+from pipeline.point import resolve
 from pipeline.runs import run as solve
 from pipeline.scene import apply_overrides, sweep_points, validate
 
@@ -303,30 +304,36 @@ SCENE = {
 
 @pytest.mark.parametrize("chunk", [1, 5])
 def test_correlated_realizations_do_not_depend_on_the_chunking(chunk):
-    whole = solve(validate(SCENE))
-    other = solve(validate(apply_overrides(SCENE, [f"ensemble.chunk={chunk}"])))
+    whole = solve(resolve(validate(SCENE)))
+    other = solve(resolve(validate(apply_overrides(SCENE, [f"ensemble.chunk={chunk}"]))))
     for f in ("sigma_yy", "phi_field", "delta_field"):
         np.testing.assert_array_equal(whole[f].values, other[f].values)
 
 
 def test_correlated_realizations_do_not_depend_on_the_outputs_kept():
-    full = solve(validate(SCENE))
-    few = solve(validate(apply_overrides(SCENE, ["output.fields=[sigma_yy]", "output.y=[0.5]"])))
+    full = solve(resolve(validate(SCENE)))
+    few = solve(
+        resolve(validate(apply_overrides(SCENE, ["output.fields=[sigma_yy]", "output.y=[0.5]"])))
+    )
     np.testing.assert_array_equal(
         full.sigma_yy.sel(y=[0.5], method="nearest").values, few.sigma_yy.values
     )
 
 
 def test_a_switched_off_effect_draws_nothing_beside_a_correlated_one():
-    base = solve(validate(SCENE))
+    base = solve(resolve(validate(SCENE)))
     plus = solve(
-        validate(apply_overrides(SCENE, ["effects.density={zeta: 0.0, correlation_length: 0.1}"]))
+        resolve(
+            validate(
+                apply_overrides(SCENE, ["effects.density={zeta: 0.0, correlation_length: 0.1}"])
+            )
+        )
     )
     np.testing.assert_array_equal(base.sigma_yy.values, plus.sigma_yy.values)
 
 
 def test_field_outputs_are_labelled():
-    ds = solve(validate(SCENE))
+    ds = solve(resolve(validate(SCENE)))
     assert ds.phi_field.dims == ("realization", "y", "x")
     assert ds.phi_field.attrs["units"] == "degree"
     assert ds.delta_field.dims == ("realization", "y", "wall")
@@ -334,20 +341,22 @@ def test_field_outputs_are_labelled():
     assert float(ds.ell_internal_x) == 0.1 and float(ds.ell_wall) == 0.2
     assert "ell" not in ds.coords  # two different lengths: no common one
     # node-wise noise keeps no ell coordinate (its files are as before)
-    plain = solve(validate(apply_overrides(SCENE, ["effects={internal_friction: {zeta: 0.1}}"])))
+    plain = solve(
+        resolve(validate(apply_overrides(SCENE, ["effects={internal_friction: {zeta: 0.1}}"])))
+    )
     assert not any(c.startswith("ell") for c in plain.coords)
 
 
 def test_a_correlation_length_below_the_grid_spacing_warns_with_the_ratio():
     scene = validate(apply_overrides(SCENE, ["effects.internal_friction.correlation_length=0.01"]))
     with pytest.warns(ResolutionWarning) as said:  # across (x) and down (y), one each
-        solve(scene)
+        solve(resolve(scene))
     text = [str(w.message) for w in said]
     assert any(re.search(r"correlation_length \(x\) = 0.01 is 0.2 of", m) for m in text)
     assert any(re.search(r"correlation_length \(y\) = 0.01 is 0.93 of", m) for m in text)
     with warnings.catch_warnings():
         warnings.simplefilter("error", ResolutionWarning)
-        solve(validate(SCENE))
+        solve(resolve(validate(SCENE)))
 
 
 @pytest.mark.parametrize(
@@ -400,7 +409,7 @@ def test_moments_reduce_the_field_outputs_too():
     from pipeline.store import open_result
 
     with tempfile.TemporaryDirectory() as d:
-        path = run_ensemble(validate(raw), Path(d) / "m.nc")
+        path = run_ensemble(resolve(validate(raw)), Path(d) / "m.nc")
         with open_result(path) as ds:
             assert "phi_field" not in ds and ds.phi_field_mean.dims == ("y", "x")
             point = ds.isel(y=-1, x=5)

@@ -24,6 +24,7 @@ import pipeline.runs as runs
 import pipeline.store as store
 from pipeline.ensemble import run_ensemble
 from pipeline.io.shards import shard_dir_for
+from pipeline.point import resolve
 from pipeline.scene import apply_overrides, validate
 
 
@@ -66,7 +67,7 @@ def test_ctrl_c_says_in_one_line_what_was_kept_and_a_rerun_resumes(tmp_path, cap
     assert "2 finished chunk(s) kept" in err and "resume" in err
     monkeypatch.setattr(runs, "compute_block", real)
     assert cli_err(capsys, "run", str(scene), "-o", str(out))[0] == 0
-    clean = run_ensemble(validate(EQ_FILES), tmp_path / "clean.nc")
+    clean = run_ensemble(resolve(validate(EQ_FILES)), tmp_path / "clean.nc")
     with xr.open_dataset(out) as a, xr.open_dataset(clean) as b:
         np.testing.assert_array_equal(a.sigma_yy.values, b.sigma_yy.values)
 
@@ -95,7 +96,7 @@ def test_kills_at_random_points_of_shard_writing_and_combine_lose_nothing(tmp_pa
         "-o",
         str(out),
     ]
-    clean = run_ensemble(validate(raw), tmp_path / "clean.nc")
+    clean = run_ensemble(resolve(validate(raw)), tmp_path / "clean.nc")
     with xr.open_dataset(clean) as c:
         expected = c.sigma_yy.load()
     rng = np.random.default_rng(1)

@@ -16,6 +16,7 @@ from support.cli_cases import (
 import pipeline.store as store
 from pipeline.ensemble import run_ensemble
 from pipeline.errors import CapWarning
+from pipeline.point import resolve
 from pipeline.scene import apply_overrides, validate
 
 
@@ -57,10 +58,10 @@ def test_reduced_runs_carry_the_diagnostics_of_every_chunk(tmp_path):
     raw = apply_overrides(EQ_FILES, ["ensemble.realizations=32", "ensemble.chunk=8", "wall=coulomb",
                                "effects={internal_friction: {zeta: 0.2}}"])  # fmt: skip
     with pytest.warns(CapWarning, match="return map onto the capped yield cone"):
-        full = run_ensemble(validate(raw), tmp_path / "full.nc")
+        full = run_ensemble(resolve(validate(raw)), tmp_path / "full.nc")
     with pytest.warns(CapWarning, match="return map onto the capped yield cone"):
         reduced = run_ensemble(
-            validate(apply_overrides(raw, ["output.reduce=moments"])), tmp_path / "red.nc"
+            resolve(validate(apply_overrides(raw, ["output.reduce=moments"]))), tmp_path / "red.nc"
         )
     with xr.open_dataset(full) as f, xr.open_dataset(reduced) as r:
         assert f.attrs["cap_events_total"] > 0
@@ -84,8 +85,8 @@ def test_different_spreads_per_effect_give_no_common_zeta_not_nan():
             "ensemble.realizations=2",
         ],
     )
-    ds = run(validate(raw))
+    ds = run(resolve(validate(raw)))
     assert "zeta" not in ds.coords
     assert float(ds.zeta_internal) == 0.1 and float(ds.zeta_wall) == 0.2
-    same = run(validate(apply_overrides(EQ_FILES, ["ensemble.realizations=2"])))
+    same = run(resolve(validate(apply_overrides(EQ_FILES, ["ensemble.realizations=2"]))))
     assert float(same.zeta) == 0.1

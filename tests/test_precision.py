@@ -22,6 +22,7 @@ from pipeline.janssen.closed_forms import alpha, stochastic_moments
 from pipeline.janssen.ou import OuProblem, simulate_ou
 from pipeline.janssen.sde import SdeProblem, simulate
 from pipeline.models.equilibrium.model import float32_rounding, prepare, scheme_error
+from pipeline.point import resolve
 from pipeline.runs import run_block
 from pipeline.scene import apply_overrides, validate
 
@@ -142,12 +143,12 @@ def test_ou_float32_paths_are_their_float64_twins_to_rounding():
 
 
 def test_a_result_records_its_compute_precision_apart_from_its_stored_dtype(tmp_path):
-    with xr.open_dataset(run_ensemble(validate(EQ), tmp_path / "a.nc")) as ds:
+    with xr.open_dataset(run_ensemble(resolve(validate(EQ)), tmp_path / "a.nc")) as ds:
         assert ds.sigma_yy.dtype == np.float32
         assert ds.attrs["compute_precision"] == "float32"
         assert "storage_dtype" not in ds.attrs
     f64 = validate(apply_overrides(EQ, ["grid.precision=float64"]))
-    with xr.open_dataset(run_ensemble(f64, tmp_path / "b.nc", float32=True)) as ds:
+    with xr.open_dataset(run_ensemble(resolve(f64), tmp_path / "b.nc", float32=True)) as ds:
         assert ds.sigma_yy.dtype == np.float32  # rounded on writing
         assert ds.attrs["compute_precision"] == "float64"
         assert ds.attrs["storage_dtype"] == "float32"
@@ -161,15 +162,15 @@ def test_a_float32_shard_is_never_merged_into_a_float64_result(tmp_path):
     f64 = validate(apply_overrides(EQ, ["grid.precision=float64"]))
     assert scene_key(f32) != scene_key(f64)
     assert scene_key(f64) != scene_key(f64, float32=True)
-    clean = xr.load_dataset(run_ensemble(f64, tmp_path / "clean.nc"))
+    clean = xr.load_dataset(run_ensemble(resolve(f64), tmp_path / "clean.nc"))
     out = tmp_path / "r.nc"
     folder = shard_dir_for(out)
     folder.mkdir()
-    shard = run_block(f32, range(0, 5))
+    shard = run_block(resolve(f32), range(0, 5))
     shard.attrs.update(shard_key=scene_key(f32), shard_start=0, shard_stop=5)
     shard.to_netcdf(folder / "r000000000-000000005.nc")
     with pytest.warns(UserWarning, match="precision"):
-        result = xr.load_dataset(run_ensemble(f64, out))
+        result = xr.load_dataset(run_ensemble(resolve(f64), out))
     assert result.sigma_yy.dtype == np.float64
     xr.testing.assert_identical(result.sigma_yy, clean.sigma_yy)
 

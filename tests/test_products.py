@@ -111,17 +111,20 @@ def test_a_histogram_at_the_normality_tests_minimum_runs_it():
 
 
 def test_profiles_of_a_hydrostatic_run():
+    from pipeline.point import resolve
     from pipeline.runs import run as solve
     from pipeline.scene import validate
 
     ds = solve(
-        validate(
-            {
-                "name": "h",
-                "model": "equilibrium",
-                "material": {"phi": 30, "delta": 0},
-                "grid": {"dx": 0.05, "depth": 2.0},
-            }
+        resolve(
+            validate(
+                {
+                    "name": "h",
+                    "model": "equilibrium",
+                    "material": {"phi": 30, "delta": 0},
+                    "grid": {"dx": 0.05, "depth": 2.0},
+                }
+            )
         )
     )
     pr = products.profiles(ds)

@@ -21,7 +21,7 @@ BASE = {
 
 
 def q(*overrides: str):
-    return run(validate(apply_overrides(BASE, list(overrides))))
+    return run(resolve(validate(apply_overrides(BASE, list(overrides)))))
 
 
 @pytest.mark.parametrize(

@@ -14,6 +14,7 @@ from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.reference_round import march_round
 from pipeline.equilibrium.saturated import saturated_round
 from pipeline.errors import SceneError
+from pipeline.point import resolve
 from pipeline.runs import run, run_all
 from pipeline.scene import validate
 
@@ -214,14 +215,16 @@ ROUND_SCENE = {
 
 @pytest.mark.filterwarnings("ignore::pipeline.errors.CapWarning")
 def test_a_round_scene_runs_labelled_and_says_its_fields_are_rings():
-    ds = run(validate(ROUND_SCENE))
+    ds = run(resolve(validate(ROUND_SCENE)))
     assert ds.attrs["bin_geometry"] == "axisymmetric"
     assert "rings" in ds.attrs["random_fields"]
     assert "signed radius" in ds.x.attrs["long_name"]
     assert "sigma_rz" in ds.sigma_xy.attrs["long_name"]
     assert "hoop" in ds.sigma_tt.attrs["long_name"]
     assert float(abs(ds.sigma_xy.sel(x=0.0, method="nearest")).max()) == 0.0
-    other = run(validate({**ROUND_SCENE, "ensemble": {**ROUND_SCENE["ensemble"], "chunk": 8}}))
+    other = run(
+        resolve(validate({**ROUND_SCENE, "ensemble": {**ROUND_SCENE["ensemble"], "chunk": 8}}))
+    )
     xr.testing.assert_equal(ds[["sigma_yy", "sigma_tt"]], other[["sigma_yy", "sigma_tt"]])
 
 
@@ -232,7 +235,7 @@ def test_geometry_is_a_sweep_axis():
     raw["sweep"] = {"geometry": ["plane", "axisymmetric"]}
     ds = run_all(validate(raw))
     assert sorted(ds.geometry.values) == ["axisymmetric", "plane"]
-    plane = run(validate({k: v for k, v in raw.items() if k != "sweep"}))
+    plane = run(resolve(validate({k: v for k, v in raw.items() if k != "sweep"})))
     np.testing.assert_array_equal(ds.sigma_yy.sel(geometry="plane").values, plane.sigma_yy.values)
 
 
@@ -259,11 +262,11 @@ def test_the_profiles_product_takes_the_round_cross_section_and_janssen():
 
     raw = {**ROUND_SCENE, "material": {"phi": 30, "delta": 0.0}, "effects": {},
            "output": {"fields": ["sigma_yy"]}}  # fmt: skip
-    prof = profiles(run(validate(raw)))
+    prof = profiles(run(resolve(validate(raw))))
     np.testing.assert_allclose(prof.width_mean.isel(realization=0), prof.y, atol=1e-12)
     deep = {**ROUND_SCENE, "grid": {"dx": 0.05, "depth": 40.0}, "effects": {},
             "output": {"fields": ["sigma_yy"], "y_every": 1000}}  # fmt: skip
-    r = profiles(run(validate(deep)))
-    p = profiles(run(validate({**deep, "geometry": "plane"})))
+    r = profiles(run(resolve(validate(deep))))
+    p = profiles(run(resolve(validate({**deep, "geometry": "plane"}))))
     assert float(r.janssen[-1]) == pytest.approx(0.5 * float(p.janssen[-1]), rel=1e-9)
     assert "A/U = D/4" in r.janssen.attrs["long_name"]

@@ -10,6 +10,7 @@ from scipy.integrate import dblquad, quad
 from pipeline.errors import SceneError
 from pipeline.janssen import closed_forms as janssen
 from pipeline.janssen.ou import OuProblem, simulate_ou
+from pipeline.point import resolve
 from pipeline.runs import run
 from pipeline.scene import apply_overrides, validate
 
@@ -114,8 +115,8 @@ def test_the_short_correlation_limit_is_stratonovich_not_ito():
 
 
 def test_realizations_of_a_correlated_run_do_not_depend_on_the_chunks():
-    whole = run(validate(SDE))
-    other = run(validate(apply_overrides(SDE, ["ensemble.chunk=5"])))
+    whole = run(resolve(validate(SDE)))
+    other = run(resolve(validate(apply_overrides(SDE, ["ensemble.chunk=5"]))))
     xr.testing.assert_identical(whole.sigma_bar, other.sigma_bar)
     assert whole.attrs["noise"] == "ornstein-uhlenbeck" and "ito" not in whole.attrs
     assert float(whole.ell_friction) == 0.1
@@ -124,14 +125,14 @@ def test_realizations_of_a_correlated_run_do_not_depend_on_the_chunks():
 def test_a_correlated_closed_form_scene_and_the_moments_product(tmp_path, capsys):
     raw = {**SDE, "model": "janssen"}
     raw.pop("ensemble"), raw.pop("output")
-    ds = run(validate(raw))
+    ds = run(resolve(validate(raw)))
     m, s = janssen.correlated_moments(ds.y.values, A, 0.3, 0.1)
     np.testing.assert_allclose(ds.sigma_bar_mean.values, m, rtol=1e-12)
     np.testing.assert_allclose(ds.sigma_bar_std.values, s, rtol=1e-12)
     assert "sigma_bar_std_saturation" not in ds
     from pipeline import products
 
-    mom = products.ensemble_moments(run(validate(SDE)))
+    mom = products.ensemble_moments(run(resolve(validate(SDE))))
     np.testing.assert_allclose(
         mom.exact_mean.values, janssen.correlated_moments(mom.y.values, A, 0.3, 0.1)[0]
     )

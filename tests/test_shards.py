@@ -22,13 +22,14 @@ import pipeline.runs as runs
 from pipeline.ensemble import run_ensemble
 from pipeline.errors import ShardWarning
 from pipeline.io.shards import MANIFEST, shard_dir_for, shard_status
+from pipeline.point import resolve
 from pipeline.scene import validate
 
 
 def _shards(tmp_path, raw=EQ_FILES, **kw):
     scene = validate(raw)
-    clean = run_ensemble(scene, tmp_path / "clean.nc", **kw)
-    folder = run_ensemble(scene, tmp_path / "r.nc", keep_shards=True, **kw)
+    clean = run_ensemble(resolve(scene), tmp_path / "clean.nc", **kw)
+    folder = run_ensemble(resolve(scene), tmp_path / "r.nc", keep_shards=True, **kw)
     with xr.open_dataset(clean) as ds:
         return scene, folder, ds.load()
 
@@ -105,7 +106,7 @@ def test_byte_flipped_shards_are_recomputed_never_merged(tmp_path):
         shard.write_bytes(bytes(damaged))
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            out = run_ensemble(scene, tmp_path / "r.nc")
+            out = run_ensemble(resolve(scene), tmp_path / "r.nc")
         with xr.open_dataset(out) as ds:
             np.testing.assert_array_equal(ds.sigma_yy.values, clean.sigma_yy.values)
         # a flip that was noticed was noticed in this shard (one in unused header bytes may
@@ -113,7 +114,7 @@ def test_byte_flipped_shards_are_recomputed_never_merged(tmp_path):
         hits = [w for w in caught if issubclass(w.category, ShardWarning)]
         assert all(shard.name in str(w.message) for w in hits)
         noticed += bool(hits)
-        folder = run_ensemble(scene, tmp_path / "r.nc", keep_shards=True)
+        folder = run_ensemble(resolve(scene), tmp_path / "r.nc", keep_shards=True)
         shard.write_bytes(original)
     # flips in the data or the structure are seen (5 of these 12); the rest fell in bytes no
     # reader uses, and the result is the clean one for all of them
@@ -127,7 +128,7 @@ def test_a_flip_in_the_data_is_caught_by_the_checksum(tmp_path):
         nc["sigma_yy"][0, 0, 0] = nc["sigma_yy"][0, 0, 0] + 1e-3
     assert shard_status(shard, ens.scene_key(scene), range(0, 6)) == "damaged"
     with pytest.warns(ShardWarning, match="failing their checksum"):
-        out = run_ensemble(scene, tmp_path / "r.nc")
+        out = run_ensemble(resolve(scene), tmp_path / "r.nc")
     with xr.open_dataset(out) as ds:
         np.testing.assert_array_equal(ds.sigma_yy.values, clean.sigma_yy.values)
 
@@ -135,11 +136,11 @@ def test_a_flip_in_the_data_is_caught_by_the_checksum(tmp_path):
 def test_shards_of_edited_code_are_recomputed(tmp_path, monkeypatch):
     scene = validate(EQ_FILES)
     monkeypatch.setattr(ens, "source_hash", lambda: "another checkout, same version")
-    run_ensemble(scene, tmp_path / "r.nc", keep_shards=True)
+    run_ensemble(resolve(scene), tmp_path / "r.nc", keep_shards=True)
     monkeypatch.undo()
     with pytest.warns(ShardWarning, match="4 shard.*another scene, seed, precision or code"):
-        out = run_ensemble(scene, tmp_path / "r.nc")
-    clean = run_ensemble(scene, tmp_path / "clean.nc")
+        out = run_ensemble(resolve(scene), tmp_path / "r.nc")
+    clean = run_ensemble(resolve(scene), tmp_path / "clean.nc")
     with xr.open_dataset(out) as a, xr.open_dataset(clean) as b:
         xr.testing.assert_identical(a.sigma_yy, b.sigma_yy)
         assert a.attrs["source_sha256"] == b.attrs["source_sha256"]
@@ -147,12 +148,12 @@ def test_shards_of_edited_code_are_recomputed(tmp_path, monkeypatch):
 
 def test_float32_shards_are_not_merged_into_a_float64_result(tmp_path):
     scene = validate(EQ_FILES)
-    run_ensemble(scene, tmp_path / "r.nc", keep_shards=True, float32=True)
+    run_ensemble(resolve(scene), tmp_path / "r.nc", keep_shards=True, float32=True)
     with pytest.warns(ShardWarning, match="4 shard"):
-        out = run_ensemble(scene, tmp_path / "r.nc")
+        out = run_ensemble(resolve(scene), tmp_path / "r.nc")
     with xr.open_dataset(out) as ds:
         assert ds.sigma_yy.dtype == np.float64
-        clean = run_ensemble(scene, tmp_path / "clean.nc")
+        clean = run_ensemble(resolve(scene), tmp_path / "clean.nc")
         with xr.open_dataset(clean) as c:
             np.testing.assert_array_equal(ds.sigma_yy.values, c.sigma_yy.values)
 
@@ -170,13 +171,13 @@ def test_a_crash_in_the_final_step_leaves_a_resumable_run_and_no_partial_file(
 
     monkeypatch.setattr(BlockFile, "close", crash)
     with pytest.raises(RuntimeError):
-        run_ensemble(scene, tmp_path / "r.nc")
+        run_ensemble(resolve(scene), tmp_path / "r.nc")
     assert not (tmp_path / "r.nc").exists() and not list(tmp_path.glob(".r.nc*"))
     assert len(list(shard_dir_for(tmp_path / "r.nc").iterdir())) == 4
     monkeypatch.setattr(BlockFile, "close", real)
     with warnings.catch_warnings():
         warnings.simplefilter("error", ShardWarning)  # all four are reused, none recomputed
-        out = run_ensemble(scene, tmp_path / "r.nc")
-    clean = run_ensemble(scene, tmp_path / "clean.nc")
+        out = run_ensemble(resolve(scene), tmp_path / "r.nc")
+    clean = run_ensemble(resolve(scene), tmp_path / "clean.nc")
     with xr.open_dataset(out) as a, xr.open_dataset(clean) as b:
         xr.testing.assert_identical(a.sigma_yy, b.sigma_yy)

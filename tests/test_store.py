@@ -10,6 +10,7 @@ import xarray as xr
 
 from pipeline.cli import main
 from pipeline.errors import UnsafePathError
+from pipeline.point import resolve
 from pipeline.runs import run, run_all
 from pipeline.scene import apply_overrides, validate
 from pipeline.store import safe_output_path, to_physical, write_atomic
@@ -27,7 +28,7 @@ SDE = {
 
 
 def test_sde_result_is_labelled_and_self_describing():
-    ds = run(validate(SDE))
+    ds = run(resolve(validate(SDE)))
     assert ds.sigma_bar.dims == ("realization", "y")
     assert ds.sizes == {"realization": 23, "y": 41}
     np.testing.assert_allclose(ds.y.values, np.arange(41) * 0.05)
@@ -53,14 +54,14 @@ def test_sde_result_is_labelled_and_self_describing():
 
 @pytest.mark.parametrize("chunk", [1, 7, 23])
 def test_realizations_are_identical_whatever_the_chunking(chunk):
-    whole = run(validate(SDE))
-    other = run(validate(apply_overrides(SDE, [f"ensemble.chunk={chunk}"])))
+    whole = run(resolve(validate(SDE)))
+    other = run(resolve(validate(apply_overrides(SDE, [f"ensemble.chunk={chunk}"]))))
     xr.testing.assert_identical(whole.sigma_bar, other.sigma_bar)
 
 
 def test_realizations_are_identical_whatever_the_outputs_kept():
-    every = run(validate(apply_overrides(SDE, ["output.y_every=1"])))
-    listed = run(validate(apply_overrides(SDE, ["output.y=[0.5, 1.7]"])))
+    every = run(resolve(validate(apply_overrides(SDE, ["output.y_every=1"]))))
+    listed = run(resolve(validate(apply_overrides(SDE, ["output.y=[0.5, 1.7]"]))))
     xr.testing.assert_identical(
         every.sigma_bar.sel(y=[0.5, 1.7], method="nearest").drop_vars("y"),
         listed.sigma_bar.drop_vars("y"),
@@ -68,7 +69,7 @@ def test_realizations_are_identical_whatever_the_outputs_kept():
 
 
 def test_file_round_trips_and_opens_in_an_interpreter_that_never_imports_binstress(tmp_path):
-    ds = run(validate(SDE))
+    ds = run(resolve(validate(SDE)))
     path = write_atomic(ds, tmp_path / "r.nc")
     assert [p.name for p in tmp_path.iterdir()] == ["r.nc"]
     with xr.open_dataset(path) as back:
@@ -87,7 +88,7 @@ def test_file_round_trips_and_opens_in_an_interpreter_that_never_imports_binstre
 
 
 def test_a_failed_write_leaves_no_file(tmp_path, monkeypatch):
-    ds = run(validate(SDE))
+    ds = run(resolve(validate(SDE)))
 
     def boom(*args, **kwargs):
         raise OSError("disk full")
@@ -99,7 +100,7 @@ def test_a_failed_write_leaves_no_file(tmp_path, monkeypatch):
 
 
 def test_results_convert_to_si_units_with_the_recorded_scale():
-    ds = run(validate(SDE))
+    ds = run(resolve(validate(SDE)))
     si = to_physical(ds)
     scale = 800.0 * 9.81 * 2.0
     assert si.attrs["stress_scale_Pa"] == pytest.approx(scale)
@@ -122,7 +123,9 @@ def test_sweep_is_one_dataset_with_the_swept_axes_as_dimensions():
     ds = run_all(validate(raw))
     assert set(ds.sigma_bar.dims) == {"phi", "delta", "realization", "y"}
     one = run(
-        validate(apply_overrides(raw, ["sweep=null", "material.phi=20", "material.delta=15"]))
+        resolve(
+            validate(apply_overrides(raw, ["sweep=null", "material.phi=20", "material.delta=15"]))
+        )
     )
     np.testing.assert_array_equal(ds.sigma_bar.sel(phi=20, delta=15).values, one.sigma_bar.values)
 

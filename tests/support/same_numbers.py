@@ -15,6 +15,7 @@ import sys
 
 import numpy as np
 
+from pipeline.point import resolve
 from pipeline.runs import run, run_all
 from pipeline.scene import validate
 
@@ -162,7 +163,7 @@ def main() -> None:
     for raw in itertools.chain(
         equilibrium_cases(), equilibrium_cases("axisymmetric"), janssen_cases()
     ):
-        out[raw["name"]] = digest(run(validate(raw)))
+        out[raw["name"]] = digest(run(resolve(validate(raw))))
         print(raw["name"], file=sys.stderr)
     for raw in sweep_cases():
         out[raw["name"]] = digest(run_all(validate(raw)))

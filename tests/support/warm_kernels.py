@@ -53,11 +53,12 @@ def janssen(precision: str) -> None:
 
 
 def qmodel() -> None:
+    from pipeline.point import resolve
     from pipeline.runs import run
     from pipeline.scene import validate
 
-    run(validate({"name": "warm", "model": "qmodel", "lattice": {"width": 8, "depth": 8},
-                  "ensemble": {"realizations": 4}}))  # fmt: skip
+    run(resolve(validate({"name": "warm", "model": "qmodel", "lattice": {"width": 8, "depth": 8},
+                  "ensemble": {"realizations": 4}})))  # fmt: skip
 
 
 if __name__ == "__main__":
