@@ -1,11 +1,14 @@
 """The first result in seconds: cold and warm runs, ``binstress warm``, the quick commands.
 
-    python benchmarks/bench_first_result.py [--rounds 5] [--before TREE]
+    python benchmarks/bench_first_result.py [--rounds 5] [--before TREE [--paired]]
 
 Every figure is a fresh ``binstress`` process, as a user starts one. With ``--before`` (a
 source tree, e.g. ``git worktree add /tmp/before HEAD~1``), every run and command is timed
 on that tree's code too, in the same run, so that the ratios are read on one machine state
-(this VM's speed drifts by 2x within an hour). ``python -c "import xarray"`` is timed
+(this VM's speed drifts by 2x within an hour). With ``--paired`` the two cold runs of a
+scene run at the same time, one on each core, so that a drift of the machine's speed hits
+both alike (a compile is one thread); their ratio is then the figure to read, and each
+scene is paired ``--pairs`` times. ``python -c "import xarray"`` is timed
 beside the quick commands: the floor under any command that opens a result.
 
 - **Cold and warm runs.** Each scene of the table below runs with an empty
@@ -70,6 +73,7 @@ SCENES = {
     ),
 }
 SAYS = "compiling the"
+PAIRED_NOTE = "; paired: the cold runs of both trees at once, one a core"
 
 
 def command(tree: Path | None) -> list[str]:
@@ -81,18 +85,55 @@ def command(tree: Path | None) -> list[str]:
 
 
 def timed(args: list[str], env: dict, tree: Path | None = None) -> tuple[float, str]:
+    return timed_together([(args, env, tree)])[0]
+
+
+def timed_together(runs: list[tuple[list[str], dict, Path | None]]) -> list[tuple[float, str]]:
+    """Start every run at once; the wall time and output of each."""
     t = time.perf_counter()
-    res = subprocess.run([*command(tree), *args], env=env, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise SystemExit(f"{args}: exit {res.returncode}: {res.stderr.strip()}")
-    return time.perf_counter() - t, res.stderr + res.stdout
+    procs = [
+        subprocess.Popen([*command(tree), *args], env=env, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+        for args, env, tree in runs
+    ]  # fmt: skip
+    out = []
+    for (args, _, _), proc in zip(runs, procs, strict=True):
+        stdout, stderr = proc.communicate()
+        took = time.perf_counter() - t
+        if proc.returncode != 0:
+            raise SystemExit(f"{args}: exit {proc.returncode}: {stderr.strip()}")
+        out.append((took, stderr + stdout))
+    return out
+
+
+def paired(pairs: int, path: Path, tmp: Path, i: int, trees: dict, extra: list) -> dict:
+    """``pairs`` cold runs of the scene by both trees at once: each side's times, and the
+    median of now / before."""
+    times: dict[str, list[float]] = {side: [] for side in trees}
+    for k in range(pairs):
+        runs = []
+        for side, tree in trees.items():
+            cache = tmp / f"paired{i}_{k}_{side}"
+            cmd = ["run", str(path), "-o", str(tmp / f"paired{i}_{side}.nc"), "--force", *extra]
+            runs.append((cmd, os.environ | {"NUMBA_CACHE_DIR": str(cache)}, tree))
+        for side, (took, _) in zip(trees, timed_together(runs), strict=True):
+            times[side].append(round(took, 2))
+    ratios = [a / b for a, b in zip(times["now"], times["before"], strict=True)]
+    ratio = round(statistics.median(ratios), 3)
+    print(f"  paired cold runs: now {times['now']} s, before {times['before']} s, "
+          f"now / before {ratio} (median of {pairs})")  # fmt: skip
+    return {"now": times["now"], "before": times["before"], "now_over_before": ratio}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--before", type=Path, help="a source tree to time beside this one")
+    ap.add_argument("--paired", action="store_true", help="cold runs of both trees at once")
+    ap.add_argument("--pairs", type=int, default=3, help="paired cold runs per scene")
     args = ap.parse_args()
+    if args.paired and not args.before:
+        raise SystemExit("--paired needs --before TREE")
     trees = {"now": None} | ({"before": args.before.resolve()} if args.before else {})
     sys.path.insert(0, str(ROOT))
     from pipeline.provenance import machine_line
@@ -104,6 +145,8 @@ def main() -> None:
             path = tmp / f"scene{i}.yaml"
             path.write_text(yaml.safe_dump(scene))
             row = {"scene": label}
+            if args.paired:
+                row["paired_cold_s"] = paired(args.pairs, path, tmp, i, trees, extra)
             for side, tree in trees.items():
                 env = os.environ | {"NUMBA_CACHE_DIR": str(tmp / f"cache{i}_{side}")}
                 cmd = ["run", str(path), "-o", str(tmp / f"out{i}.nc"), "--force", *extra]
@@ -163,7 +206,8 @@ def main() -> None:
                 },
                 "warm_command_output": warm_out.strip().splitlines(),
                 "quick_commands_s": quick,
-                "timing": f"wall time of a fresh process; quick commands: median of {args.rounds}",
+                "timing": f"wall time of a fresh process; quick commands: median of {args.rounds}"
+                + PAIRED_NOTE * args.paired,
             },
             indent=2,
         )

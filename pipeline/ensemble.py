@@ -10,7 +10,6 @@ executor it has. A sweep is a loop of the same run; a file that exists is comple
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -20,27 +19,9 @@ from . import runs
 from .executors import open_executor
 from .io.sinks import open_sink
 from .io.zarrstore import is_store_path
-from .point import RunPoint, require_point, resolve_points
-from .precision import compute_precision
-from .scene import Scene, scene_yaml
-from .sources import source_hash
+from .point import RunPoint, require_point, resolve_points, scene_key
+from .scene import Scene
 from .store import write_atomic
-
-
-def scene_key(scene: Scene, float32: bool = False) -> str:
-    """Identity of a run for its shards: everything that changes their numbers. The
-    canonical scene (seed, chunk and the compute precision grid.precision included), the
-    stored dtype (``float32``: rounded on writing), and the package's source hash (an
-    edited checkout is another code, whatever its version says)."""
-    text = "\n".join(
-        [
-            scene_yaml(scene),
-            f"compute={compute_precision(scene)}",
-            f"stored_float32={float32}",
-            source_hash(),
-        ]
-    )
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def run_ensemble(
@@ -68,7 +49,7 @@ def run_ensemble(
     executor = open_executor(workers, scheduler, threads)  # a bad address fails first
     try:
         point.prepared  # made once here, not by the first tasks at the same time  # noqa: B018
-        key = scene_key(point.scene, float32)
+        key = point.key(float32)
         sink = open_sink(Path(out), point, key, float32=float32, complevel=compress,
                          keep_shards=keep_shards)  # fmt: skip
         try:

@@ -203,6 +203,7 @@ def plane_equilibrium(scene: LoadsScene, design: xr.Dataset, dx: float = 0.02) -
     in a filling silo, K < 1 like the code's K), converted with
     :func:`pipeline.store.to_physical`. Its saturated sigma_xx at the wall is
     gamma (A/U) / mu (1/(2 tan delta) in rho g D), whatever its K."""
+    from .point import resolve
     from .runs import run
     from .scene import validate
     from .store import to_physical
@@ -223,7 +224,7 @@ def plane_equilibrium(scene: LoadsScene, design: xr.Dataset, dx: float = 0.02) -
         "grid": {"dx": dx, "depth": s.height_m / width},
         "output": {"fields": ["sigma_xx", "sigma_xy"], "x": [-0.5]},
     }
-    eq = to_physical(run(validate(raw)))
+    eq = to_physical(run(resolve(validate(raw))))
     wall = eq.isel(realization=0, x=0)
     y_m = wall.y.values
     z = design.z.values

@@ -9,6 +9,7 @@ rebuild the problem or recompute the chunk. The point's scene records the chunk 
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -20,7 +21,8 @@ from .errors import SceneError
 from .models.base import Footprint, Model
 from .models.registry import Scene, model_of
 from .precision import compute_precision
-from .scene import random_effects, sweep_points
+from .scene import random_effects, scene_yaml, sweep_points
+from .sources import source_hash
 
 
 @dataclass(frozen=True)
@@ -64,8 +66,34 @@ class RunPoint:
         return self.scene.name
 
     @property
+    def reduced(self) -> bool:
+        """Whether the run's blocks are moments (output.reduce: moments), not realizations."""
+        out = getattr(self.scene, "output", None)
+        return out is not None and getattr(out, "reduce", "none") == "moments"
+
+    def key(self, float32: bool = False) -> str:
+        """The run's identity, which its blocks carry (:func:`scene_key`)."""
+        return scene_key(self.scene, float32)
+
+    @property
     def simulates(self) -> bool:
         return self.model.simulates
+
+
+def scene_key(scene: Scene, float32: bool = False) -> str:
+    """Identity of a run for its shards: everything that changes their numbers. The
+    canonical scene (seed, chunk and the compute precision grid.precision included), the
+    stored dtype (``float32``: rounded on writing), and the package's source hash (an
+    edited checkout is another code, whatever its version says)."""
+    text = "\n".join(
+        [
+            scene_yaml(scene),
+            f"compute={compute_precision(scene)}",
+            f"stored_float32={float32}",
+            source_hash(),
+        ]
+    )
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def resolve(scene: Scene) -> RunPoint:

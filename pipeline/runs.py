@@ -50,18 +50,12 @@ def compute_block(
     reduce it to moments if the scene asks, and hand it to ``write`` (the sink's); returns
     the realizations finished."""
     ds = run_block(point, block) if parts is None else concat_pieces(list(parts))
-    if reduced(point):
+    if point.reduced:
         from .products import chunk_moments  # with scipy: only a moments-only run needs it
 
         ds = chunk_moments(ds)
     write(block, ds)
     return len(block)
-
-
-def reduced(point: RunPoint) -> bool:
-    """Whether the run's blocks are moments (output.reduce: moments), not realizations."""
-    out = getattr(point.scene, "output", None)
-    return out is not None and getattr(out, "reduce", "none") == "moments"
 
 
 def concat_blocks(parts: list[xr.Dataset]) -> xr.Dataset:

@@ -13,10 +13,10 @@ import xarray as xr
 import yaml
 
 from pipeline.chunking import split_block, taper
-from pipeline.ensemble import run_ensemble, scene_key
+from pipeline.ensemble import run_ensemble
 from pipeline.errors import SchedulerError, ShardWarning
 from pipeline.io.shards import shard_dir_for
-from pipeline.point import resolve
+from pipeline.point import resolve, scene_key
 from pipeline.runs import chunks, run, run_block
 from pipeline.scene import apply_overrides, validate
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.ensemble import run_ensemble, scene_key
+from pipeline.ensemble import run_ensemble
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import kept_levels, kept_nodes, march
 from pipeline.errors import PrecisionWarning, SceneError
@@ -22,7 +22,7 @@ from pipeline.janssen.closed_forms import alpha, stochastic_moments
 from pipeline.janssen.ou import OuProblem, simulate_ou
 from pipeline.janssen.sde import SdeProblem, simulate
 from pipeline.models.equilibrium.model import float32_rounding, prepare, scheme_error
-from pipeline.point import resolve
+from pipeline.point import resolve, scene_key
 from pipeline.runs import run_block
 from pipeline.scene import apply_overrides, validate
 

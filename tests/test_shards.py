@@ -22,7 +22,7 @@ import pipeline.runs as runs
 from pipeline.ensemble import run_ensemble
 from pipeline.errors import ShardWarning
 from pipeline.io.shards import MANIFEST, shard_dir_for, shard_status
-from pipeline.point import resolve
+from pipeline.point import resolve, scene_key
 from pipeline.scene import validate
 
 
@@ -126,7 +126,7 @@ def test_a_flip_in_the_data_is_caught_by_the_checksum(tmp_path):
     shard = sorted(folder.glob("r*.nc"))[0]
     with netCDF4.Dataset(shard, "a") as nc:  # a well-formed file whose numbers changed
         nc["sigma_yy"][0, 0, 0] = nc["sigma_yy"][0, 0, 0] + 1e-3
-    assert shard_status(shard, ens.scene_key(scene), range(0, 6)) == "damaged"
+    assert shard_status(shard, scene_key(scene), range(0, 6)) == "damaged"
     with pytest.warns(ShardWarning, match="failing their checksum"):
         out = run_ensemble(resolve(scene), tmp_path / "r.nc")
     with xr.open_dataset(out) as ds:

@@ -6,12 +6,12 @@ import xarray as xr
 from support.cli_cases import SDE
 
 import pipeline.runs as runs
-from pipeline.ensemble import run_ensemble, scene_key
+from pipeline.ensemble import run_ensemble
 from pipeline.io.netcdf import NetCDFSink
 from pipeline.io.shards import ShardFolder
 from pipeline.io.sinks import Sink, open_sink
 from pipeline.io.zarrstore import ZarrSink
-from pipeline.point import resolve
+from pipeline.point import resolve, scene_key
 from pipeline.scene import validate
 
 KINDS = [("r.nc", False, NetCDFSink), ("r.nc", True, ShardFolder), ("r.zarr", False, ZarrSink)]

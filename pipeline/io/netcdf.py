@@ -35,7 +35,7 @@ import numpy as np
 import xarray as xr
 
 from ..point import RunPoint
-from ..runs import concat_blocks, reduced
+from ..runs import concat_blocks
 from ..store import HDF5_WRITE_LOCK, prepared_for_writing, temporary_path, write_atomic
 from .shards import ShardFolder, shard_path
 
@@ -191,7 +191,7 @@ def combine_shards(paths: list[Path], point: RunPoint) -> xr.Dataset:
         with xr.open_dataset(p, engine="netcdf4") as ds:
             return ds.load()
 
-    if reduced(point):
+    if point.reduced:
         from ..products import combine_moments, finish_moments
 
         ds = finish_moments(combine_moments([part(p, False) for p in paths]))
@@ -214,11 +214,11 @@ class NetCDFSink:
                  complevel: int = 0):  # fmt: skip
         self.out, self.point = out, point
         self.float32, self.complevel = float32, complevel
-        self.shards = ShardFolder(out, point, key, float32=float32, kept=False)
         self.file = None
-        if not reduced(point):
+        if not point.reduced:
             self.file = BlockFile(out, point.realizations, float32=float32,
                                   realization_chunk=point.chunk, complevel=complevel)  # fmt: skip
+        self.shards = ShardFolder(out, point, key, float32=float32, kept=False)
 
     def todo(self, progress: Callable[[int], None] | None = None):
         return self.shards.todo(progress)

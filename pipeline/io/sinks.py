@@ -54,7 +54,7 @@ def open_sink(
 ) -> Sink:
     """The sink of the run of ``point`` into ``out``: a Zarr store for ``.zarr``, else the
     NetCDF file, or with ``keep_shards`` the shard folder ``out.shards`` as the result.
-    ``key``: the run's identity (pipeline.ensemble.scene_key), which its blocks carry."""
+    ``key``: the run's identity (pipeline.point.scene_key), which its blocks carry."""
     if is_store_path(out):
         from .zarrstore import ZarrSink
 
