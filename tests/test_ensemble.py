@@ -108,9 +108,9 @@ def test_a_windows_last_blocks_run_in_pieces_after_the_whole_ones_same_shards_an
     monkeypatch.setattr(chunking, "MIN_PIECE", 1)
     started = []
 
-    def counted(scene, block):
+    def counted(point, block):
         started.append(block)
-        return run_block(resolve(scene), block)
+        return run_block(point, block)
 
     monkeypatch.setattr(runs, "run_block", counted)
     for overrides, tail, sizes in (

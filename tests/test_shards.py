@@ -17,7 +17,7 @@ from support.cli_cases import (
     write,
 )
 
-import pipeline.ensemble as ens
+import pipeline.point as point_module
 import pipeline.runs as runs
 from pipeline.ensemble import run_ensemble
 from pipeline.errors import ShardWarning
@@ -135,7 +135,7 @@ def test_a_flip_in_the_data_is_caught_by_the_checksum(tmp_path):
 
 def test_shards_of_edited_code_are_recomputed(tmp_path, monkeypatch):
     scene = validate(EQ_FILES)
-    monkeypatch.setattr(ens, "source_hash", lambda: "another checkout, same version")
+    monkeypatch.setattr(point_module, "source_hash", lambda: "another checkout, same version")
     run_ensemble(resolve(scene), tmp_path / "r.nc", keep_shards=True)
     monkeypatch.undo()
     with pytest.warns(ShardWarning, match="4 shard.*another scene, seed, precision or code"):

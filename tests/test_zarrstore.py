@@ -17,8 +17,8 @@ import pytest
 import xarray as xr
 import yaml
 
-import pipeline.ensemble as ens
 import pipeline.io.zarrstore as zs
+import pipeline.point as point_module
 from pipeline.cli import main
 from pipeline.errors import ShardWarning
 
@@ -257,7 +257,7 @@ def test_a_store_of_another_scene_or_code_is_emptied_not_mixed_in(
     with xr.open_zarr(store) as a, xr.open_dataset(reference[False]) as b:
         same_data(a, b)
     # edited code is another computation, as for shards
-    monkeypatch.setattr(ens, "source_hash", lambda: "edited")
+    monkeypatch.setattr(point_module, "source_hash", lambda: "edited")
     zs._group(store, "r+").attrs["complete"] = False
     with pytest.warns(ShardWarning, match="emptied the store"):
         assert cli(capsys, "run", scene, "-o", store)[0] == 0
