@@ -7,9 +7,9 @@ minutes each.
 
 Nothing here is asserted; it runs small problems of the Janssen ensembles and the q-model in
 both precisions (and the equilibrium kernels too with ``--all``). Not the round bin's
-march: compiling it compiles the shared rows (rows.py) into the cache, which the IR guard
-must compile itself to read their IR (it fails on cached code); the one worker that runs
-tests/test_round.py compiles it while the other runs the rest.
+march: the IR guard reads every march's IR, inner functions included, and a march loaded
+from the cache has none; the one worker that runs tests/test_round.py compiles it while the
+other runs the rest.
 """
 
 from __future__ import annotations
