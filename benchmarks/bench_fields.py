@@ -29,6 +29,7 @@ import numpy as np
 from pipeline.equilibrium import fields as fld
 from pipeline.equilibrium.noise import fill_uniform
 from pipeline.equilibrium.problem import build_problem
+from pipeline.inner import entry
 from pipeline.streams import centered_uniform, philox4x32
 from pipeline.studies.targets import by_target, record_head, write_record
 from pipeline.studies.timing import cell_update_rate as rate
@@ -128,17 +129,17 @@ def main() -> None:
     parts = {}
     for tag, like in (("", out), ("_float32", out32)):
         parts["node_level_ns_per_half_node_point" + tag] = per_point(
-            fld.advance_rows, (G, Z, 0, n, 4, 0, 7, 1, 2, ax, ay, like), n * r
+            entry(fld.advance_rows), (G, Z, 0, n, 4, 0, 7, 1, 2, ax, ay, like), n * r
         )
         parts["bridge_ns_per_cell_centre" + tag] = per_point(
-            fld.bridge, (G, Z, 3, 0, 7, 1, 2, nx, ab, ac, 0, like), nx * r
+            entry(fld.bridge), (G, Z, 3, 0, 7, 1, 2, nx, ab, ac, 0, like), nx * r
         )
         parts["phi_ns_per_point_read" + tag] = per_point(
-            fld.read, (like, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r
+            entry(fld.read), (like, G, 0, nx + 1, 1.0, 0.0), (nx + 1) * r
         )
     # scale and offset passed: numba's dispatch of omitted defaults costs ~40 us a call
     parts["uniform_ns_per_node_nodewise"] = per_point(
-        fill_uniform, (out, 3, 0, 2, 1, 2, 1.0, 0.0), (nx + 1) * r
+        entry(fill_uniform), (out, 3, 0, 2, 1, 2, 1.0, 0.0), (nx + 1) * r
     )
     parts["philox_ns_per_word"] = per_point(words_only, (G[:n], 3, 0, 7, 1, 2), n * r)
     for k, v in parts.items():

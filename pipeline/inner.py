@@ -8,19 +8,22 @@ entry for it: no CPython wrapper is generated, optimized and emitted for every i
 function of a first run (docs/performance.md, "The first run", has what that saves).
 The kernel's cache file holds its inner functions' code.
 
-From Python, an inner function is the plain Python function (slow, and what the numpy
-references do not call); a module that also needs one from Python compiles a dispatcher
-of its own for it (:func:`pipeline.equilibrium.noise.uniform_field`).
+From Python, an inner function is the plain Python function, uncompiled. What calls one
+from Python (the numpy reference's uniforms, a test or benchmark of one loop) takes
+:func:`entry`, a dispatcher compiled with the function's own options.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
+import numba
 from numba.extending import register_jitable
 
 #: every inner function, for the tests that read the kernels (parameters, compiled IR)
 REGISTERED: list[Callable] = []
+_OPTIONS: dict[Callable, dict] = {}
+_ENTRIES: dict[Callable, Callable] = {}
 
 
 def inner(**options) -> Callable[[Callable], Callable]:
@@ -30,6 +33,17 @@ def inner(**options) -> Callable[[Callable], Callable]:
     def wrap(fn: Callable) -> Callable:
         register_jitable(**options, no_cfunc_wrapper=True)(fn)
         REGISTERED.append(fn)
+        _OPTIONS[fn] = {k: v for k, v in options.items() if k != "inline"}
         return fn
 
     return wrap
+
+
+def entry(fn: Callable) -> Callable:
+    """A dispatcher of the inner function ``fn``, to call it from Python: compiled (and
+    cached) with the options ``fn`` was registered with, once per process."""
+    if fn not in _OPTIONS:
+        raise ValueError(f"{fn.__qualname__} is not an inner function (pipeline.inner.inner)")
+    if fn not in _ENTRIES:
+        _ENTRIES[fn] = numba.njit(cache=True, nogil=True, **_OPTIONS[fn])(fn)
+    return _ENTRIES[fn]

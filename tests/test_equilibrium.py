@@ -359,6 +359,7 @@ def test_the_field_of_a_level_is_lane_k_mod_4_of_philox_block_k_div_4(n_nodes):
     stream); the affine form offset + scale xi is the same numbers mapped."""
     from pipeline.equilibrium.effects import STREAM_INTERNAL_FRICTION
     from pipeline.equilibrium.noise import fill_uniform, uniform_field
+    from pipeline.inner import entry
     from pipeline.streams import philox_block
 
     key, level, r0, n_real = (12345, 6789), 17, 40, 5
@@ -368,7 +369,7 @@ def test_the_field_of_a_level_is_lane_k_mod_4_of_philox_block_k_div_4(n_nodes):
             x = philox_block((k // 4, level, r0 + r, STREAM_INTERNAL_FRICTION), key)[k % 4]
             assert got[k, r] == (x + 0.5) * 2.0**-32 - 0.5
     mapped = np.empty((n_nodes, n_real))
-    fill_uniform(mapped, level, r0, STREAM_INTERNAL_FRICTION, *key, 0.3, 1.0)
+    entry(fill_uniform)(mapped, level, r0, STREAM_INTERNAL_FRICTION, *key, 0.3, 1.0)
     np.testing.assert_array_equal(mapped, 1.0 + 0.3 * got)
 
 

@@ -20,6 +20,7 @@ from pipeline.equilibrium import reference
 from pipeline.equilibrium.problem import build_problem
 from pipeline.equilibrium.solver import march
 from pipeline.errors import ResolutionWarning
+from pipeline.inner import entry
 from pipeline.point import resolve
 from pipeline.runs import run as solve
 from pipeline.scene import apply_overrides, sweep_points, validate
@@ -116,8 +117,8 @@ def test_float32_normals_are_the_float64_normals_rounded():
     becomes 0."""
     n_real = 4000
     n64, n32 = np.zeros((5, n_real)), np.zeros((8, n_real), np.float32)
-    fld.normals64(n64, 3, 7, 0, 5, 1, 2)
-    fld.normals32(n32, 3, 7, 0, 5, 1, 2)
+    entry(fld.normals64)(n64, 3, 7, 0, 5, 1, 2)  # compiled, as the kernels run them
+    entry(fld.normals32)(n32, 3, 7, 0, 5, 1, 2)
     z, dz = n64[:4], n32[:4].astype(float) - n64[:4]
     rad = np.repeat(np.hypot(z[0::2], z[1::2]), 2, axis=0)
     assert np.sqrt(np.mean(dz**2)) < 4 * EPS32 * np.sqrt(np.mean(rad**2))

@@ -167,3 +167,21 @@ def test_no_jitted_function_takes_more_than_twelve_parameters():
             n = len(inspect.signature(f).parameters)
             assert n <= 12, f"{name}.{f.__name__} takes {n} parameters"
     assert seen > 40
+
+
+def test_an_inner_function_is_called_from_python_through_its_entry_only():
+    # an inner function (pipeline.inner) has no Python entry of its own: entry() compiles
+    # one with the function's registered options; anything else is refused by name
+    import numba
+    import pytest
+
+    from pipeline.equilibrium import fields, noise
+    from pipeline.inner import REGISTERED, entry
+
+    assert noise.fill_uniform in REGISTERED and not isinstance(
+        noise.fill_uniform, numba.core.registry.CPUDispatcher
+    )
+    assert isinstance(entry(fields.read), numba.core.registry.CPUDispatcher)
+    assert entry(fields.read) is entry(fields.read)
+    with pytest.raises(ValueError, match="centered_cdf_array is not an inner function"):
+        entry(fields.centered_cdf_array)

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from .. import typed  # noqa: F401  (numba typing of lit)
-from ..inner import inner
+from ..inner import entry, inner
 from ..streams import centered_uniform, philox4x32
 from .pointwise import lit
 
@@ -173,9 +173,5 @@ def uniform_field(
 ) -> np.ndarray:
     """xi for every node of one level, shape (n_nodes, n_real)."""
     out = np.empty((n_nodes, n_real))
-    _fill_uniform(out, level, r0, stream, *seed_key, 1.0, 0.0)
+    entry(fill_uniform)(out, level, r0, stream, *seed_key, 1.0, 0.0)
     return out
-
-
-# fill_uniform called from Python (the numpy references): a dispatcher of its own
-_fill_uniform = numba.njit(nogil=True, cache=True)(fill_uniform)
