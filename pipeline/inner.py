@@ -8,6 +8,12 @@ entry for it: no CPython wrapper is generated, optimized and emitted for every i
 function of a first run (docs/performance.md, "The first run", has what that saves).
 The kernel's cache file holds its inner functions' code.
 
+One caller kind: numba keys an overload's compiled implementation by the flags of the
+function being compiled when it is called, and a dispatcher's flags differ from an inner
+function's. An inner function called both by a dispatcher (``march_block``) and by an
+inner function is compiled twice; such a function is a dispatcher itself, or its callers
+are all of one kind.
+
 From Python, an inner function is the plain Python function, uncompiled. What calls one
 from Python (the numpy reference's uniforms, a test or benchmark of one loop) takes
 :func:`entry`, a dispatcher compiled with the function's own options.

@@ -29,7 +29,7 @@ from . import kernel_nodes as nodes
 from . import pointwise as pw
 from . import rows
 from . import rows_round as rnd
-from .draws import ONE, ZERO, field_states, fill_level, fill_line, wall_ratios
+from .draws import ONE, ZERO, field_states, fill_line, wall_ratios
 from .rows import Edge, Step
 from .rows_round import RoundEdge
 
@@ -210,7 +210,7 @@ def block_size(n_rows):
     return b
 
 
-@inner()
+@numba.njit(cache=True, nogil=True)
 def work_rows(by_rows, by_nodes, m, n_real, like):
     """An (m, R) working array in the type of ``like``: realizations innermost (C order) or
     nodes innermost (Fortran order: a (R, m) array's memory). One layout is None."""
@@ -359,10 +359,11 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
         b[k, :] = init_b[k]
     # the depth-constant fields are filled once, into both buffers; random ones every level
     if by_rows is not None:
-        fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, cor, fst)
+        # fill_line's plane form, not fill_level itself: one caller kind (pipeline.inner)
+        fill_line(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, cor, fst, None)
         fill_line(s, w, tc, q, xi, m_nodes, ZERO, st, prm, cor, fst, geo)
     if by_nodes is not None:
-        nodes.fill_level(s2, w2, tc2, q2, xi, mmax, ZERO, fst, phys, cor)
+        nodes.fill_line(s2, w2, tc2, q2, xi, mmax, ZERO, fst, phys, cor, None)
         nodes.fill_line(s, w, tc, q, xi, m_nodes, ZERO, fst, phys, cor, geo)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
@@ -592,7 +593,10 @@ def load_integral(load, lev, b, m, per, nx):
         load[lev, r] = tot * dx
 
 
-@inner(error_model="numpy")
+# a dispatcher, not an inner function: it and march_block both call wall_ratios, and an
+# inner function is compiled once per distinct caller flags (a dispatcher's and an inner
+# function's differ)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def store_level(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     """Store level ``lev`` (the j-th kept) of the state (c, b) with its s, tc, q, w: the
     kept nodes' stresses (the wall nodes' as their wall states) and the random fields, into

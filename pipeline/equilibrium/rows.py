@@ -334,7 +334,8 @@ def cap_row(c, b, tc, j, caps, nf):
         cap_apply(c, b, tc, j, caps, nf)
 
 
-@_row
+# a dispatcher: march_block and cap_row both call it (pipeline.inner: one caller kind)
+@numba.njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 def cap_apply(c, b, tc, j, caps, nf):
     for r in range(c.shape[1]):
         x = c[j, r]
