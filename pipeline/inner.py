@@ -26,9 +26,9 @@ from collections.abc import Callable
 import numba
 from numba.extending import register_jitable
 
-#: every inner function, for the tests that read the kernels (parameters, compiled IR)
-REGISTERED: list[Callable] = []
-_OPTIONS: dict[Callable, dict] = {}
+#: every inner function and its jit options (the tests read the kernels by it, entry
+#: compiles by it)
+REGISTERED: dict[Callable, dict] = {}
 _ENTRIES: dict[Callable, Callable] = {}
 
 
@@ -38,8 +38,7 @@ def inner(**options) -> Callable[[Callable], Callable]:
 
     def wrap(fn: Callable) -> Callable:
         register_jitable(**options, no_cfunc_wrapper=True)(fn)
-        REGISTERED.append(fn)
-        _OPTIONS[fn] = {k: v for k, v in options.items() if k != "inline"}
+        REGISTERED[fn] = options
         return fn
 
     return wrap
@@ -48,8 +47,8 @@ def inner(**options) -> Callable[[Callable], Callable]:
 def entry(fn: Callable) -> Callable:
     """A dispatcher of the inner function ``fn``, to call it from Python: compiled (and
     cached) with the options ``fn`` was registered with, once per process."""
-    if fn not in _OPTIONS:
+    if fn not in REGISTERED:
         raise ValueError(f"{fn.__qualname__} is not an inner function (pipeline.inner.inner)")
     if fn not in _ENTRIES:
-        _ENTRIES[fn] = numba.njit(cache=True, nogil=True, **_OPTIONS[fn])(fn)
+        _ENTRIES[fn] = numba.njit(cache=True, nogil=True, **REGISTERED[fn])(fn)
     return _ENTRIES[fn]

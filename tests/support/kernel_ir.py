@@ -3,6 +3,7 @@ empty NUMBA_CACHE_DIR by tests/test_kernel_guards.py, so that every function is 
 here and its IR can be read)."""
 
 import dataclasses
+import functools
 import json
 import re
 
@@ -48,6 +49,12 @@ NODE_LOOPS = (
 )
 
 
+@functools.cache
+def _defined(sig) -> list[str]:
+    """The function definitions of the march compiled for ``sig``, read once."""
+    return re.split(r"\n(?=define )", kernel.march_block.inspect_llvm(sig))
+
+
 def body(
     name: str,
     module=rows,
@@ -74,10 +81,9 @@ def body(
     mod = module.__name__.rsplit(".", 1)[-1]
     pat = re.compile(rf"@_ZN\w*?{len(mod)}{mod}{len(name)}{name}\w*\(")
     for sig in (s for s in f.signatures if fits(s)):
-        funcs = re.split(r"\n(?=define )", f.inspect_llvm(sig))
         found = [
             fn
-            for fn in funcs
+            for fn in _defined(sig)
             if fn.startswith("define")
             and pat.search(fn.split("\n", 1)[0])
             and "cpython" not in fn.split("\n", 1)[0]
