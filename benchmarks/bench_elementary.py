@@ -32,6 +32,7 @@ import scipy.special as sp
 
 from pipeline import vecmath as vm
 from pipeline.equilibrium import fields as fld
+from pipeline.inner import entry
 from pipeline.studies.targets import by_target, record_head, write_record
 
 OUT = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "elementary.json"
@@ -194,7 +195,7 @@ def _normal_cost(f32: bool) -> float:
     realizations as the fields draw them."""
     n_real = 1024
     buf = np.zeros((8 if f32 else 5, n_real), np.float32 if f32 else np.float64)
-    fn = fld.normals32 if f32 else fld.normals64
+    fn = entry(fld.normals32 if f32 else fld.normals64)  # inner functions: compiled here
     fn(buf, 0, 1, 0, 3, 1, 2)
     best = math.inf
     for _ in range(7):

@@ -111,10 +111,29 @@ def machine() -> dict[str, str | int]:
     }
 
 
+def cpu_generation() -> str:
+    """'family 26 model 2': what tells one CPU generation from another where the model name
+    does not (a cloud VM's 'AMD EPYC' is Zen 1 to Zen 5); '' if the kernel does not say."""
+    found = {}
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            key = key.strip().lower()
+            if key in ("cpu family", "model") and key not in found:
+                found[key] = value.strip()
+    except OSError:
+        pass
+    if len(found) < 2:
+        return ""
+    return f"family {found['cpu family']} model {found['model']}"
+
+
 def machine_line() -> str:
-    """One line for docs and benchmark files: 'Intel(R) Xeon(R) ..., 2 cores (avx2 avx512f)'."""
-    m = machine()
-    return f"{m['machine_cpu']}, {m['machine_cores']} cores ({m['machine_cpu_flags']})"
+    """One line for docs and benchmark files: 'AMD EPYC (family 26 model 2), 2 cores (avx2
+    avx512f)'."""
+    m, gen = machine(), cpu_generation()
+    cpu = f"{m['machine_cpu']} ({gen})" if gen else m["machine_cpu"]
+    return f"{cpu}, {m['machine_cores']} cores ({m['machine_cpu_flags']})"
 
 
 def code_version() -> dict[str, str]:

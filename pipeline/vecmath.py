@@ -72,10 +72,20 @@ pow2_f64 = _pow2_intrinsic(64)
 
 LN2 = 0.6931471805599453
 SQRT_HALF = 0.7071067811865476
-_ATANH = tuple(1.0 / (2 * j + 1) for j in range(11))  # atanh t / t = sum t^2j / (2j + 1)
 _EXP = tuple(1.0 / math.factorial(j) for j in range(8))
-_SIN = tuple((-1.0) ** j / math.factorial(2 * j + 1) for j in range(8))  # sin x / x in x^2
-_COS = tuple((-1.0) ** j / math.factorial(2 * j) for j in range(9))
+# Near-minimax polynomials in x^2 (Chebyshev interpolants, mpmath.chebyfit at 40 digits;
+# docs/accuracy.md, "Elementary functions"), each below half an ulp of its value on its
+# interval, so that log and sin/cos stay correct to rounding with fewer terms than a Taylor
+# series:
+# atanh t / t for t^2 <= ((sqrt 2 - 1) / (sqrt 2 + 1))^2, 8 terms (error 1.2e-18);
+_ATANH = (1.0, 0.33333333333333826, 0.1999999999965117, 0.1428571438032084,
+          0.11111098528363024, 0.09091815840114664, 0.07656264074182095,
+          0.07404855180327638)  # fmt: skip
+# sin x / x and cos x for x^2 <= (pi/4)^2, 7 terms each (3.1e-18, 4.7e-17)
+_SIN = (1.0, -0.16666666666666616, 0.008333333333320363, -0.000198412698286503,
+        2.755731337640013e-06, -2.5050716974102745e-08, 1.5894736651849094e-10)  # fmt: skip
+_COS = (1.0, -0.4999999999999925, 0.041666666666472306, -0.0013888888869978658,
+        2.4801578538562985e-05, -2.755523388484742e-07, 2.0630454379662294e-09)  # fmt: skip
 
 
 # a float and the integer of its width, each the other's bits
@@ -127,16 +137,13 @@ def scale_unit32(u):
 
 @_jit
 def log_unit(u):
-    """log u for u in [2^-63, 1], by exact scaling into [sqrt(1/2), sqrt 2) and the atanh
-    series (11 terms: truncation below 1e-17)."""
+    """log u for u in [2^-63, 1], by exact scaling into [sqrt(1/2), sqrt 2) and
+    2 atanh((u - 1)/(u + 1)) (:data:`_ATANH`)."""
     u, k = scale_unit(u)
     t = (u - 1.0) / (u + 1.0)
     t2 = t * t
     c = _ATANH  # unrolled: a tuple indexed by a loop variable is a call per element
-    p = c[10]
-    p = fma(p, t2, c[9])
-    p = fma(p, t2, c[8])
-    p = fma(p, t2, c[7])
+    p = c[7]
     p = fma(p, t2, c[6])
     p = fma(p, t2, c[5])
     p = fma(p, t2, c[4])
@@ -149,22 +156,19 @@ def log_unit(u):
 
 @_jit
 def sincos_2pi(v):
-    """(sin 2 pi v, cos 2 pi v) for |v| <= 1/2: Taylor polynomials at a quarter of the angle
-    (|x| <= pi/4, truncation below 1e-16), then the double-angle formulas twice."""
+    """(sin 2 pi v, cos 2 pi v) for |v| <= 1/2: polynomials at a quarter of the angle
+    (|x| <= pi/4; :data:`_SIN`, :data:`_COS`), then the double-angle formulas twice."""
     x = 1.5707963267948966 * v
     x2 = x * x
     s, c = _SIN, _COS
-    sn = s[7]
-    sn = fma(sn, x2, s[6])
+    sn = s[6]
     sn = fma(sn, x2, s[5])
     sn = fma(sn, x2, s[4])
     sn = fma(sn, x2, s[3])
     sn = fma(sn, x2, s[2])
     sn = fma(sn, x2, s[1])
     sn = fma(sn, x2, s[0]) * x
-    cs = c[8]
-    cs = fma(cs, x2, c[7])
-    cs = fma(cs, x2, c[6])
+    cs = c[6]
     cs = fma(cs, x2, c[5])
     cs = fma(cs, x2, c[4])
     cs = fma(cs, x2, c[3])

@@ -17,16 +17,18 @@ from pathlib import Path
 
 
 def record_head(benchmark: str) -> dict[str, str]:
-    """What every benchmark record starts with: what it measures, the date, the machine and
-    the code target numba compiled for."""
+    """What every benchmark record starts with: what it measures, the date, the machine, the
+    commit of the code measured (``-dirty`` when it is not the commit) and the code target
+    numba compiled for."""
     from datetime import UTC, datetime
 
-    from ..provenance import machine_line
+    from ..provenance import git_commit, machine_line
 
     return {
         "benchmark": benchmark,
         "date": datetime.now(UTC).date().isoformat(),
         "machine": machine_line(),
+        "commit": git_commit(),
         "numba_cpu_name": os.environ.get("NUMBA_CPU_NAME", "native"),
     }
 
