@@ -1,18 +1,25 @@
-"""The random effects of a level, realizations innermost: what the march draws.
+"""The random effects of a level: what the march draws, in either layout.
 
-The cells' internal friction and density (:func:`fill_level`: sin(phi), the density factor,
+The cells' internal friction and density (:func:`fill_line`: sin(phi), the density factor,
 the cap ratio and 1/(1 - sin^2 phi) of each node or cell) and the walls' friction
 (:func:`wall_ratios`: the wall shear ratio r_w of each wall, capped), each node-wise uniform
 noise or a correlated field (:mod:`.fields`), from counter-based streams keyed by (seed,
-realization), so that realization r is the same numbers in any block or layout.
+realization), so that realization r is the same numbers in any block or layout. One
+description serves both layouts: only the loops over a level's nodes differ
+(:func:`.rows.friction_row` row by row, :func:`.kernel_nodes.friction` a level at once),
+chosen by the march's ``by_nodes`` (None: realizations innermost) as a compile-time branch.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..inner import inner
+from ..streams import centered_uniform, philox4x32
 from . import fields as fld
+from . import kernel_nodes as nodes
 from . import pointwise as pw
 from . import rows
 from . import rows_round as rnd
@@ -24,7 +31,7 @@ from .effects import (
     STREAM_WALL_FRICTION,
     STREAM_WALL_FRICTION_FIELD,
 )
-from .noise import fill_uniform, short_offsets, sincos_offset_jit
+from .noise import fill_uniform, fill_uniform_nodes, short_offsets, sincos_offset_jit
 
 # The stream numbers and the integers passed as constants, as numpy integers: numba types a
 # Python int as a literal, and a literal argument compiles a specialization of its own (so
@@ -37,6 +44,28 @@ S_PHI_FIELD, S_RHO_FIELD, S_DELTA_FIELD = (
     for v in (STREAM_INTERNAL_FRICTION_FIELD, STREAM_DENSITY_FIELD, STREAM_WALL_FRICTION_FIELD)
 )
 ZERO, ONE = np.int64(0), np.int64(1)
+
+
+class Trig(NamedTuple):
+    """Sines and cosines of the nominal angles, taken once a block (libm: the same values in
+    every layout): phi, the branch's 2 gamma (g), phi + g, and the wall friction delta."""
+
+    s0: float  # sin phi
+    c0: float  # cos phi
+    cg: float  # cos g
+    sg: float  # sin g
+    sp0: float  # sin(phi + g)
+    cp0: float  # cos(phi + g)
+    sd0: float  # sin delta
+    cd0: float  # cos delta
+
+
+@inner()
+def trig_of(prm):
+    """:class:`Trig` of prm (kernel.Physics)."""
+    phi, g2, delta = prm.phi, prm.g2, prm.delta
+    return Trig(np.sin(phi), np.cos(phi), np.cos(g2), np.sin(g2), np.sin(phi + g2),
+                np.cos(phi + g2), np.sin(delta), np.cos(delta))  # fmt: skip
 
 
 @inner(error_model="numpy")
@@ -62,15 +91,14 @@ def advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
 
 
 @inner(error_model="numpy")
-def fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
+def fill_level(s, w, tc, q, xi, m, level, st, prm, trig, cor, fst, by_nodes):
     """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level
-    (st: Streams of the block; prm: Physics; cor: Correlation or None, with fst the fields'
-    states)."""
+    (st: Streams of the block; prm: Physics; trig: Trig; cor: Correlation or None, with fst
+    the fields' states; by_nodes: the nodes layout, or None)."""
     r0, k0, k1 = st
     gphi, grho, wrow = fst
-    phi, zphi, zrho, g2 = prm.phi, prm.zeta_phi, prm.zeta_rho, prm.g2
-    s0, c0 = np.sin(phi), np.cos(phi)
-    cg, sg = np.cos(g2), np.sin(g2)
+    phi, zphi, zrho = prm.phi, prm.zeta_phi, prm.zeta_rho
+    s0, c0 = trig.s0, trig.c0
     parity = level % 2
     if zphi > 0.0:
         if cor is not None and cor.phi:
@@ -78,15 +106,20 @@ def fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
             line = advance_field(gphi, wrow, level, r0, S_PHI_FIELD, k0, k1, coef, m, xi)
             fld.read(xi, gphi, line + parity, m, 1.0, 0.0)
         else:
-            fill_uniform(xi[:m], level, r0, S_PHI, k0, k1, 1.0, 0.0)
-        sp0, cp0 = np.sin(phi + g2), np.cos(phi + g2)
-        for k in range(m):
-            rows.friction_row(s, tc, q, xi, k, s0, c0, phi * zphi, sp0, cp0)
+            if by_nodes is None:
+                fill_uniform(xi[:m], level, r0, S_PHI, k0, k1, 1.0, 0.0)
+            else:
+                fill_uniform_nodes(xi, m, level, r0, S_PHI, k0, k1, 1.0, 0.0)
+        h, sp0, cp0 = phi * zphi, trig.sp0, trig.cp0
+        if by_nodes is None:
+            for k in range(m):
+                rows.friction_row(s, tc, q, xi, k, s0, c0, h, sp0, cp0)
+        else:
+            nodes.friction(s, tc, q, xi, m, s0, c0, h, sp0, cp0)
     elif level == 0:
         # constant in depth: filled once, both buffers (they alternate)
-        t0 = pw.cap_ratio(s0, s0 * cg + c0 * sg, c0 * cg - s0 * sg)
         s[:] = s0
-        tc[:] = t0
+        tc[:] = pw.cap_ratio(s0, s0 * trig.cg + c0 * trig.sg, c0 * trig.cg - s0 * trig.sg)
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
         if cor is not None and cor.rho:
@@ -94,15 +127,18 @@ def fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst):
             line = advance_field(grho, wrow, level, r0, S_RHO_FIELD, k0, k1, coef, m, w)
             fld.read(w, grho, line + parity, m, zrho, 1.0)
         else:
-            fill_uniform(w[:m], level, r0, S_RHO, k0, k1, zrho, 1.0)
+            if by_nodes is None:
+                fill_uniform(w[:m], level, r0, S_RHO, k0, k1, zrho, 1.0)
+            else:
+                fill_uniform_nodes(w, m, level, r0, S_RHO, k0, k1, zrho, 1.0)
     elif level == 0:
         w[:] = 1.0
 
 
 @inner(error_model="numpy")
-def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
-    """Wall shear ratios of the wall nodes kl, kr (rows of s, tc) into ws.rl, ws.rr, capped,
-    counting caps.
+def wall_ratios(ws, level, s, tc, kr, st, prm, wall, caps_w, cor, ring, trig):
+    """Wall shear ratios of the wall nodes 0 and kr (rows of s, tc) into ws.rl, ws.rr,
+    capped, counting caps (trig: Trig).
 
     A correlated wall field (cor.delta) is a state, ws.gw, at half level ws.wl[0]: it is
     moved on to ``level`` here (the store of a level and the step from it both ask for it).
@@ -112,7 +148,7 @@ def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
     r0, k0, k1 = st
     delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
     n_real = rl.shape[0]
-    sd0, cd0 = np.sin(delta), np.cos(delta)
+    sd0, cd0 = trig.sd0, trig.cd0
     if zdel > 0.0:
         if cor is not None and cor.delta:
             ay = cor.delta_y
@@ -124,7 +160,11 @@ def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
                 fld.advance_walls(gw, wl[0], r0, S_DELTA_FIELD, k0, k1, ay[0], ay[1], xiw)
             fld.read_walls(xiw, gw)
         else:
-            fill_uniform(xiw, level, r0, S_DELTA, k0, k1, 1.0, 0.0)
+            # noise.fill_uniform's numbers for the two wall nodes, without its scratch rows
+            for r in range(n_real):
+                x0, x1, _, _ = philox4x32(ZERO, level, r0 + r, S_DELTA, k0, k1)
+                xiw[0, r] = 0.0 + 1.0 * centered_uniform(x0)
+                xiw[1, r] = 0.0 + 1.0 * centered_uniform(x1)
         if ring:
             for r in range(n_real):
                 xiw[1, r] = xiw[0, r]
@@ -135,10 +175,10 @@ def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
             sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r], short)
         else:
             sdl, cdl, sdr, cdr = sd0, cd0, sd0, cd0
-        a = pw.wall_ratio(s[kl, r], sdl, cdl, wall, br)
+        a = pw.wall_ratio(s[0, r], sdl, cdl, wall, br)
         b = pw.wall_ratio(s[kr, r], sdr, cdr, wall, br)
-        if a > tc[kl, r]:
-            a = tc[kl, r]
+        if a > tc[0, r]:
+            a = tc[0, r]
             caps_w[r] += 1.0
         if b > tc[kr, r]:
             b = tc[kr, r]
@@ -148,14 +188,14 @@ def wall_ratios(ws, level, s, tc, kl, kr, st, prm, wall, caps_w, cor, ring):
 
 
 @inner(error_model="numpy")
-def fill_line(s, w, tc, q, xi, m, level, st, prm, cor, fst, geo):
+def fill_line(s, w, tc, q, xi, m, level, st, prm, trig, cor, fst, by_nodes, geo):
     """fill_level of the m rows of a level. A round bin's random line (geo not None) is
     drawn and evaluated on its left half and the axis, then mirrored: the numbers of the
     rows drawn are those of a whole line (counter streams)."""
     if geo is None:
-        fill_level(s, w, tc, q, xi, m, level, st, prm, cor, fst)
+        fill_level(s, w, tc, q, xi, m, level, st, prm, trig, cor, fst, by_nodes)
     else:
-        fill_level(s, w, tc, q, xi, (m + 1) // 2, level, st, prm, cor, fst)
+        fill_level(s, w, tc, q, xi, (m + 1) // 2, level, st, prm, trig, cor, fst, by_nodes)
         rnd.mirror_line(s, w, tc, q, m, prm)
 
 

@@ -29,7 +29,7 @@ from . import kernel_nodes as nodes
 from . import pointwise as pw
 from . import rows
 from . import rows_round as rnd
-from .draws import ONE, ZERO, field_states, fill_line, wall_ratios
+from .draws import ONE, ZERO, Trig, field_states, fill_line, trig_of, wall_ratios
 from .rows import Edge, Step
 from .rows_round import RoundEdge
 
@@ -174,6 +174,7 @@ class Context(NamedTuple):
     grid: Grid
     st: Streams
     ring: bool  # a round bin: the wall of a level is one ring (wall_ratios)
+    trig: Trig
 
 
 @numba.njit(inline="always")
@@ -324,11 +325,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
     if by_nodes is not None:
         ta = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
         tb = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
-        phi, g2 = prm.phi, prm.g2
-        trig = (np.sin(phi), np.cos(phi), np.cos(g2), np.sin(g2), np.sin(phi + g2),
-                np.cos(phi + g2))  # fmt: skip
-        trig_w = (np.sin(prm.delta), np.cos(prm.delta))
-        phys = (prm, trig, st)
+    trig = trig_of(prm)
     xiw = np.zeros((2, n_real), ft)
     rw = np.empty((2, n_real), ft)
     rl, rr = rw[0], rw[1]
@@ -352,19 +349,15 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
     ws = WallState(rl, rr, xiw, gw, wl)
     fst = FieldState(gphi, grho, wrow)
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
-    ctx = Context(prm, cor, grid, st, ring)
+    ctx = Context(prm, cor, grid, st, ring, trig)
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
     # the depth-constant fields are filled once, into both buffers; random ones every level
-    if by_rows is not None:
-        # fill_line's plane form, not fill_level itself: one caller kind (pipeline.inner)
-        fill_line(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, cor, fst, None)
-        fill_line(s, w, tc, q, xi, m_nodes, ZERO, st, prm, cor, fst, geo)
-    if by_nodes is not None:
-        nodes.fill_line(s2, w2, tc2, q2, xi, mmax, ZERO, fst, phys, cor, None)
-        nodes.fill_line(s, w, tc, q, xi, m_nodes, ZERO, fst, phys, cor, geo)
+    # fill_line's plane form, not fill_level itself: one caller kind (pipeline.inner)
+    fill_line(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, trig, cor, fst, by_nodes, None)
+    fill_line(s, w, tc, q, xi, m_nodes, ZERO, st, prm, trig, cor, fst, by_nodes, geo)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
         store_level(ZERO, ZERO, c, b, s, tc, q, w, out, setup, ws, ctx)
@@ -450,13 +443,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                 nodes.flux(fa, ch, bh, s, q, m_src, br)
 
         if not per:
-            if by_rows is not None:
-                wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, ring)
-            if by_nodes is not None:
-                if plane is not None:
-                    nodes.walls(rw, ws, n, s, tc, m_src - 1, st, prm, wall, caps_w, cor, trig_w)
-                if geo is not None:  # one ring: the rows' own, on this layout's arrays
-                    wall_ratios(ws, n, s, tc, ZERO, m_src - 1, st, prm, wall, caps_w, cor, ring)
+            wall_ratios(ws, n, s, tc, m_src - 1, st, prm, wall, caps_w, cor, ring, trig)
             # the round bin's wall cells take the wall state's flux themselves
             coef = ring or not shared
             rows.wall_flux_row(fw_a, fw_c, ZERO, ch, bh, s, q, ZERO, rl, -one, br, coef)
@@ -466,10 +453,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                     for r in range(n_real):
                         wall_shear[n, side, r] = fw_c[side, r]
 
-        if by_rows is not None:
-            fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, cor, fst, geo)
-        if by_nodes is not None:
-            nodes.fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, fst, phys, cor, geo)
+        fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, trig, cor, fst, by_nodes, geo)
 
         # corrector: the interior rows, then the two beside the walls
         step = Step(lam, dy, shared, br)
@@ -511,10 +495,17 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                 nodes.correct_c_round(c2, c, s, s2, q2, tc2, wk, cells, step, corr)
                 flag = nodes.correct_b_round(b2, b, c2, tc2, w2, wk, cells, step, corr)
             if per:
+                # the cell whose nodes wrap around: one row of the other layout's, over the
+                # block's realizations
                 jw = m_dst - 1 if on_nodes else 0
                 il = (jw + off) % m_src
-                cell = (jw, il, (il + 1) % m_src)
-                flag += nodes.correct_wrapped(c2, b2, c, b, s2, q2, tc2, w2, wk, cell, step)
+                ir = (il + 1) % m_src
+                if shared:
+                    rows.corr_c_row(c2, c, sc, fa, jw, il, ir, lam)
+                else:
+                    cell = (jw, il, ir)
+                    rows.corr_c_coef_row(c2, c, sc, ch, bh, s2, q2, tc2, cell, br, lam)
+                flag += rows.corr_b_row(b2, b, sb, ch, w2, jw, il, ir, lam, dy, c2, tc2)
             # every computed cell through the map: the identity where none is needed, as in
             # rows.cap_apply of a row where some realization needs it (the bounds first:
             # array arguments held across a conditional expression cost a refcount pair)
@@ -611,7 +602,7 @@ def store_level(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     n_real = c.shape[1]
     if not per:
         dummy = np.zeros(n_real)
-        wall_ratios(ws, lev, s, tc, ZERO, m_nodes - 1, st, prm, wall, dummy, cor, ring)
+        wall_ratios(ws, lev, s, tc, m_nodes - 1, st, prm, wall, dummy, cor, ring, ctx.trig)
         if out_fw.shape[0] > 0:
             for r in range(n_real):
                 for side in range(2):

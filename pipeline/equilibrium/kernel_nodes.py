@@ -10,7 +10,8 @@ realization] as everywhere, held in Fortran order (a realization's nodes contigu
 
 Same numbers, bit for bit (``tests/test_layout.py``): every formula is the expression of
 rows.py's row functions, compiled with the same flags, and the O(1)-per-level work (wall
-fluxes, the two cells beside the walls, stores, the load, the field random numbers) is the
+fluxes, the two cells beside the walls, a periodic bin's cell whose nodes wrap around, stores,
+the load) and a level's draws (:mod:`.draws`, one description for both layouts) are the
 march's own, on the same arrays: a scalar rewrite of those, or the node loops inlined into
 the march, would contract other multiply-adds and change the last bits. The solver picks the
 layout by ensemble size (:data:`NODES_UP_TO`; the crossover is in
@@ -24,24 +25,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ..inner import inner
-from ..streams import (
-    centered_uniform,
-    philox4x32,
-)
-from . import fields as fld
 from . import pointwise as pw
-from . import rows_round as rnd
-from .draws import (
-    S_DELTA,
-    S_DELTA_FIELD,
-    S_PHI,
-    S_PHI_FIELD,
-    S_RHO,
-    S_RHO_FIELD,
-    ZERO,
-    advance_field,
-)
-from .noise import fill_uniform_nodes, short_offsets, sin_sincos_offset, sincos_offset_jit
+from .noise import short_offsets, sin_sincos_offset
 from .rows import capped_root, cfl_new, gminmod, map_flags, minmod
 
 # Ensembles of at most this many realizations run here: the crossover of the two layouts on
@@ -177,41 +162,6 @@ def friction(s, tc, q, xi, m, s0, c0, h_scale, sp0, cp0):
             q[k, r] = den * inv
 
 
-@inner(error_model="numpy")
-def fill_level(s, w, tc, q, xi, m, level, fst, phys, cor):
-    """draws.fill_level for realizations st.r0, st.r0 + 1, ... (fst: kernel.FieldState;
-    phys = (Physics, trig, Streams of the block), trig: sin, cos of phi, of g and of phi + g,
-    taken once a block; cor: Correlation, or None without correlated fields)."""
-    gphi, grho, wrow = fst
-    prm, trig, st = phys
-    r0, k0, k1 = st
-    phi, zphi, zrho = prm.phi, prm.zeta_phi, prm.zeta_rho
-    s0, c0, cg, sg, sp0, cp0 = trig
-    parity = level % 2
-    if zphi > 0.0:
-        if cor is not None and cor.phi:
-            coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
-            line = advance_field(gphi, wrow, level, r0, S_PHI_FIELD, k0, k1, coef, m, xi)
-            fld.read(xi, gphi, line + parity, m, 1.0, 0.0)
-        else:
-            fill_uniform_nodes(xi, m, level, r0, S_PHI, k0, k1, 1.0, 0.0)
-        friction(s, tc, q, xi, m, s0, c0, phi * zphi, sp0, cp0)
-    elif level == 0:
-        t0 = pw.cap_ratio(s0, s0 * cg + c0 * sg, c0 * cg - s0 * sg)
-        s[:] = s0
-        tc[:] = t0
-        q[:] = 1.0 / (1.0 - s0 * s0)
-    if zrho > 0.0:
-        if cor is not None and cor.rho:
-            coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
-            line = advance_field(grho, wrow, level, r0, S_RHO_FIELD, k0, k1, coef, m, w)
-            fld.read(w, grho, line + parity, m, zrho, 1.0)
-        else:
-            fill_uniform_nodes(w, m, level, r0, S_RHO, k0, k1, zrho, 1.0)
-    elif level == 0:
-        w[:] = 1.0
-
-
 @_nodes
 def correct(c2, b2, c, b, s2, q2, tc2, w2, wk, cells, step):
     """The corrector of cells j0 <= j < j1, fed by nodes il = j + off and ir = il + 1
@@ -269,42 +219,6 @@ def correct(c2, b2, c, b, s2, q2, tc2, w2, wk, cells, step):
 
 
 @_nodes
-def correct_wrapped(c2, b2, c, b, s2, q2, tc2, w2, wk, cell, step):
-    """One periodic cell whose nodes wrap around: correct's formulas at cell = (j, il, ir)
-    (wk and step as correct's)."""
-    sc, sb, ch, bh, fa = wk.sc, wk.sb, wk.ch, wk.bh, wk.fa
-    j, il, ir = cell
-    shared, br, lam, dy = step.shared, step.br, step.lam, step.dy
-    one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
-    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
-    flag = 0
-    for r in range(c.shape[1]):
-        if shared:
-            c2[j, r] = half * (
-                (c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r])
-            ) - lam * (fa[ir, r] - fa[il, r])
-        else:
-            sj2 = s2[j, r] * s2[j, r]
-            a = one + sj2
-            bhr, bhl = bh[ir, r], bh[il, r]
-            root_r = capped_root(ch[ir, r], bhr, sj2, tc2[j, r])
-            root_l = capped_root(ch[il, r], bhl, sj2, tc2[j, r])
-            diff = (a * (bhr - bhl) + br * two * (root_r - root_l)) * q2[j, r]
-            c2[j, r] = (
-                half * ((c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r]))
-                - lam * diff
-            )
-        y = (
-            half * ((b[il, r] + quarter * sb[il, r]) + (b[ir, r] - quarter * sb[ir, r]))
-            - lam * (ch[ir, r] - ch[il, r])
-            + dy * w2[j, r]
-        )
-        b2[j, r] = y
-        flag += map_flags(c2[j, r], y, tc2[j, r])
-    return flag
-
-
-@_nodes
 def cap_apply(c, b, tc, j0, j1, caps, nf):
     """rows.cap_apply of the cells j0 <= j < j1 (integer counts, so that the loop
     vectorizes)."""
@@ -320,49 +234,6 @@ def cap_apply(c, b, tc, j0, j1, caps, nf):
             c[j, r] = y
         caps[r] += float(n)
         nf[r] += float(bad)
-
-
-@inner(error_model="numpy")
-def walls(rw, ws, level, s, tc, kr, st, prm, wall, caps_w, cor, trig):
-    """kernel.wall_ratios for realizations st.r0, st.r0 + 1, ..., into rw = (left, right)
-    rows (ws: the block's kernel.WallState, whose rl, rr are rw's rows); trig = (sin, cos)
-    of the nominal delta, taken once a run."""
-    xiw, gw, wl = ws.xiw, ws.gw, ws.wl
-    r0, k0, k1 = st
-    delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
-    sd0, cd0 = trig
-    if zdel > 0.0:
-        if cor is not None and cor.delta:
-            ay = cor.delta_y
-            if wl[0] < 0:
-                fld.advance_walls(gw, ZERO, r0, S_DELTA_FIELD, k0, k1, 0.0, 1.0, xiw)
-                wl[0] = 0
-            while wl[0] < level:
-                wl[0] += 1
-                fld.advance_walls(gw, wl[0], r0, S_DELTA_FIELD, k0, k1, ay[0], ay[1], xiw)
-            fld.read_walls(xiw, gw)
-        else:
-            for r in range(xiw.shape[1]):
-                x0, x1, _, _ = philox4x32(0, level, r0 + r, S_DELTA, k0, k1)
-                xiw[0, r] = 0.0 + 1.0 * centered_uniform(x0)
-                xiw[1, r] = 0.0 + 1.0 * centered_uniform(x1)
-    short = short_offsets(delta * zdel)
-    for r in range(xiw.shape[1]):
-        if zdel > 0.0:
-            sdl, cdl = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[0, r], short)
-            sdr, cdr = sincos_offset_jit(sd0, cd0, delta * zdel * xiw[1, r], short)
-        else:
-            sdl, cdl, sdr, cdr = sd0, cd0, sd0, cd0
-        a = pw.wall_ratio(s[0, r], sdl, cdl, wall, br)
-        b = pw.wall_ratio(s[kr, r], sdr, cdr, wall, br)
-        if a > tc[0, r]:
-            a = tc[0, r]
-            caps_w[r] += 1.0
-        if b > tc[kr, r]:
-            b = tc[kr, r]
-            caps_w[r] += 1.0
-        rw[0, r] = a
-        rw[1, r] = b
 
 
 # the round bin's level functions: compiled without contraction, like rows_round.py's rows
@@ -481,17 +352,6 @@ def correct_b_round(b2, b, c2, tc2, w2, wk, cells, step, corr):
             b2[j, r] = y
             flag += map_flags(c2[j, r], y, tc2[j, r])
     return flag
-
-
-@inner(error_model="numpy")
-def fill_line(s, w, tc, q, xi, m, level, fst, phys, cor, geo):
-    """draws.fill_line in this layout: fill_level of the m rows of a level, a round bin's
-    random line (geo not None) drawn on its left half and the axis, then mirrored."""
-    if geo is None:
-        fill_level(s, w, tc, q, xi, m, level, fst, phys, cor)
-    else:
-        fill_level(s, w, tc, q, xi, (m + 1) // 2, level, fst, phys, cor)
-        rnd.mirror_line(s, w, tc, q, m, phys[0])
 
 
 class NodesLayout(NamedTuple):
