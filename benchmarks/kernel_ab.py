@@ -3,10 +3,10 @@
     python benchmarks/kernel_ab.py BEFORE_TREE AFTER_TREE [--rounds 5]
 
 e.g. ``git worktree add /tmp/before HEAD~3`` then ``python benchmarks/kernel_ab.py /tmp/before .``.
-Each round runs both trees alternately, each in a fresh process (so a compiled kernel of one
-never serves the other): φ30/δ15 Coulomb wall, dx 0.02, deterministic, random friction, and all
-three effects random, and the round bin with random friction; 10,000 realizations on two
-dask threads and one realization on one.
+Each round runs both trees, their order alternated, each in a fresh process (so a compiled
+kernel of one never serves the other): φ30/δ15 Coulomb wall, dx 0.02, deterministic, random
+friction, and all three effects random, and the round bin with random friction; 10,000
+realizations on two dask threads and one realization on one.
 Each figure is the best of 3 marches within a process, then the best over rounds; the ratio
 after / before is the thing to read (timings on a shared machine scatter by several %).
 Writes data/benchmarks/kernel_ab.json.
@@ -74,6 +74,15 @@ def probe(tree: str) -> dict[str, float]:
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
+def _commit(tree: str) -> str:
+    """The commit a source tree is checked out at, '-dirty' if it has changes ('' outside
+    git)."""
+    head = subprocess.run(["git", "-C", tree, "rev-parse", "HEAD"], capture_output=True, text=True)
+    dirty = subprocess.run(["git", "-C", tree, "status", "--porcelain", "--", "pipeline"],
+                           capture_output=True, text=True)  # fmt: skip
+    return head.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("before")
@@ -81,8 +90,9 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=5)
     args = ap.parse_args()
     runs = {"before": [], "after": []}
-    for _ in range(args.rounds):
-        for side in ("before", "after"):
+    for i in range(args.rounds):
+        # the order alternated: the process that runs second meets a warmer machine
+        for side in ("before", "after") if i % 2 == 0 else ("after", "before"):
             runs[side].append(probe(getattr(args, side)))
     best = {s: {k: max(r[k] for r in rs) for k in rs[0]} for s, rs in runs.items()}
     rows = []
@@ -101,8 +111,11 @@ def main() -> None:
                 "date": datetime.now(UTC).strftime("%Y-%m-%d"),
                 "machine": machine_line(),
                 "before": str(args.before),
+                "before_commit": _commit(args.before),
                 "after": str(args.after),
-                "timing": f"best of 3 marches per process, best of {args.rounds} rounds",
+                "after_commit": _commit(args.after),
+                "timing": f"best of 3 marches per process, best of {args.rounds} rounds, "
+                "the trees' order alternated",
                 "rows": rows,
             },
             indent=2,

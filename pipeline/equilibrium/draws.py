@@ -60,12 +60,32 @@ class Trig(NamedTuple):
     cd0: float  # cos delta
 
 
+class FieldCoefs(NamedTuple):
+    """A cell field's AR(1) pairs (rho, sqrt(1 - rho^2)) (kernel.Correlation): across
+    half-node points (x), between node levels (y), the bridge (b) and across cell centres
+    (c)."""
+
+    x: tuple[float, float]
+    y: tuple[float, float]
+    b: tuple[float, float]
+    c: tuple[float, float]
+
+
+class Sources(NamedTuple):
+    """What a block's draws are made from, made once a block (:func:`sources`)."""
+
+    prm: object  # kernel.Physics: the nominal angles and the zetas
+    trig: Trig
+    st: object  # kernel.Streams of the block
+
+
 @inner()
-def trig_of(prm):
-    """:class:`Trig` of prm (kernel.Physics)."""
+def sources(prm, st):
+    """The :class:`Sources` of a block: prm (kernel.Physics), its Trig, st (kernel.Streams)."""
     phi, g2, delta = prm.phi, prm.g2, prm.delta
-    return Trig(np.sin(phi), np.cos(phi), np.cos(g2), np.sin(g2), np.sin(phi + g2),
+    trig = Trig(np.sin(phi), np.cos(phi), np.cos(g2), np.sin(g2), np.sin(phi + g2),
                 np.cos(phi + g2), np.sin(delta), np.cos(delta))  # fmt: skip
+    return Sources(prm, trig, st)
 
 
 @inner(error_model="numpy")
@@ -76,9 +96,9 @@ def advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
     line j % 2, so no line is ever copied. Level 0 is drawn afresh (so a repeat is harmless);
     an odd level 2j + 1 draws node level 2j + 2 into the other line, then its m cell centres
     by the bridge into line j % 2 (whose node values are not read again); an even level's
-    line was drawn before. Any level but 0 is called once, in order. coef = (x, y, b, c):
-    Correlation's pairs of the field; normals in the type of ``like``."""
-    ax, ay, ab, ac = coef
+    line was drawn before. Any level but 0 is called once, in order. coef: the field's
+    FieldCoefs; normals in the type of ``like``."""
+    ax, ay, ab, ac = coef.x, coef.y, coef.b, coef.c
     n = G.shape[0] // 2
     line = n * ((level // 2) % 2)
     if level == 0:
@@ -91,18 +111,19 @@ def advance_field(G, wrow, level, r0, stream, k0, k1, coef, m, like):
 
 
 @inner(error_model="numpy")
-def fill_level(s, w, tc, q, xi, m, level, st, prm, trig, cor, fst, by_nodes):
+def fill_level(s, w, tc, q, xi, m, level, src, cor, fst, by_nodes):
     """sin(phi), density factor, cap ratio and 1/(1 - sin^2 phi) of the m cells of a level
-    (st: Streams of the block; prm: Physics; trig: Trig; cor: Correlation or None, with fst
-    the fields' states; by_nodes: the nodes layout, or None)."""
-    r0, k0, k1 = st
+    (src: Sources; cor: Correlation or None, with fst the fields' states; by_nodes: the
+    nodes layout, or None)."""
+    prm, trig = src.prm, src.trig
+    r0, k0, k1 = src.st
     gphi, grho, wrow = fst
     phi, zphi, zrho = prm.phi, prm.zeta_phi, prm.zeta_rho
     s0, c0 = trig.s0, trig.c0
     parity = level % 2
     if zphi > 0.0:
         if cor is not None and cor.phi:
-            coef = (cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
+            coef = FieldCoefs(cor.phi_x, cor.phi_y, cor.phi_b, cor.phi_c)
             line = advance_field(gphi, wrow, level, r0, S_PHI_FIELD, k0, k1, coef, m, xi)
             fld.read(xi, gphi, line + parity, m, 1.0, 0.0)
         else:
@@ -123,7 +144,7 @@ def fill_level(s, w, tc, q, xi, m, level, st, prm, trig, cor, fst, by_nodes):
         q[:] = 1.0 / (1.0 - s0 * s0)
     if zrho > 0.0:
         if cor is not None and cor.rho:
-            coef = (cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
+            coef = FieldCoefs(cor.rho_x, cor.rho_y, cor.rho_b, cor.rho_c)
             line = advance_field(grho, wrow, level, r0, S_RHO_FIELD, k0, k1, coef, m, w)
             fld.read(w, grho, line + parity, m, zrho, 1.0)
         else:
@@ -136,19 +157,20 @@ def fill_level(s, w, tc, q, xi, m, level, st, prm, trig, cor, fst, by_nodes):
 
 
 @inner(error_model="numpy")
-def wall_ratios(ws, level, s, tc, kr, st, prm, wall, caps_w, cor, ring, trig):
+def wall_ratios(ws, level, s, tc, kr, src, wall, caps_w, cor, ring):
     """Wall shear ratios of the wall nodes 0 and kr (rows of s, tc) into ws.rl, ws.rr,
-    capped, counting caps (trig: Trig).
+    capped, counting caps (src: Sources).
 
     A correlated wall field (cor.delta) is a state, ws.gw, at half level ws.wl[0]: it is
     moved on to ``level`` here (the store of a level and the step from it both ask for it).
     ``ring`` (a round bin): the wall of a level is one ring, so the right
     wall takes the left wall's draw."""
     rl, rr, xiw, gw, wl = ws
-    r0, k0, k1 = st
+    prm = src.prm
+    r0, k0, k1 = src.st
     delta, zdel, br = prm.delta, prm.zeta_delta, prm.branch
     n_real = rl.shape[0]
-    sd0, cd0 = trig.sd0, trig.cd0
+    sd0, cd0 = src.trig.sd0, src.trig.cd0
     if zdel > 0.0:
         if cor is not None and cor.delta:
             ay = cor.delta_y
@@ -188,15 +210,15 @@ def wall_ratios(ws, level, s, tc, kr, st, prm, wall, caps_w, cor, ring, trig):
 
 
 @inner(error_model="numpy")
-def fill_line(s, w, tc, q, xi, m, level, st, prm, trig, cor, fst, by_nodes, geo):
+def fill_line(s, w, tc, q, xi, m, level, src, cor, fst, by_nodes, geo):
     """fill_level of the m rows of a level. A round bin's random line (geo not None) is
     drawn and evaluated on its left half and the axis, then mirrored: the numbers of the
     rows drawn are those of a whole line (counter streams)."""
     if geo is None:
-        fill_level(s, w, tc, q, xi, m, level, st, prm, trig, cor, fst, by_nodes)
+        fill_level(s, w, tc, q, xi, m, level, src, cor, fst, by_nodes)
     else:
-        fill_level(s, w, tc, q, xi, (m + 1) // 2, level, st, prm, trig, cor, fst, by_nodes)
-        rnd.mirror_line(s, w, tc, q, m, prm)
+        fill_level(s, w, tc, q, xi, (m + 1) // 2, level, src, cor, fst, by_nodes)
+        rnd.mirror_line(s, w, tc, q, m, src.prm)
 
 
 @inner()

@@ -29,7 +29,7 @@ from . import kernel_nodes as nodes
 from . import pointwise as pw
 from . import rows
 from . import rows_round as rnd
-from .draws import ONE, ZERO, Trig, field_states, fill_line, trig_of, wall_ratios
+from .draws import ONE, ZERO, Sources, field_states, fill_line, sources, wall_ratios
 from .rows import Edge, Step
 from .rows_round import RoundEdge
 
@@ -169,12 +169,10 @@ class Round(NamedTuple):
 class Context(NamedTuple):
     """What a store of a level reads besides the state (store_level)."""
 
-    prm: Physics
+    src: Sources  # the physics, its nominal angles' sines and cosines, the block's streams
     cor: Correlation | None
     grid: Grid
-    st: Streams
     ring: bool  # a round bin: the wall of a level is one ring (wall_ratios)
-    trig: Trig
 
 
 @numba.njit(inline="always")
@@ -325,7 +323,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
     if by_nodes is not None:
         ta = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
         tb = work_rows(by_rows, by_nodes, mmax, n_real, init_c)
-    trig = trig_of(prm)
+    src = sources(prm, st)
     xiw = np.zeros((2, n_real), ft)
     rw = np.empty((2, n_real), ft)
     rl, rr = rw[0], rw[1]
@@ -349,15 +347,15 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
     ws = WallState(rl, rr, xiw, gw, wl)
     fst = FieldState(gphi, grho, wrow)
     wk = EdgeWork(sc, sb, ch, bh, fa, fw_a, fw_c)
-    ctx = Context(prm, cor, grid, st, ring, trig)
+    ctx = Context(src, cor, grid, ring)
 
     for k in range(m_nodes):
         c[k, :] = init_c[k]
         b[k, :] = init_b[k]
     # the depth-constant fields are filled once, into both buffers; random ones every level
     # fill_line's plane form, not fill_level itself: one caller kind (pipeline.inner)
-    fill_line(s2, w2, tc2, q2, xi, mmax, ZERO, st, prm, trig, cor, fst, by_nodes, None)
-    fill_line(s, w, tc, q, xi, m_nodes, ZERO, st, prm, trig, cor, fst, by_nodes, geo)
+    fill_line(s2, w2, tc2, q2, xi, mmax, ZERO, src, cor, fst, by_nodes, None)
+    fill_line(s, w, tc, q, xi, m_nodes, ZERO, src, cor, fst, by_nodes, geo)
     j_keep = 0
     if keep.shape[0] > 0 and keep[0] == 0:
         store_level(ZERO, ZERO, c, b, s, tc, q, w, out, setup, ws, ctx)
@@ -443,7 +441,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                 nodes.flux(fa, ch, bh, s, q, m_src, br)
 
         if not per:
-            wall_ratios(ws, n, s, tc, m_src - 1, st, prm, wall, caps_w, cor, ring, trig)
+            wall_ratios(ws, n, s, tc, m_src - 1, src, wall, caps_w, cor, ring)
             # the round bin's wall cells take the wall state's flux themselves
             coef = ring or not shared
             rows.wall_flux_row(fw_a, fw_c, ZERO, ch, bh, s, q, ZERO, rl, -one, br, coef)
@@ -453,7 +451,7 @@ def march_block(prm, cor, plane, geo, by_rows, by_nodes, grid, streams, a, e, se
                     for r in range(n_real):
                         wall_shear[n, side, r] = fw_c[side, r]
 
-        fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, st, prm, trig, cor, fst, by_nodes, geo)
+        fill_line(s2, w2, tc2, q2, xi, m_dst, n + 1, src, cor, fst, by_nodes, geo)
 
         # corrector: the interior rows, then the two beside the walls
         step = Step(lam, dy, shared, br)
@@ -592,7 +590,8 @@ def store_level(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     """Store level ``lev`` (the j-th kept) of the state (c, b) with its s, tc, q, w: the
     kept nodes' stresses (the wall nodes' as their wall states) and the random fields, into
     out (Outputs); ws: the block's WallState; ctx: Context."""
-    prm, cor, grid, st, ring = ctx.prm, ctx.cor, ctx.grid, ctx.st, ctx.ring
+    src, cor, grid, ring = ctx.src, ctx.cor, ctx.grid, ctx.ring
+    prm = src.prm
     out_xy, out_yy, out_xx, out_f, out_fw = out.xy, out.yy, out.xx, out.f, out.fw
     x_idx = setup.x_idx
     rl, rr, xiw = ws.rl, ws.rr, ws.xiw
@@ -602,7 +601,7 @@ def store_level(j, lev, c, b, s, tc, q, w, out, setup, ws, ctx):
     n_real = c.shape[1]
     if not per:
         dummy = np.zeros(n_real)
-        wall_ratios(ws, lev, s, tc, m_nodes - 1, st, prm, wall, dummy, cor, ring, ctx.trig)
+        wall_ratios(ws, lev, s, tc, m_nodes - 1, src, wall, dummy, cor, ring)
         if out_fw.shape[0] > 0:
             for r in range(n_real):
                 for side in range(2):
