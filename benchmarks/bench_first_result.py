@@ -40,13 +40,6 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _commit(tree: Path) -> str:
-    """The commit a source tree is checked out at ('' outside git)."""
-    done = subprocess.run(["git", "-C", str(tree), "rev-parse", "HEAD"], capture_output=True,
-                          text=True)  # fmt: skip
-    return done.stdout.strip()
-
-
 OUT = ROOT / "data" / "benchmarks" / "first_result.json"
 
 EQUILIBRIUM = {
@@ -146,6 +139,7 @@ def main() -> None:
     trees = {"now": None} | ({"before": args.before.resolve()} if args.before else {})
     sys.path.insert(0, str(ROOT))
     from pipeline.provenance import machine_line
+    from pipeline.studies.targets import tree_commit
 
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -207,9 +201,9 @@ def main() -> None:
                 "benchmark": "first result: cold and warm runs, binstress warm, quick commands",
                 "date": datetime.now(UTC).strftime("%Y-%m-%d"),
                 "machine": machine_line(),
-                "commit": _commit(ROOT),
+                "commit": tree_commit(ROOT),
                 "before": str(args.before) if args.before else None,
-                "before_commit": _commit(args.before) if args.before else None,
+                "before_commit": tree_commit(args.before) if args.before else None,
                 "runs": runs,
                 "warm_command_s": {
                     "empty_cache": round(warm_cold, 1),

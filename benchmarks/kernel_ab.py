@@ -74,15 +74,6 @@ def probe(tree: str) -> dict[str, float]:
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
-def _commit(tree: str) -> str:
-    """The commit a source tree is checked out at, '-dirty' if it has changes ('' outside
-    git)."""
-    head = subprocess.run(["git", "-C", tree, "rev-parse", "HEAD"], capture_output=True, text=True)
-    dirty = subprocess.run(["git", "-C", tree, "status", "--porcelain", "--", "pipeline"],
-                           capture_output=True, text=True)  # fmt: skip
-    return head.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
-
-
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("before")
@@ -102,6 +93,7 @@ def main() -> None:
         print(f"{k:22s} before {b:9.3g}/s  after {a:9.3g}/s  after/before {a / b:6.3f}")
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from pipeline.provenance import machine_line
+    from pipeline.studies.targets import tree_commit
 
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(
@@ -111,9 +103,9 @@ def main() -> None:
                 "date": datetime.now(UTC).strftime("%Y-%m-%d"),
                 "machine": machine_line(),
                 "before": str(args.before),
-                "before_commit": _commit(args.before),
+                "before_commit": tree_commit(args.before),
                 "after": str(args.after),
-                "after_commit": _commit(args.after),
+                "after_commit": tree_commit(args.after),
                 "timing": f"best of 3 marches per process, best of {args.rounds} rounds, "
                 "the trees' order alternated",
                 "rows": rows,

@@ -102,3 +102,26 @@ def test_noise_grid_study(tmp):
     assert (ds.dy.sel(sweep="fixed_cfl").diff("dx") < 0).all()
     assert ds.attrs["realizations"] > 1 and "seed" in ds.attrs
     assert cli(["plot", "noise-grid", str(tmp / "noise_grid.nc"), "-o", str(tmp / "n.png")]) == 0
+
+
+def test_a_benchmark_records_which_code_each_tree_ran(tmp_path):
+    """tree_commit: the commit of a source tree, marked -dirty when its pipeline/ differs
+    from it (an A/B benchmark of uncommitted code must not claim the commit), '' outside
+    git."""
+    from pipeline.studies.targets import tree_commit
+
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+
+    assert tree_commit(tmp_path) == ""
+    (tmp_path / "pipeline").mkdir()
+    (tmp_path / "pipeline" / "a.py").write_text("x = 1\n")
+    git("init", "-q")
+    git("add", "-A")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "a")
+    head = tree_commit(tmp_path)
+    assert len(head) == 40 and not head.endswith("-dirty")
+    (tmp_path / "notes.txt").write_text("outside pipeline/: not the code\n")
+    assert tree_commit(tmp_path) == head
+    (tmp_path / "pipeline" / "a.py").write_text("x = 2\n")
+    assert tree_commit(tmp_path) == head + "-dirty"

@@ -27,7 +27,7 @@ import numpy as np
 from ..inner import inner
 from . import pointwise as pw
 from .noise import short_offsets, sin_sincos_offset
-from .rows import capped_root, cfl_new, gminmod, map_flags, minmod
+from .rows import cfl_new, gminmod, map_flags, minmod
 
 # Ensembles of at most this many realizations run here: the crossover of the two layouts on
 # the work-precision problem (docs/performance-history.md, "Few realizations").
@@ -120,11 +120,10 @@ def cfl(cf, ta, tb, m, lam):
 @_nodes
 def predict_coef(ch, bh, c, b, sc, sb, ta, tb, w, tc, m, step):
     lam, dy = step
-    half = pw.lit(0.5, lam)
     for r in range(c.shape[1]):
         for k in range(m):
-            y = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
-            x = c[k, r] - half * lam * (ta[k, r] * sc[k, r] + tb[k, r] * sb[k, r])
+            y = pw.predicted_b(b[k, r], sc[k, r], w[k, r], lam, dy)
+            x = pw.predicted(c[k, r], ta[k, r] * sc[k, r] + tb[k, r] * sb[k, r], lam)
             bh[k, r] = y
             ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
 
@@ -138,12 +137,11 @@ def flux(fa, c, b, s, q, m, br):
 
 @_nodes
 def predict_cons(ch, bh, c, b, sc, sfa, w, tc, m, lam, dy):
-    half = pw.lit(0.5, lam)
     for r in range(c.shape[1]):
         for k in range(m):
-            bh[k, r] = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
+            bh[k, r] = pw.predicted_b(b[k, r], sc[k, r], w[k, r], lam, dy)
         for k in range(m):
-            ch[k, r] = pw.clamp_shear(c[k, r] - half * lam * sfa[k, r], bh[k, r], tc[k, r])
+            ch[k, r] = pw.clamp_shear(pw.predicted(c[k, r], sfa[k, r], lam), bh[k, r], tc[k, r])
 
 
 @_nodes
@@ -177,8 +175,6 @@ def correct(c2, b2, c, b, s2, q2, tc2, w2, wk, cells, step):
     sc, sb, ch, bh, fa = wk.sc, wk.sb, wk.ch, wk.bh, wk.fa
     j0, j1, off = cells
     shared, br, lam, dy = step.shared, step.br, step.lam, step.dy
-    one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
-    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     flag = 0
     for r in range(c.shape[1]):
         if shared:
@@ -186,30 +182,24 @@ def correct(c2, b2, c, b, s2, q2, tc2, w2, wk, cells, step):
                 j = np.uint64(jj)
                 il = np.uint64(jj + off)
                 ir = il + np.uint64(1)
-                c2[j, r] = half * (
-                    (c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r])
-                ) - lam * (fa[ir, r] - fa[il, r])
+                c2[j, r] = pw.staggered(c[il, r], sc[il, r], c[ir, r], sc[ir, r]) - lam * (
+                    fa[ir, r] - fa[il, r]
+                )
         else:
             for jj in range(j0, j1):
                 j = np.uint64(jj)
                 il = np.uint64(jj + off)
                 ir = il + np.uint64(1)
                 sj2 = s2[j, r] * s2[j, r]
-                a = one + sj2
-                bhr, bhl = bh[ir, r], bh[il, r]
-                root_r = capped_root(ch[ir, r], bhr, sj2, tc2[j, r])
-                root_l = capped_root(ch[il, r], bhl, sj2, tc2[j, r])
-                diff = (a * (bhr - bhl) + br * two * (root_r - root_l)) * q2[j, r]
-                c2[j, r] = (
-                    half * ((c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r]))
-                    - lam * diff
-                )
+                jump = pw.coupled_flux_jump(ch[il, r], bh[il, r], ch[ir, r], bh[ir, r], sj2,
+                                            tc2[j, r], q2[j, r], br)  # fmt: skip
+                c2[j, r] = pw.staggered(c[il, r], sc[il, r], c[ir, r], sc[ir, r]) - lam * jump
         for jj in range(j0, j1):
             j = np.uint64(jj)
             il = np.uint64(jj + off)
             ir = il + np.uint64(1)
             y = (
-                half * ((b[il, r] + quarter * sb[il, r]) + (b[ir, r] - quarter * sb[ir, r]))
+                pw.staggered(b[il, r], sb[il, r], b[ir, r], sb[ir, r])
                 - lam * (ch[ir, r] - ch[il, r])
                 + dy * w2[j, r]
             )
@@ -257,16 +247,13 @@ def predict_coef_round(wk, c, b, s, w, tc, ta, tb, pred, par, m, step):
     par: the level's parity; step = (lam, dy, br))."""
     sc, sb, ch, bh = wk.sc, wk.sb, wk.ch, wk.bh
     lam, dy, br = step
-    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
     for r in range(c.shape[1]):
         for k in range(m):
-            inv_x, axis = pred[par, 0, k], pred[par, 1, k]
-            ck, bk, sk = c[k, r], b[k, r], s[k, r]
+            ck, bk = c[k, r], b[k, r]
             a = ta[k, r] * ck + tb[k, r] * bk
-            g_c = (a - half * (a + bk) * (one + br * sk)) * inv_x
-            g_b = ck * inv_x + axis * sc[k, r]
-            y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
-            x = ck - half * lam * (ta[k, r] * sc[k, r] + tb[k, r] * sb[k, r]) - half * dy * g_c
+            fx = ta[k, r] * sc[k, r] + tb[k, r] * sb[k, r]
+            x, y = pw.predicted_round(ck, bk, s[k, r], a, sc[k, r], fx, w[k, r], pred[par, 0, k],
+                                      pred[par, 1, k], lam, dy, br)  # fmt: skip
             bh[k, r] = y
             ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
 
@@ -276,16 +263,12 @@ def predict_cons_round(wk, c, b, s, w, tc, sfa, pred, par, m, step):
     """rows_round.pred_cons_round_row of the m rows of a level (as predict_coef_round)."""
     sc, ch, bh, fa = wk.sc, wk.ch, wk.bh, wk.fa
     lam, dy, br = step
-    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
     for r in range(c.shape[1]):
         for k in range(m):
             inv_x, axis = pred[par, 0, k], pred[par, 1, k]
-            ck, bk, a = c[k, r], b[k, r], fa[k, r]
-            g_c = (a - half * (a + bk) * (one + br * s[k, r])) * inv_x
-            g_b = ck * inv_x + axis * sc[k, r]
-            y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
+            x, y = pw.predicted_round(c[k, r], b[k, r], s[k, r], fa[k, r], sc[k, r], sfa[k, r],
+                                      w[k, r], inv_x, axis, lam, dy, br)  # fmt: skip
             bh[k, r] = y
-            x = ck - half * lam * sfa[k, r] - half * dy * g_c
             ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
 
 

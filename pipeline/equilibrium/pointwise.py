@@ -59,6 +59,48 @@ def sigma_xx_q(c, b, s, q, br):
     return ((lit(1.0, s2) + s2) * b + br * lit(2.0, s2) * cone_root(c, b, s2)) * q
 
 
+def coupled_flux_jump(c_l, b_l, c_r, b_r, s2, t_cap, q, br):
+    """sigma_xx(c_r, b_r) - sigma_xx(c_l, b_l) of two states by one law (s2 = s^2, q) and one
+    capped cone (t_cap): the flux difference of the coefficient coupling, where a cell takes
+    both its source nodes' fluxes with its own law."""
+    one, two = lit(1.0, s2), lit(2.0, s2)
+    root_r = cone_root(clamp_shear(c_r, b_r, t_cap), b_r, s2)
+    root_l = cone_root(clamp_shear(c_l, b_l, t_cap), b_l, s2)
+    return ((one + s2) * (b_r - b_l) + br * two * (root_r - root_l)) * q
+
+
+def predicted(v, flux_slope, lam):
+    """v half a step down, v - (lam / 2) f_x: the predictor of the staggered scheme (lam =
+    dy / dx; f_x dx the limited slope of v's flux)."""
+    return v - lit(0.5, lam) * lam * flux_slope
+
+
+def predicted_b(b, sc, w, lam, dy):
+    """sigma_yy half a step down: its flux is sigma_xy (slope sc), its source the weight w,
+    b - (lam / 2) sc + (dy / 2) w."""
+    return predicted(b, sc, lam) + lit(0.5, lam) * dy * w
+
+
+def predicted_round(c, b, s, a, sc, c_flux_slope, w, inv_x, axis, lam, dy, br):
+    """(sigma_xy, sigma_yy) half a step down in the round bin: the plane predictor with the
+    geometric source g = ((a - s_tt) / x, c / x + axis c'), a = sigma_rr of the state (the
+    flux of c), s_tt = (a + b)(1 + br s) / 2 the hoop stress, inv_x = 1/x off the axis and
+    0 on it, where axis = 1 takes c / x as its limit c' (sc, the limited slope)."""
+    half, one = lit(0.5, lam), lit(1.0, lam)
+    g_c = (a - half * (a + b) * (one + br * s)) * inv_x
+    g_b = c * inv_x + axis * sc
+    y = predicted_b(b, sc, w, lam, dy) - half * dy * g_b
+    x = predicted(c, c_flux_slope, lam) - half * dy * g_c
+    return x, y
+
+
+def staggered(v_l, s_l, v_r, s_r):
+    """The average over the cell between nodes l and r of their linear reconstructions
+    (values v, limited slopes s times dx): (v_l + s_l / 4 + v_r - s_r / 4) / 2."""
+    half, quarter = lit(0.5, v_l), lit(0.25, v_l)
+    return half * ((v_l + quarter * s_l) + (v_r - quarter * s_r))
+
+
 def jacobian_d(c, b, s, q, br):
     """Flux Jacobian entries (a_c, a_b) = (d sigma_xx / d c, d sigma_xx / d b) from
     D = sqrt(s^2 b^2 - (1 - s^2) c^2): one division, no c / b. At a stress-free state

@@ -27,6 +27,11 @@ _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 for _f in (
     pw.clamp_shear,
     pw.cone_root,
+    pw.coupled_flux_jump,
+    pw.predicted,
+    pw.predicted_b,
+    pw.predicted_round,
+    pw.staggered,
     pw.sigma_xx_q,
     pw.jacobian_d,
     pw.max_speed_d,
@@ -199,32 +204,17 @@ def flux_row(fa, c, b, s, q, k, br):
         fa[k, r] = pw.sigma_xx_q(c[k, r], b[k, r], s[k, r], q[k, r], br)
 
 
-@_jit
-def capped_root(c, b, s2, tc):
-    """sqrt(s^2 b^2 - (1 - s^2) c^2) of (c, b) returned onto a node's capped cone first
-    (s2 = s^2, tc its cap ratio): the root term of that node's sigma_xx."""
-    return pw.cone_root(pw.clamp_shear(c, b, tc), b, s2)
-
-
 @_row
 def corr_c_coef_row(out, c, sc, ch, bh, s, q, tc, cell, br, lam):
     """corr_c_row with both fluxes those of the destination node's law and capped cone
     (coefficient coupling): one pass, the node's coefficients loaded once; cell = (j, il,
     ir), the destination row and the source rows either side."""
     j, il, ir = cell
-    one, two = pw.lit(1.0, lam), pw.lit(2.0, lam)
-    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     for r in range(out.shape[1]):
         s2 = s[j, r] * s[j, r]
-        a = one + s2
-        bhr, bhl = bh[ir, r], bh[il, r]
-        root_r = capped_root(ch[ir, r], bhr, s2, tc[j, r])
-        root_l = capped_root(ch[il, r], bhl, s2, tc[j, r])
-        diff = (a * (bhr - bhl) + br * two * (root_r - root_l)) * q[j, r]
-        out[j, r] = (
-            half * ((c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r]))
-            - lam * diff
-        )
+        jump = pw.coupled_flux_jump(ch[il, r], bh[il, r], ch[ir, r], bh[ir, r], s2, tc[j, r],
+                                    q[j, r], br)  # fmt: skip
+        out[j, r] = pw.staggered(c[il, r], sc[il, r], c[ir, r], sc[ir, r]) - lam * jump
 
 
 @_row
@@ -260,9 +250,8 @@ def edge_row(c2, b2, c, b, s, q, tc, w, wk, at, step):
 
 @_row
 def bh_row(bh, b, sc, w, k, lam, dy):
-    half = pw.lit(0.5, lam)
     for r in range(bh.shape[1]):
-        bh[k, r] = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
+        bh[k, r] = pw.predicted_b(b[k, r], sc[k, r], w[k, r], lam, dy)
 
 
 @_row
@@ -270,26 +259,23 @@ def pred_coef_row(ch, bh, c, b, sc, sb, ac, ab, w, tc, k, step):
     """Predictor of the quasi-linear form, f' = A u' with A the node's Jacobian;
     step = (lam, dy)."""
     lam, dy = step
-    half = pw.lit(0.5, lam)
     for r in range(ch.shape[1]):
-        y = b[k, r] - half * lam * sc[k, r] + half * dy * w[k, r]
-        x = c[k, r] - half * lam * (ac[r] * sc[k, r] + ab[r] * sb[k, r])
+        y = pw.predicted_b(b[k, r], sc[k, r], w[k, r], lam, dy)
+        x = pw.predicted(c[k, r], ac[r] * sc[k, r] + ab[r] * sb[k, r], lam)
         bh[k, r] = y
         ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
 
 
 @_row
 def ch_row(ch, c, sfa, bh, tc, k, lam):
-    half = pw.lit(0.5, lam)
     for r in range(ch.shape[1]):
-        ch[k, r] = pw.clamp_shear(c[k, r] - half * lam * sfa[k, r], bh[k, r], tc[k, r])
+        ch[k, r] = pw.clamp_shear(pw.predicted(c[k, r], sfa[k, r], lam), bh[k, r], tc[k, r])
 
 
 @_row
 def corr_c_row(out, c, sc, fa, j, il, ir, lam):
-    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     for r in range(out.shape[1]):
-        out[j, r] = half * ((c[il, r] + quarter * sc[il, r]) + (c[ir, r] - quarter * sc[ir, r])) - (
+        out[j, r] = pw.staggered(c[il, r], sc[il, r], c[ir, r], sc[ir, r]) - (
             lam * (fa[ir, r] - fa[il, r])
         )
 
@@ -309,10 +295,9 @@ def corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy, c2, tc):
     """The b corrector of row j; returns the number of cells of row j that the return map
     must move or that are not finite (the test of cap_row, on c2 already corrected)."""
     flag = 0
-    half, quarter = pw.lit(0.5, lam), pw.lit(0.25, lam)
     for r in range(out.shape[1]):
         y = (
-            half * ((b[il, r] + quarter * sb[il, r]) + (b[ir, r] - quarter * sb[ir, r]))
+            pw.staggered(b[il, r], sb[il, r], b[ir, r], sb[ir, r])
             - lam * (ch[ir, r] - ch[il, r])
             + dy * w[j, r]
         )

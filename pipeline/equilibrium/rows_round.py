@@ -75,14 +75,12 @@ def pred_coef_round_row(wk, c, b, s, w, tc, ac, ab, k, step, gk):
     sc, sb, ch, bh = wk.sc, wk.sb, wk.ch, wk.bh
     lam, dy, br = step
     inv_x, axis = gk
-    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
     for r in range(ch.shape[1]):
-        ck, bk, sk = c[k, r], b[k, r], s[k, r]
+        ck, bk = c[k, r], b[k, r]
         a = ac[r] * ck + ab[r] * bk
-        g_c = (a - half * (a + bk) * (one + br * sk)) * inv_x
-        g_b = ck * inv_x + axis * sc[k, r]
-        y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
-        x = ck - half * lam * (ac[r] * sc[k, r] + ab[r] * sb[k, r]) - half * dy * g_c
+        fx = ac[r] * sc[k, r] + ab[r] * sb[k, r]
+        x, y = pw.predicted_round(ck, bk, s[k, r], a, sc[k, r], fx, w[k, r], inv_x, axis, lam,
+                                  dy, br)  # fmt: skip
         bh[k, r] = y
         ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
 
@@ -94,14 +92,11 @@ def pred_cons_round_row(wk, c, b, s, w, tc, sfa, k, step, gk):
     sc, ch, bh, fa = wk.sc, wk.ch, wk.bh, wk.fa
     lam, dy, br = step
     inv_x, axis = gk
-    half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
     for r in range(ch.shape[1]):
-        ck, bk, a = c[k, r], b[k, r], fa[k, r]
-        g_c = (a - half * (a + bk) * (one + br * s[k, r])) * inv_x
-        g_b = ck * inv_x + axis * sc[k, r]
-        y = bk - half * lam * sc[k, r] + half * dy * w[k, r] - half * dy * g_b
+        x, y = pw.predicted_round(c[k, r], b[k, r], s[k, r], fa[k, r], sc[k, r], sfa[k, r],
+                                  w[k, r], inv_x, axis, lam, dy, br)  # fmt: skip
         bh[k, r] = y
-        ch[k, r] = pw.clamp_shear(ck - half * lam * sfa[k, r] - half * dy * g_c, y, tc[k, r])
+        ch[k, r] = pw.clamp_shear(x, y, tc[k, r])
 
 
 @_exact

@@ -16,6 +16,18 @@ import tempfile
 from pathlib import Path
 
 
+def tree_commit(tree: str | os.PathLike) -> str:
+    """The commit a source tree is checked out at, with '-dirty' if its ``pipeline/`` has
+    changes ('' outside git): what an A/B benchmark records of each tree it times."""
+
+    def git(*args: str) -> str:
+        done = subprocess.run(["git", "-C", str(tree), *args], capture_output=True, text=True)
+        return done.stdout.strip()
+
+    head = git("rev-parse", "HEAD")
+    return head + ("-dirty" if head and git("status", "--porcelain", "--", "pipeline") else "")
+
+
 def record_head(benchmark: str) -> dict[str, str]:
     """What every benchmark record starts with: what it measures, the date, the machine, the
     commit of the code measured (``-dirty`` when it is not the commit) and the code target
