@@ -182,9 +182,8 @@ def correct(c2, b2, c, b, s2, q2, tc2, w2, wk, cells, step):
                 j = np.uint64(jj)
                 il = np.uint64(jj + off)
                 ir = il + np.uint64(1)
-                c2[j, r] = pw.staggered(c[il, r], sc[il, r], c[ir, r], sc[ir, r]) - lam * (
-                    fa[ir, r] - fa[il, r]
-                )
+                f_l, f_r = fa[il, r], fa[ir, r]
+                c2[j, r] = pw.corrected(c[il, r], sc[il, r], c[ir, r], sc[ir, r], f_l, f_r, lam)
         else:
             for jj in range(j0, j1):
                 j = np.uint64(jj)
@@ -198,11 +197,8 @@ def correct(c2, b2, c, b, s2, q2, tc2, w2, wk, cells, step):
             j = np.uint64(jj)
             il = np.uint64(jj + off)
             ir = il + np.uint64(1)
-            y = (
-                pw.staggered(b[il, r], sb[il, r], b[ir, r], sb[ir, r])
-                - lam * (ch[ir, r] - ch[il, r])
-                + dy * w2[j, r]
-            )
+            f_l, f_r, w_j = ch[il, r], ch[ir, r], w2[j, r]
+            y = pw.corrected(b[il, r], sb[il, r], b[ir, r], sb[ir, r], f_l, f_r, lam) + dy * w_j
             b2[j, r] = y
             flag += map_flags(c2[j, r], y, tc2[j, r])
     return flag
@@ -285,30 +281,22 @@ def correct_c_round(c2, c, s, s2, q2, tc2, wk, cells, step, corr):
             j = np.uint64(jj)
             il = np.uint64(jj + cells.off)
             ir = il + np.uint64(1)
-            al, bl, ar, bt = corr[p, 0, j], corr[p, 1, j], corr[p, 2, j], corr[p, 3, j]
-            rl, rr, el, er = corr[p, 4, j], corr[p, 5, j], corr[p, 6, j], corr[p, 7, j]
+            a_l, a_r = (corr[p, 0, j], corr[p, 1, j]), (corr[p, 2, j], corr[p, 3, j])
+            rho, el, er = (corr[p, 4, j], corr[p, 5, j]), corr[p, 6, j], corr[p, 7, j]
             if shared:
                 fl, fr = fa[il, r], fa[ir, r]
                 tl = half * (fl + bh[il, r]) * (one + br * s[il, r])
                 tr = half * (fr + bh[ir, r]) * (one + br * s[ir, r])
-                c2[j, r] = (
-                    (al * c[il, r] + bl * sc[il, r])
-                    + (ar * c[ir, r] + bt * sc[ir, r])
-                    - lam * (rr * fr - rl * fl)
-                    + lam * (el * tl + er * tr)
-                )
             else:
                 sj, qj, tj = s2[j, r], q2[j, r], tc2[j, r]
                 bhl, bhr = bh[il, r], bh[ir, r]
                 fl = pw.sigma_xx_q(pw.clamp_shear(ch[il, r], bhl, tj), bhl, sj, qj, br)
                 fr = pw.sigma_xx_q(pw.clamp_shear(ch[ir, r], bhr, tj), bhr, sj, qj, br)
                 law = one + br * sj
-                c2[j, r] = (
-                    (al * c[il, r] + bl * sc[il, r])
-                    + (ar * c[ir, r] + bt * sc[ir, r])
-                    - lam * (rr * fr - rl * fl)
-                    + lam * (el * (half * (fl + bhl) * law) + er * (half * (fr + bhr) * law))
-                )
+                tl, tr = half * (fl + bhl) * law, half * (fr + bhr) * law
+            cc = pw.corrected_round(c[il, r], sc[il, r], c[ir, r], sc[ir, r], fl, fr, a_l, a_r,
+                                    rho, lam)  # fmt: skip
+            c2[j, r] = cc + lam * (el * tl + er * tr)
 
 
 @_nodes_exact
@@ -324,14 +312,10 @@ def correct_b_round(b2, b, c2, tc2, w2, wk, cells, step, corr):
             j = np.uint64(jj)
             il = np.uint64(jj + cells.off)
             ir = il + np.uint64(1)
-            al, bl, ar, bt = corr[p, 0, j], corr[p, 1, j], corr[p, 2, j], corr[p, 3, j]
-            rl, rr = corr[p, 4, j], corr[p, 5, j]
-            y = (
-                (al * b[il, r] + bl * sb[il, r])
-                + (ar * b[ir, r] + bt * sb[ir, r])
-                - lam * (rr * ch[ir, r] - rl * ch[il, r])
-                + dy * w2[j, r]
-            )
+            a_l, a_r = (corr[p, 0, j], corr[p, 1, j]), (corr[p, 2, j], corr[p, 3, j])
+            rho = (corr[p, 4, j], corr[p, 5, j])
+            y = pw.corrected_round(b[il, r], sb[il, r], b[ir, r], sb[ir, r], ch[il, r], ch[ir, r],
+                                   a_l, a_r, rho, lam) + dy * w2[j, r]  # fmt: skip
             b2[j, r] = y
             flag += map_flags(c2[j, r], y, tc2[j, r])
     return flag

@@ -94,6 +94,23 @@ def predicted_round(c, b, s, a, sc, c_flux_slope, w, inv_x, axis, lam, dy, br):
     return x, y
 
 
+def corrected(v_l, s_l, v_r, s_r, f_l, f_r, lam):
+    """The plane corrector of a cell without its source: the staggered average of the left
+    and right reconstructions less lam (f_r - f_l), the flux difference of the predicted
+    states (Nessyahu-Tadmor)."""
+    return staggered(v_l, s_l, v_r, s_r) - lam * (f_r - f_l)
+
+
+def corrected_round(v_l, s_l, v_r, s_r, f_l, f_r, a_l, a_r, rho, lam):
+    """The round bin's corrector of a cell without its source terms: the parts a_l = (alpha,
+    beta) and a_r of the left and right reconstructions (values v, slopes s) and the flux
+    difference through the edges at radii rho = (rho_l, rho_r), (alpha_l v_l + beta_l s_l) +
+    (alpha_r v_r + beta_r s_r) - lam (rho_r f_r - rho_l f_l) (geometry.kernel_coefficients)."""
+    return ((a_l[0] * v_l + a_l[1] * s_l) + (a_r[0] * v_r + a_r[1] * s_r)) - lam * (
+        rho[1] * f_r - rho[0] * f_l
+    )
+
+
 def staggered(v_l, s_l, v_r, s_r):
     """The average over the cell between nodes l and r of their linear reconstructions
     (values v, limited slopes s times dx): (v_l + s_l / 4 + v_r - s_r / 4) / 2."""

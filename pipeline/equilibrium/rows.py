@@ -27,6 +27,8 @@ _jit = numba.njit(inline="always", cache=True, nogil=True, error_model="numpy")
 for _f in (
     pw.clamp_shear,
     pw.cone_root,
+    pw.corrected,
+    pw.corrected_round,
     pw.coupled_flux_jump,
     pw.predicted,
     pw.predicted_b,
@@ -275,9 +277,8 @@ def ch_row(ch, c, sfa, bh, tc, k, lam):
 @_row
 def corr_c_row(out, c, sc, fa, j, il, ir, lam):
     for r in range(out.shape[1]):
-        out[j, r] = pw.staggered(c[il, r], sc[il, r], c[ir, r], sc[ir, r]) - (
-            lam * (fa[ir, r] - fa[il, r])
-        )
+        f_l, f_r = fa[il, r], fa[ir, r]
+        out[j, r] = pw.corrected(c[il, r], sc[il, r], c[ir, r], sc[ir, r], f_l, f_r, lam)
 
 
 @_jit
@@ -296,11 +297,8 @@ def corr_b_row(out, b, sb, ch, w, j, il, ir, lam, dy, c2, tc):
     must move or that are not finite (the test of cap_row, on c2 already corrected)."""
     flag = 0
     for r in range(out.shape[1]):
-        y = (
-            pw.staggered(b[il, r], sb[il, r], b[ir, r], sb[ir, r])
-            - lam * (ch[ir, r] - ch[il, r])
-            + dy * w[j, r]
-        )
+        f_l, f_r = ch[il, r], ch[ir, r]
+        y = pw.corrected(b[il, r], sb[il, r], b[ir, r], sb[ir, r], f_l, f_r, lam) + dy * w[j, r]
         out[j, r] = y
         flag += map_flags(c2[j, r], y, tc[j, r])
     return flag

@@ -108,8 +108,8 @@ def corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step):
     the source level's; s2, q2, tc2, w2 the destination's."""
     sc, sb, ch, bh, fa = wk.sc, wk.sb, wk.ch, wk.bh, wk.fa
     j, il, ir = cf.j, cf.il, cf.ir
-    al, bl, ar, bt = cf.alpha_l, cf.beta_l, cf.alpha_r, cf.beta_r
-    rl, rr, el, er = cf.rho_l, cf.rho_r, cf.eta_l, cf.eta_r
+    a_l, a_r, rho = (cf.alpha_l, cf.beta_l), (cf.alpha_r, cf.beta_r), (cf.rho_l, cf.rho_r)
+    el, er = cf.eta_l, cf.eta_r
     shared, br, lam, dy = step.shared, step.br, step.lam, step.dy
     half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
     if shared:
@@ -117,12 +117,9 @@ def corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step):
             fl, fr = fa[il, r], fa[ir, r]
             tl = half * (fl + bh[il, r]) * (one + br * s[il, r])
             tr = half * (fr + bh[ir, r]) * (one + br * s[ir, r])
-            c2[j, r] = (
-                (al * c[il, r] + bl * sc[il, r])
-                + (ar * c[ir, r] + bt * sc[ir, r])
-                - lam * (rr * fr - rl * fl)
-                + lam * (el * tl + er * tr)
-            )
+            cc = pw.corrected_round(c[il, r], sc[il, r], c[ir, r], sc[ir, r], fl, fr, a_l, a_r,
+                                    rho, lam)  # fmt: skip
+            c2[j, r] = cc + lam * (el * tl + er * tr)
     else:
         for r in range(c2.shape[1]):
             sj, qj, tj = s2[j, r], q2[j, r], tc2[j, r]
@@ -130,20 +127,13 @@ def corr_round_row(c2, b2, c, b, s, s2, q2, tc2, w2, wk, cf, step):
             fl = pw.sigma_xx_q(pw.clamp_shear(ch[il, r], bhl, tj), bhl, sj, qj, br)
             fr = pw.sigma_xx_q(pw.clamp_shear(ch[ir, r], bhr, tj), bhr, sj, qj, br)
             law = one + br * sj
-            c2[j, r] = (
-                (al * c[il, r] + bl * sc[il, r])
-                + (ar * c[ir, r] + bt * sc[ir, r])
-                - lam * (rr * fr - rl * fl)
-                + lam * (el * (half * (fl + bhl) * law) + er * (half * (fr + bhr) * law))
-            )
+            cc = pw.corrected_round(c[il, r], sc[il, r], c[ir, r], sc[ir, r], fl, fr, a_l, a_r,
+                                    rho, lam)  # fmt: skip
+            c2[j, r] = cc + lam * (el * (half * (fl + bhl) * law) + er * (half * (fr + bhr) * law))
     flag = 0
     for r in range(c2.shape[1]):
-        y = (
-            (al * b[il, r] + bl * sb[il, r])
-            + (ar * b[ir, r] + bt * sb[ir, r])
-            - lam * (rr * ch[ir, r] - rl * ch[il, r])
-            + dy * w2[j, r]
-        )
+        y = pw.corrected_round(b[il, r], sb[il, r], b[ir, r], sb[ir, r], ch[il, r], ch[ir, r],
+                               a_l, a_r, rho, lam) + dy * w2[j, r]  # fmt: skip
         b2[j, r] = y
         flag += map_flags(c2[j, r], y, tc2[j, r])
     return flag
@@ -156,8 +146,8 @@ def edge_c_round_row(c2, c, s, q, s2, q2, tc2, wk, at, cf, step):
     tc2 of the destination, cf and step as corr_round_row's."""
     sc, ch, bh, fa, fw_a, fw_c = wk.sc, wk.ch, wk.bh, wk.fa, wk.fw_a, wk.fw_c
     iw, j, kl, kr, ke, kw = at.iw, at.j, at.kl, at.kr, at.ke, at.kw
-    al, bl, ar, bt = cf.alpha_l, cf.beta_l, cf.alpha_r, cf.beta_r
-    rl, rr, el, er = cf.rho_l, cf.rho_r, cf.eta_l, cf.eta_r
+    a_l, a_r, rho = (cf.alpha_l, cf.beta_l), (cf.alpha_r, cf.beta_r), (cf.rho_l, cf.rho_r)
+    el, er = cf.eta_l, cf.eta_r
     shared, br, lam = step.shared, step.br, step.lam
     half, one = pw.lit(0.5, lam), pw.lit(1.0, lam)
     for r in range(c2.shape[1]):
@@ -178,12 +168,9 @@ def edge_c_round_row(c2, c, s, q, s2, q2, tc2, wk, at, cf, step):
             f_l, t_l, f_r, t_r = fw, tw, fi, ti
         else:
             f_l, t_l, f_r, t_r = fi, ti, fw, tw
-        c2[j, r] = (
-            (al * c[kl, r] + bl * sc[kl, r])
-            + (ar * c[kr, r] + bt * sc[kr, r])
-            - lam * (rr * f_r - rl * f_l)
-            + lam * (el * t_l + er * t_r)
-        )
+        cc = pw.corrected_round(c[kl, r], sc[kl, r], c[kr, r], sc[kr, r], f_l, f_r, a_l, a_r,
+                                rho, lam)  # fmt: skip
+        c2[j, r] = cc + lam * (el * t_l + er * t_r)
 
 
 @_exact
@@ -191,8 +178,7 @@ def edge_b_round_row(b2, b, w2, wk, at, cf, step):
     """The sigma_yy corrector of the cell at.j beside a wall (edge_c_round_row's)."""
     sb, ch, fw_c = wk.sb, wk.ch, wk.fw_c
     iw, j, kl, kr, ke = at.iw, at.j, at.kl, at.kr, at.ke
-    al, bl, ar, bt = cf.alpha_l, cf.beta_l, cf.alpha_r, cf.beta_r
-    rl, rr = cf.rho_l, cf.rho_r
+    a_l, a_r, rho = (cf.alpha_l, cf.beta_l), (cf.alpha_r, cf.beta_r), (cf.rho_l, cf.rho_r)
     lam, dy = step.lam, step.dy
     for r in range(b2.shape[1]):
         cw, ci = fw_c[iw, r], ch[ke, r]
@@ -200,12 +186,9 @@ def edge_b_round_row(b2, b, w2, wk, at, cf, step):
             k_l, k_r = cw, ci
         else:
             k_l, k_r = ci, cw
-        b2[j, r] = (
-            (al * b[kl, r] + bl * sb[kl, r])
-            + (ar * b[kr, r] + bt * sb[kr, r])
-            - lam * (rr * k_r - rl * k_l)
-            + dy * w2[j, r]
-        )
+        bb = pw.corrected_round(b[kl, r], sb[kl, r], b[kr, r], sb[kr, r], k_l, k_r, a_l, a_r,
+                                rho, lam)  # fmt: skip
+        b2[j, r] = bb + dy * w2[j, r]
 
 
 @_exact
