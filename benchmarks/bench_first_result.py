@@ -38,8 +38,6 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
 OUT = ROOT / "data" / "benchmarks" / "first_result.json"
 
 EQUILIBRIUM = {

@@ -75,30 +75,39 @@ def library_versions() -> dict[str, str]:
 
 
 @cache
+def _cpuinfo() -> dict[str, str]:
+    """The first processor's entries of /proc/cpuinfo, keys lower-cased ({} where there is
+    none)."""
+    found: dict[str, str] = {}
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, sep, value = line.partition(":")
+            key = key.strip().lower()
+            if sep and key not in found:
+                found[key] = value.strip()
+    except OSError:
+        pass
+    return found
+
+
 def cpu_model() -> str:
     """The processor's model name as the kernel reports it (``lscpu``'s 'Model name')."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+    return _cpuinfo().get("model name") or platform.processor() or platform.machine()
 
 
-@cache
 def cpu_flags() -> str:
     """The vector extensions that decide kernel speed (AVX2, AVX-512) present on this CPU."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("flags"):
-                flags = set(line.split(":", 1)[1].split())
-                return " ".join(
-                    f for f in ("sse4_2", "avx", "avx2", "fma", "avx512f") if f in flags
-                )
-    except OSError:
-        pass
-    return ""
+    flags = set(_cpuinfo().get("flags", "").split())
+    return " ".join(f for f in ("sse4_2", "avx", "avx2", "fma", "avx512f") if f in flags)
+
+
+def cpu_generation() -> str:
+    """'family 26 model 2': what tells one CPU generation from another where the model name
+    does not (a cloud VM's 'AMD EPYC' is Zen 1 to Zen 5); '' if the kernel does not say."""
+    info = _cpuinfo()
+    if "cpu family" not in info or "model" not in info:
+        return ""
+    return f"family {info['cpu family']} model {info['model']}"
 
 
 def machine() -> dict[str, str | int]:
@@ -109,23 +118,6 @@ def machine() -> dict[str, str | int]:
         "machine_cores": os.cpu_count() or 1,
         "machine_platform": platform.platform(),
     }
-
-
-def cpu_generation() -> str:
-    """'family 26 model 2': what tells one CPU generation from another where the model name
-    does not (a cloud VM's 'AMD EPYC' is Zen 1 to Zen 5); '' if the kernel does not say."""
-    found = {}
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            key, _, value = line.partition(":")
-            key = key.strip().lower()
-            if key in ("cpu family", "model") and key not in found:
-                found[key] = value.strip()
-    except OSError:
-        pass
-    if len(found) < 2:
-        return ""
-    return f"family {found['cpu family']} model {found['model']}"
 
 
 def machine_line() -> str:
